@@ -1,0 +1,63 @@
+"""The agent: a stack of levels mapping (sensor vector, feedback) to a motor vector."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from cogarch.levels.context import Context, HandMadeContexts
+from cogarch.levels.motor import MotorLevel
+from cogarch.rng import RandomStream
+
+__all__ = ["Feedback", "Agent"]
+
+
+@dataclass(frozen=True)
+class Feedback:
+    """What the world tells the agent each cycle: the current task and any discrete evaluation."""
+
+    task: str
+    value: float = 0.0
+    ended: str | None = None  # the task that just ended and earned ``value``
+
+
+class Agent:
+    """Contexts above sensor prototypes above motor maps; ``step`` runs one cycle of all levels.
+
+    The evaluation gradient is taken within one context (both cycles evaluated in
+    the context now active), so a change of task gives no spurious gradient.
+    """
+
+    def __init__(self, contexts: HandMadeContexts, rng: RandomStream) -> None:
+        self.contexts = contexts
+        self.rng = rng
+        self._context: Context | None = None
+        self._motor: MotorLevel | None = None
+        self._prev_eval = 0.0
+
+    def step(self, sensor: Sequence[float], feedback: Feedback) -> list[float]:
+        """One cycle: evaluate, pick the firing motor level, optimise it, return its command."""
+        if feedback.ended is not None:
+            self.contexts.select(feedback.ended).feedback(sensor, feedback.value)
+        context = self.contexts.select(feedback.task)
+        evaluation = context.evaluate(sensor)
+        if context is not self._context:
+            self._context = context
+            delta = 0.0
+        else:
+            delta = evaluation - self._prev_eval
+        self._prev_eval = evaluation
+        motor = context.motor(sensor)
+        if motor is not self._motor:
+            motor.resume()
+            self._motor = motor
+        return motor.step(delta, evaluation, self.rng)
+
+    def motor_levels(self) -> list[MotorLevel]:
+        """Every motor level of every context."""
+        return [m for c in self.contexts.contexts.values() for m in c.motor_levels()]
+
+    @property
+    def motor_nodes(self) -> int:
+        """Motor prototypes over all motor maps."""
+        return sum(len(m.map) for m in self.motor_levels())

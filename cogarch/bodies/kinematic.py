@@ -1,0 +1,72 @@
+"""A pure-Python kinematic differential-drive body: exact, cheap, for speed and unit tests."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from cogarch.bodies.base import CYCLE_SECONDS, Pose
+from cogarch.params import Params, param
+
+__all__ = ["KinematicParams", "KinematicBody"]
+
+
+@dataclass(frozen=True)
+class KinematicParams(Params):
+    """Geometry of the ideal differential drive, in world units per control cycle."""
+
+    prefix = "body"
+
+    max_step: float = param(
+        0.1, lo=0.0, lo_open=True, doc="distance per cycle at full forward command (units)"
+    )
+    track: float = param(0.5, lo=0.0, lo_open=True, doc="distance between the wheels (units)")
+    bound: float = param(
+        0.0, lo=0.0, doc="half-size of a reflecting square arena around the origin (0: unbounded)"
+    )
+
+
+class KinematicBody:
+    """Unicycle integration of wheel speeds: ``v = (l + r)/2``, ``w = (r - l)/track`` per cycle.
+
+    The wheels reach their commanded speed at once (no inertia, no slip). With a
+    ``bound`` the body reflects off the walls of a square arena.
+    """
+
+    cycle_seconds = CYCLE_SECONDS
+
+    def __init__(self, params: KinematicParams | None = None) -> None:
+        self.params = params or KinematicParams()
+        self.max_step = self.params.max_step
+        self._x = self._y = self._h = 0.0
+
+    def reset(self, seed: int, pose: Pose) -> None:
+        self._x, self._y, self._h = float(pose[0]), float(pose[1]), float(pose[2])
+
+    def apply(self, motor: Sequence[float]) -> None:
+        left, right = motor[0], motor[1]
+        step = self.params.max_step
+        v = (left + right) * 0.5 * step
+        w = (right - left) * step / self.params.track
+        mid = self._h + 0.5 * w  # midpoint heading: exact for straight lines, 2nd order on arcs
+        self._x += v * math.cos(mid)
+        self._y += v * math.sin(mid)
+        self._h = math.remainder(self._h + w, math.tau)
+        if self.params.bound:
+            self._reflect(self.params.bound)
+
+    def _reflect(self, b: float) -> None:
+        if abs(self._x) > b:
+            self._x = math.copysign(2 * b, self._x) - self._x
+            self._h = math.remainder(math.pi - self._h, math.tau)
+        if abs(self._y) > b:
+            self._y = math.copysign(2 * b, self._y) - self._y
+            self._h = -self._h
+
+    def sense(self) -> tuple[float, float]:
+        return (self._x, self._y)
+
+    @property
+    def pose(self) -> Pose:
+        return Pose(self._x, self._y, self._h)

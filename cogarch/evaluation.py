@@ -1,0 +1,58 @@
+"""Extrapolated evaluation (thesis IX-XI) and the smoothed evaluation gradient (XII, XIII)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from cogarch.params import Params, param
+
+__all__ = ["extrapolated_evaluation", "GradientParams", "GradientSmoother"]
+
+
+def extrapolated_evaluation(
+    vs: Sequence[float], points: Sequence[Sequence[float]], values: Sequence[float]
+) -> float:
+    """``sum_r value_r / (1 + |vs - vr|)``: similarity-weighted sum of known evaluations (XI)."""
+    total = 0.0
+    for vr, value in zip(points, values, strict=True):
+        dist = math.sqrt(sum((a - b) * (a - b) for a, b in zip(vs, vr, strict=True)))  # IX
+        total += value / (1.0 + dist)  # X, XI
+    return total
+
+
+@dataclass(frozen=True)
+class GradientParams(Params):
+    """Constants of the evaluation gradient and its smoothing (thesis 3.4.3)."""
+
+    prefix = "gradient"
+
+    need: float = param(0.0, doc="subtracted from every per-cycle gradient (thesis 0.1; XII)")
+    ssc: float = param(10.0, lo=1.0, doc="smoothing span in cycles (thesis 20; XIII)")
+    smoothing: str = param(
+        "average", choices=("average", "leaky"), doc="XIII read as running average or leaky sum"
+    )
+    reset: float = param(1.0, doc="smoothed gradient set on a new motor prototype")
+
+
+class GradientSmoother:
+    """Keeps ``gradient_smooth`` of XIII and answers whether evaluation declines."""
+
+    def __init__(self, params: GradientParams) -> None:
+        self.params = params
+        self.value = params.reset
+
+    def update(self, delta_eval: float) -> float:
+        """Feed ``eval_t - eval_{t-1}``; return ``gradient_t`` (XII) after updating the smooth value."""
+        p = self.params
+        gradient = delta_eval / 2.0 - p.need
+        if p.smoothing == "average":
+            self.value = (gradient + self.value * (p.ssc - 1.0)) / p.ssc
+        else:
+            self.value = gradient + self.value * (p.ssc - 1.0) / p.ssc
+        return gradient
+
+    def reset(self) -> None:
+        """Set the smoothed gradient to ``reset`` (done when a new motor prototype is made)."""
+        self.value = self.params.reset

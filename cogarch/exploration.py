@@ -1,0 +1,65 @@
+"""Evaluation-dependent exploration noise on motor activations (thesis IV-VIII)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from cogarch.errors import ValidationError
+from cogarch.params import Params, param
+from cogarch.rng import RandomStream
+
+__all__ = ["ExplorationParams", "noise_radius", "randomise"]
+
+
+@dataclass(frozen=True)
+class ExplorationParams(Params):
+    """Constants of the exploration noise (thesis 3.4.1)."""
+
+    prefix = "exploration"
+
+    radius_max: float = param(0.6, lo=0.0, doc="largest noise radius, at very negative evaluation")
+    steep: float = param(2.0, lo=0.0, doc="steepness of the radius over evaluation (VIII)")
+    noise: str = param(
+        "gaussian",
+        choices=("gaussian", "squared"),
+        doc="gaussian: N(0, radius) per dimension; squared: the thesis's rnd^2 reading of IV-VII",
+    )
+    lo: float = param(-1.0, doc="lower bound of a motor dimension")
+    hi: float = param(1.0, doc="upper bound of a motor dimension")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.lo >= self.hi:
+            raise ValidationError(f"exploration.lo: must be < hi (got lo={self.lo}, hi={self.hi})")
+
+
+def noise_radius(evaluation: float, p: ExplorationParams) -> float:
+    """``-(rmax/2) tanh(steep * eval) + rmax/2``: wide when things are bad, narrow when good (VIII)."""
+    half = p.radius_max / 2.0
+    return -half * math.tanh(p.steep * evaluation) + half
+
+
+def randomise(
+    vector: Sequence[float], evaluation: float, p: ExplorationParams, rng: RandomStream
+) -> list[float]:
+    """The executed activation: ``vector`` plus noise of radius ``noise_radius(evaluation)``, in bounds."""
+    radius = noise_radius(evaluation, p)
+    lo, hi = p.lo, p.hi
+    out = []
+    if p.noise == "gaussian":
+        for v in vector:
+            x = v + radius * rng.normal()
+            out.append(hi if x > hi else lo if x < lo else x)
+        return out
+    for v in vector:
+        r_pos = radius * (rng.uniform() ** 2 + rng.uniform() ** 2) / 2.0  # IV
+        r_neg = radius * (rng.uniform() ** 2 + rng.uniform() ** 2) / 2.0
+        if v + r_pos >= hi:  # V
+            r_pos *= hi - v
+        if v - r_neg < lo:  # VI
+            r_neg *= v - lo
+        x = v + r_pos - r_neg  # VII
+        out.append(hi if x > hi else lo if x < lo else x)
+    return out

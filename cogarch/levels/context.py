@@ -1,0 +1,109 @@
+"""Hand-made contexts with their sensor prototypes (thesis mode, model-spec section 6).
+
+A context ("explore", "retreat") is the set of evaluated sensor points that count in
+it. Its sensor map holds the prototypes that own motor levels: either one per
+evaluated point (the firing one is the nearest to the sensor vector) or a single
+one for the whole context.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+from cogarch.evaluation import extrapolated_evaluation
+from cogarch.levels.motor import MotorLevel
+from cogarch.maps import PrototypeMap
+from cogarch.params import Params, param
+
+__all__ = ["ContextParams", "Context", "HandMadeContexts"]
+
+
+@dataclass(frozen=True)
+class ContextParams(Params):
+    """Readings of the sensor and context levels in thesis mode."""
+
+    prefix = "sensor"
+
+    prototypes: str = param(
+        "context",
+        choices=("context", "points"),
+        doc="one motor map per context, or one per evaluated point (nearest fires)",
+    )
+    evaluation: str = param(
+        "supplied",
+        choices=("supplied", "learned"),
+        doc="evaluated points given beforehand (thesis) or memorised on unexpected feedback",
+    )
+    learn_tolerance: float = param(
+        0.5, lo=0.0, doc="learned mode: feedback within this distance of a known point is expected"
+    )
+
+
+class Context:
+    """One hand-made context: evaluated points (for XI) and a sensor map owning motor levels."""
+
+    def __init__(
+        self,
+        name: str,
+        points: Sequence[Sequence[float]],
+        values: Sequence[float],
+        params: ContextParams,
+        make_motor: Callable[[str], MotorLevel],
+    ) -> None:
+        self.name = name
+        self.params = params
+        supplied = params.evaluation == "supplied"
+        self.points: list[tuple[float, ...]] = [tuple(map(float, p)) for p in points] if supplied else []
+        self.values: list[float] = [float(v) for v in values] if supplied else []
+        dim = len(points[0]) if points else 2
+        self.sensors = PrototypeMap(dim, name=f"{name}.sensor")
+        if params.prototypes == "points" and points:
+            for i, point in enumerate(points):
+                self.sensors.add_node(point, motor=make_motor(f"{name}.motor{i}"))
+        else:
+            centre = [sum(c) / len(points) for c in zip(*points, strict=True)] if points else [0.0] * dim
+            self.sensors.add_node(centre, motor=make_motor(f"{name}.motor"))
+
+    def evaluate(self, vs: Sequence[float]) -> float:
+        """Extrapolated evaluation of ``vs`` from this context's evaluated points (XI)."""
+        return extrapolated_evaluation(vs, self.points, self.values)
+
+    def motor(self, vs: Sequence[float]) -> MotorLevel:
+        """The motor level of the firing sensor prototype (1-NN on ``vs``)."""
+        node = self.sensors.nearest(vs) if len(self.sensors) > 1 else next(iter(self.sensors))
+        return self.sensors.graph.nodes[node]["motor"]
+
+    def feedback(self, vs: Sequence[float], value: float) -> None:
+        """Learned mode: memorise ``vs`` with ``value`` unless a known point explains it."""
+        if self.params.evaluation != "learned" or value == 0.0:
+            return
+        tol = self.params.learn_tolerance
+        for p in self.points:
+            if sum((a - b) ** 2 for a, b in zip(p, vs, strict=True)) <= tol * tol:
+                return
+        self.points.append(tuple(map(float, vs)))
+        self.values.append(float(value))
+
+    def motor_levels(self) -> list[MotorLevel]:
+        """Every motor level owned by this context's sensor prototypes."""
+        return [m for _, m in self.sensors.graph.nodes(data="motor")]
+
+
+class HandMadeContexts:
+    """The thesis's context level: contexts made by hand, selected by the current task."""
+
+    def __init__(
+        self,
+        contexts: Mapping[str, tuple[Sequence[Sequence[float]], Sequence[float]]],
+        params: ContextParams,
+        make_motor: Callable[[str], MotorLevel],
+    ) -> None:
+        self.params = params
+        self.contexts = {
+            name: Context(name, pts, vals, params, make_motor) for name, (pts, vals) in contexts.items()
+        }
+
+    def select(self, task: str) -> Context:
+        """The context of ``task``."""
+        return self.contexts[task]

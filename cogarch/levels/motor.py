@@ -1,0 +1,155 @@
+"""The motor level: a motor prototype map optimised by evaluation (thesis 3.4, pseudocode 1-36)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from cogarch.evaluation import GradientParams, GradientSmoother
+from cogarch.exploration import ExplorationParams, randomise
+from cogarch.maps import EdgeParams, PrototypeMap
+from cogarch.optimise import optimise
+from cogarch.params import Params, param
+from cogarch.rng import RandomStream
+from cogarch.rules.base import Generalisation, Specialisation
+from cogarch.rules.generalisation import GeneralisationParams, ThesisGeneralisation
+from cogarch.rules.specialisation import SpecialisationParams, ThesisSpecialisation
+
+__all__ = ["MotorParams", "MotorSettings", "MotorLevel"]
+
+
+@dataclass(frozen=True)
+class MotorParams(Params):
+    """Constants of the motor level's optimisation loop."""
+
+    prefix = "motor"
+
+    dim: int = param(2, lo=1, doc="motor dimensions (two wheels)")
+    fac: float = param(10.0, doc="step factor of the random optimisation (thesis 10)")
+    optimise: bool = param(True, doc="optimise prototypes (false: the frozen baseline)")
+    probe: str = param(
+        "executed",
+        choices=("executed", "stored"),
+        doc="successor search with this cycle's executed activation or the stored one",
+    )
+    credit: str = param(
+        "active",
+        choices=("active", "producer"),
+        doc="optimise the node active after the transition (pseudocode) or the one that acted",
+    )
+
+
+@dataclass(frozen=True)
+class MotorSettings:
+    """Everything a motor level is built from: its own constants and its parts'."""
+
+    motor: MotorParams = field(default_factory=MotorParams)
+    gradient: GradientParams = field(default_factory=GradientParams)
+    exploration: ExplorationParams = field(default_factory=ExplorationParams)
+    edges: EdgeParams = field(default_factory=EdgeParams)
+    specialisation: SpecialisationParams = field(default_factory=SpecialisationParams)
+    generalisation: GeneralisationParams = field(default_factory=GeneralisationParams)
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any] | None, path: str = "motor") -> MotorSettings:
+        """Build from a table whose sub-tables name the parts: ``[motor.gradient]`` etc."""
+        data = dict(data or {})
+        parts = {
+            "gradient": GradientParams,
+            "exploration": ExplorationParams,
+            "edges": EdgeParams,
+            "specialisation": SpecialisationParams,
+            "generalisation": GeneralisationParams,
+        }
+        built = {
+            name: kind.from_mapping(data.pop(name, None), f"{path}.{name}")
+            for name, kind in parts.items()
+        }
+        return cls(motor=MotorParams.from_mapping(data, path), **built)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Nested plain dict, the shape ``from_mapping`` reads."""
+        out: dict[str, Any] = self.motor.to_dict()
+        for name in ("gradient", "exploration", "edges", "specialisation", "generalisation"):
+            out[name] = getattr(self, name).to_dict()
+        return out
+
+
+class MotorLevel:
+    """One motor map and its optimisation state; ``step`` maps evaluation to the next command.
+
+    Each cycle: update the smoothed gradient; when evaluation declines, move to a
+    successor node (or grow one) and learn the transition; optimise the active
+    prototype towards or away from the probe just executed; return a new noisy probe.
+    """
+
+    def __init__(
+        self,
+        settings: MotorSettings,
+        *,
+        specialisation: Specialisation | None = None,
+        generalisation: Generalisation | None = None,
+        name: str = "motor",
+    ) -> None:
+        self.settings = settings
+        self.params = settings.motor
+        self.map = PrototypeMap(self.params.dim, settings.edges, name=name)
+        self.specialisation = specialisation or ThesisSpecialisation(settings.specialisation)
+        self.generalisation = generalisation or ThesisGeneralisation(settings.generalisation)
+        self.smoother = GradientSmoother(settings.gradient)
+        zero = [0.0] * self.params.dim
+        self.active = self.map.add_node(zero)
+        self.executed: list[float] = zero
+        self.clock = 0
+        self.created = 0
+        self.transitions = 0
+        self._fresh = True
+
+    def resume(self) -> None:
+        """Mark that this level takes over from another: the last command was not its own."""
+        self._fresh = True
+
+    def step(self, delta_eval: float, evaluation: float, rng: RandomStream) -> list[float]:
+        """One cycle of the pseudocode: returns the motor activation to execute next."""
+        p = self.params
+        lo, hi = self.settings.exploration.lo, self.settings.exploration.hi
+        self.clock += 1
+        smoother = self.smoother
+        pmap = self.map
+        if self._fresh:  # no credit for a command another level chose
+            self._fresh = False
+        else:
+            gradient = smoother.update(delta_eval)
+            if gradient < 0.0 and smoother.value < 0.0:
+                if p.credit == "producer":
+                    self._optimise(lo, hi)
+                self._switch(pmap)
+                if p.credit == "active":
+                    self._optimise(lo, hi)
+            else:
+                self._optimise(lo, hi)
+        self.generalisation.touch(pmap, self.active, self.clock)
+        self.executed = randomise(
+            pmap.vector(self.active).tolist(), evaluation, self.settings.exploration, rng
+        )
+        return self.executed
+
+    def _switch(self, pmap: PrototypeMap) -> None:
+        probe = self.executed if self.params.probe == "executed" else pmap.vector(self.active)
+        node, created = self.specialisation.successor(pmap, self.active, probe)
+        if created:
+            self.smoother.reset()
+            self.created += 1
+        else:
+            pmap.transition(self.active, node)
+        self.transitions += 1
+        self.active = node
+        self.generalisation.prune(pmap, node, self.clock)
+
+    def _optimise(self, lo: float, hi: float) -> None:
+        if not self.params.optimise:
+            return
+        gain = self.smoother.value * self.params.fac
+        stored = self.map.vector(self.active).tolist()
+        self.map.set_vector(self.active, optimise(stored, self.executed, gain, lo, hi))

@@ -1,0 +1,209 @@
+"""The prototype map: one structure for every level (thesis 3.3).
+
+Nodes are prototypes: a vector (and an ``origin`` vector) stored as rows of numpy
+arrays, plus arbitrary attributes (an evaluation, a child map). Edges live in a
+networkx ``DiGraph`` and are learned by temporal Hebbian learning under local
+pressure: the edge state ``s`` grows on confirmation, the other out-edges of the
+source and in-edges of the target weaken, and an edge whose reliability drops
+below ``thresh`` is removed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from cogarch.errors import NonFiniteError, ValidationError
+from cogarch.params import Params, param
+
+__all__ = ["EdgeParams", "PrototypeMap", "reliability"]
+
+
+@dataclass(frozen=True)
+class EdgeParams(Params):
+    """Constants of temporal Hebbian edges (thesis 3.3.1, I-III)."""
+
+    prefix = "edges"
+
+    s0: float = param(10.0, doc="state of a new edge (reliability 0.5)")
+    conf: float = param(1.0, lo=0.0, doc="state added on confirmation (II)")
+    weak: float = param(0.05, lo=0.0, doc="state removed by local pressure (I)")
+    slope: float = param(0.5, lo=0.0, lo_open=True, doc="tanh slope of reliability (III)")
+    centre: float = param(10.0, doc="state at which reliability is 0.5 (III)")
+    thresh: float = param(0.01, lo=0.0, hi=0.5, doc="edges below this reliability are removed")
+
+
+def reliability(s: float, p: EdgeParams) -> float:
+    """``0.5 tanh((s - centre) slope) + 0.5``, in [0, 1] (III)."""
+    return 0.5 * math.tanh((s - p.centre) * p.slope) + 0.5
+
+
+class PrototypeMap:
+    """A directed graph of prototypes activated by nearest neighbour.
+
+    ``graph`` is a networkx ``DiGraph`` whose nodes are integer ids and whose edges
+    carry the state ``s``; vectors are rows of preallocated numpy arrays so that
+    nearest-neighbour queries are one vectorised call.
+    """
+
+    def __init__(self, dim: int, edges: EdgeParams | None = None, *, name: str = "map") -> None:
+        if dim < 1:
+            raise ValidationError(f"PrototypeMap.dim: must be >= 1 (got {dim!r})")
+        self.dim = dim
+        self.name = name
+        self.edge_params = edges or EdgeParams()
+        self.graph: nx.DiGraph = nx.DiGraph()
+        self._vec = np.zeros((8, dim))
+        self._origin = np.zeros((8, dim))
+        self._ids: list[int] = []
+        self._row: dict[int, int] = {}
+        self._next = 0
+        self.cuts = 0  # edges ever removed by local pressure: fragmentation is only possible after one
+
+    # -- nodes ------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self._ids)
+
+    def __contains__(self, node: object) -> bool:
+        return node in self._row
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(list(self._ids))
+
+    def add_node(
+        self, vector: Sequence[float], origin: Sequence[float] | None = None, **attrs: Any
+    ) -> int:
+        """Add a prototype at ``vector`` (``origin`` defaults to it) and return its id."""
+        vec = self._finite(vector, "vector")
+        org = vec if origin is None else self._finite(origin, "origin")
+        n = len(self._ids)
+        if n == len(self._vec):
+            self._vec = np.concatenate([self._vec, np.zeros_like(self._vec)])
+            self._origin = np.concatenate([self._origin, np.zeros_like(self._origin)])
+        node = self._next
+        self._next += 1
+        self._vec[n] = vec
+        self._origin[n] = org
+        self._ids.append(node)
+        self._row[node] = n
+        self.graph.add_node(node, **attrs)
+        return node
+
+    def remove_node(self, node: int) -> None:
+        """Remove a prototype and its edges."""
+        row = self._row.pop(node)
+        last = len(self._ids) - 1
+        if row != last:
+            moved = self._ids[last]
+            self._vec[row] = self._vec[last]
+            self._origin[row] = self._origin[last]
+            self._ids[row] = moved
+            self._row[moved] = row
+        self._ids.pop()
+        self.graph.remove_node(node)
+
+    def vector(self, node: int) -> np.ndarray:
+        """The prototype vector of ``node`` (a copy)."""
+        return self._vec[self._row[node]].copy()
+
+    def origin(self, node: int) -> np.ndarray:
+        """The ``origin`` vector of ``node``: the activation it was created (or last reached) from."""
+        return self._origin[self._row[node]].copy()
+
+    def set_vector(self, node: int, vector: Sequence[float]) -> None:
+        """Move the prototype of ``node`` to ``vector`` (must be finite)."""
+        self._vec[self._row[node]] = self._finite(vector, "vector")
+
+    def set_origin(self, node: int, vector: Sequence[float]) -> None:
+        """Set the ``origin`` vector of ``node`` (must be finite)."""
+        self._origin[self._row[node]] = self._finite(vector, "origin")
+
+    def vectors(self) -> tuple[list[int], np.ndarray]:
+        """Node ids and their vectors, row-aligned (the array is a copy)."""
+        return list(self._ids), self._vec[: len(self._ids)].copy()
+
+    def origins(self) -> tuple[list[int], np.ndarray]:
+        """Node ids and their origin vectors, row-aligned (the array is a copy)."""
+        return list(self._ids), self._origin[: len(self._ids)].copy()
+
+    def nearest(self, x: Sequence[float], *, key: str = "vector") -> int:
+        """The node whose ``vector`` (or ``origin``) is nearest to ``x``: 1-NN activation."""
+        n = len(self._ids)
+        if n == 0:
+            raise ValidationError(f"{self.name}: nearest() on an empty map")
+        table = self._vec if key == "vector" else self._origin
+        d = table[:n] - np.asarray(x, dtype=float)
+        return self._ids[int(np.argmin(np.einsum("ij,ij->i", d, d)))]
+
+    def orphans(self) -> list[int]:
+        """Nodes with neither incoming nor outgoing edges."""
+        return [node for node, deg in self.graph.degree() if deg == 0]
+
+    def components(self) -> list[set[int]]:
+        """Weakly connected components: more than one means the map has fragmented."""
+        return [set(c) for c in nx.weakly_connected_components(self.graph)]
+
+    # -- edges ------------------------------------------------------------------
+    def state(self, u: int, v: int) -> float | None:
+        """State ``s`` of edge ``u -> v``, or None when there is no such edge."""
+        data = self.graph.succ[u].get(v)
+        return None if data is None else data["s"]
+
+    def reliability(self, u: int, v: int) -> float:
+        """Reliability of edge ``u -> v`` (0 when absent)."""
+        s = self.state(u, v)
+        return 0.0 if s is None else reliability(s, self.edge_params)
+
+    def transition(self, u: int, v: int) -> list[tuple[int, int]]:
+        """Learn that ``v`` fired after ``u``: create or confirm ``u -> v``, then apply local pressure.
+
+        Returns the edges removed by local pressure. Self-loops are refused: there is
+        no transition without a change of activation.
+        """
+        if u == v:
+            raise ValidationError(f"{self.name}: no self-loop transitions (node {u})")
+        p = self.edge_params
+        succ = self.graph.succ
+        if v in succ[u]:
+            succ[u][v]["s"] += p.conf  # II
+        else:
+            self.graph.add_edge(u, v, s=p.s0)
+        removed = []
+        floor = _state_at(p.thresh, p)
+        for a, b in [(u, w) for w in succ[u] if w != v] + [
+            (w, v) for w in self.graph.pred[v] if w != u
+        ]:
+            data = succ[a][b]
+            data["s"] -= p.weak  # I
+            if data["s"] < floor:
+                removed.append((a, b))
+        if removed:
+            self.graph.remove_edges_from(removed)
+            self.cuts += len(removed)
+        return removed
+
+    def edges(self) -> Iterator[tuple[int, int, float]]:
+        """Every edge as ``(u, v, reliability)``."""
+        p = self.edge_params
+        for u, v, s in self.graph.edges(data="s"):
+            yield u, v, reliability(s, p)
+
+    def _finite(self, vector: Sequence[float], what: str) -> np.ndarray:
+        arr = np.asarray(vector, dtype=float)
+        if arr.shape != (self.dim,):
+            raise ValidationError(f"{self.name}.{what}: must have shape ({self.dim},) (got {arr.shape})")
+        if not np.isfinite(arr).all():
+            raise NonFiniteError(f"{self.name}.{what}: must be finite (got {arr.tolist()})")
+        return arr
+
+
+def _state_at(rel: float, p: EdgeParams) -> float:
+    """The state at which reliability equals ``rel`` (inverse of III); below it an edge goes."""
+    if rel <= 0.0:
+        return -math.inf
+    return p.centre + math.atanh(2.0 * rel - 1.0) / p.slope

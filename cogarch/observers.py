@@ -1,0 +1,43 @@
+"""Observers: told by the runner what happens (start, cycles, phases, iterations, end)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from cogarch.runner import IterationRecord, Runner, RunResult
+    from cogarch.worlds.tasks import PhaseEnd
+
+__all__ = ["Observer", "Recorder"]
+
+
+class Observer:
+    """Base class: override what you need. ``on_cycle`` is only called when overridden."""
+
+    def on_start(self, runner: Runner) -> None:
+        """The run begins; the body is at its start pose."""
+
+    def on_cycle(self, runner: Runner) -> None:
+        """A cycle ended (``runner.cycle``, ``runner.sensor``, ``runner.motor``)."""
+
+    def on_phase(self, runner: Runner, end: PhaseEnd) -> None:
+        """A task ended: explore at a target, or retreat at home."""
+
+    def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
+        """An iteration (explore + retreat) finished."""
+
+    def on_end(self, runner: Runner, result: RunResult) -> None:
+        """The run ended (finished or capped)."""
+
+
+class Recorder(Observer):
+    """Keeps the learning curve: one row per iteration with cycles and map size."""
+
+    def __init__(self) -> None:
+        self.rows: list[IterationRecord] = []
+
+    def on_start(self, runner: Runner) -> None:
+        self.rows = []
+
+    def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
+        self.rows.append(record)

@@ -1,0 +1,143 @@
+"""Validated, frozen parameter objects: every constant of the model lives in one.
+
+A parameter class is a frozen dataclass deriving from :class:`Params` whose fields
+are declared with :func:`param` (default, bounds, allowed choices, one-line doc).
+Values are checked on creation, so an invalid value fails before the first cycle
+with a message that names the parameter and the value.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from collections.abc import Mapping
+from typing import Any, ClassVar, Self
+
+from cogarch.errors import ConfigError, ValidationError
+
+__all__ = ["Params", "param", "describe_params"]
+
+
+def param(
+    default: Any,
+    *,
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    choices: tuple[str, ...] | None = None,
+    doc: str = "",
+) -> Any:
+    """Declare a parameter field with its default, bounds (``lo``/``hi``), choices and doc."""
+    meta = {"lo": lo, "hi": hi, "lo_open": lo_open, "choices": choices, "doc": doc}
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def _type_name(kind: type) -> str:
+    return {float: "a finite number", int: "an integer", bool: "true or false", str: "a string"}[kind]
+
+
+def _check(owner: str, name: str, kind: type, meta: Mapping[str, Any], value: Any) -> Any:
+    """Return ``value`` converted to ``kind`` or raise a ValidationError naming ``owner.name``."""
+    where = f"{owner}.{name}" if owner else name
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise ValidationError(f"{where}: must be {_type_name(bool)} (got {value!r})")
+        return value
+    if kind is str:
+        if not isinstance(value, str):
+            raise ValidationError(f"{where}: must be {_type_name(str)} (got {value!r})")
+        choices = meta.get("choices")
+        if choices and value not in choices:
+            raise ValidationError(f"{where}: must be one of {', '.join(choices)} (got {value!r})")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValidationError(f"{where}: must be {_type_name(kind)} (got {value!r})")
+    if kind is int:
+        if isinstance(value, float) and not value.is_integer():
+            raise ValidationError(f"{where}: must be an integer (got {value!r})")
+        value = int(value)
+    else:
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValidationError(f"{where}: must be a finite number (got {value!r})")
+    lo, hi = meta.get("lo"), meta.get("hi")
+    if lo is not None and (value < lo or (meta.get("lo_open") and value == lo)):
+        bound = f"> {lo}" if meta.get("lo_open") else f">= {lo}"
+        raise ValidationError(f"{where}: must be {bound} (got {value!r})")
+    if hi is not None and value > hi:
+        raise ValidationError(f"{where}: must be <= {hi} (got {value!r})")
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class Params:
+    """Base of all parameter objects: typed, bounded, immutable, built from mappings."""
+
+    prefix: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        hints = _hints(type(self))
+        owner = self.prefix or type(self).__name__
+        for f in dataclasses.fields(self):
+            value = _check(owner, f.name, hints[f.name], f.metadata, getattr(self, f.name))
+            object.__setattr__(self, f.name, value)
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any] | None, path: str = "") -> Self:
+        """Build from a mapping (a TOML table); unknown keys and bad values name their key path."""
+        data = dict(data or {})
+        names = {f.name for f in dataclasses.fields(cls)}
+        where = path or cls.prefix or cls.__name__
+        for key in data:
+            if key not in names:
+                known = ", ".join(sorted(names))
+                raise ConfigError(f"{where}.{key}: unknown parameter (known: {known})")
+        hints = _hints(cls)
+        fields = {f.name: f for f in dataclasses.fields(cls)}
+        values = {
+            key: _check(where, key, hints[key], fields[key].metadata, value)
+            for key, value in data.items()
+        }
+        try:
+            return cls(**values)
+        except ValidationError as exc:  # cross-field checks in subclasses
+            raise ConfigError(f"{where}: {exc}") from None
+
+    def replace(self, **changes: Any) -> Self:
+        """Return a copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict of the field values (for summaries and saved configs)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+_HINTS: dict[type, dict[str, type]] = {}
+
+
+def _hints(cls: type) -> dict[str, type]:
+    if cls not in _HINTS:
+        hints = typing.get_type_hints(cls)
+        _HINTS[cls] = {f.name: hints[f.name] for f in dataclasses.fields(cls)}
+    return _HINTS[cls]
+
+
+def describe_params(cls: type[Params]) -> list[dict[str, Any]]:
+    """One row per parameter: name, type, default, bounds, choices and doc."""
+    hints = _hints(cls)
+    rows = []
+    for f in dataclasses.fields(cls):
+        meta = f.metadata
+        rows.append(
+            {
+                "name": f.name,
+                "type": hints[f.name].__name__,
+                "default": f.default,
+                "lo": meta.get("lo"),
+                "hi": meta.get("hi"),
+                "choices": list(meta["choices"]) if meta.get("choices") else None,
+                "doc": meta.get("doc", ""),
+            }
+        )
+    return rows

@@ -1,0 +1,58 @@
+"""The thesis's generalisation: drop edgeless nodes and detached fragments (3.3.1, line 31)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from cogarch.maps import PrototypeMap
+from cogarch.params import Params, param
+
+__all__ = ["GeneralisationParams", "ThesisGeneralisation"]
+
+
+@dataclass(frozen=True)
+class GeneralisationParams(Params):
+    """What a motor map forgets besides orphan nodes."""
+
+    prefix = "generalisation"
+
+    drop_fragments: bool = param(
+        True, doc="drop parts of the map disconnected from the active node (motor maps)"
+    )
+    prune_after: int = param(
+        0, lo=0, doc="drop nodes not fired for this many cycles of their map (0: never)"
+    )
+
+
+class ThesisGeneralisation:
+    """Remove orphan nodes, fragments cut off from the active node and, optionally, stale nodes."""
+
+    def __init__(self, params: GeneralisationParams | None = None) -> None:
+        self.params = params or GeneralisationParams()
+
+    def touch(self, pmap: PrototypeMap, node: int, clock: int) -> None:
+        pmap.graph.nodes[node]["fired"] = clock
+
+    def prune(self, pmap: PrototypeMap, active: int, clock: int) -> list[int]:
+        p = self.params
+        removed: list[int] = []
+        if p.prune_after:
+            horizon = clock - p.prune_after
+            stale = [n for n, t in pmap.graph.nodes(data="fired", default=clock) if t < horizon]
+            removed += self._remove(pmap, stale, active)
+        if not removed and pmap.cuts == pmap.graph.graph.get("cuts_seen"):
+            return removed  # orphans and fragments only appear when an edge or node went
+        pmap.graph.graph["cuts_seen"] = pmap.cuts
+        doomed = set(pmap.orphans())
+        if p.drop_fragments and len(pmap) > 1:
+            parts = pmap.components()
+            if len(parts) > 1:
+                doomed.update(n for c in parts if active not in c for n in c)
+        return sorted(removed + self._remove(pmap, doomed, active))
+
+    @staticmethod
+    def _remove(pmap: PrototypeMap, nodes: object, active: int) -> list[int]:
+        gone = [n for n in nodes if n != active]
+        for node in gone:
+            pmap.remove_node(node)
+        return gone
