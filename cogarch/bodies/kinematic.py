@@ -34,6 +34,7 @@ class KinematicBody:
     ``bound`` the body reflects off the walls of a square arena.
     """
 
+    Params = KinematicParams
     cycle_seconds = CYCLE_SECONDS
 
     def __init__(self, params: KinematicParams | None = None) -> None:

@@ -1,0 +1,1 @@
+"""Benchmarks: learning against reference controllers, and simulation speed."""

@@ -1,0 +1,57 @@
+"""Turn a validated agent file into the parts of a run: agent, body, runner."""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Sequence
+from typing import Any
+
+from cogarch.agent import Agent
+from cogarch.config import AgentConfig
+from cogarch.errors import PluginError
+from cogarch.levels.context import HandMadeContexts
+from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.observers import Observer
+from cogarch.rng import RandomStream
+from cogarch.runner import Runner
+
+__all__ = ["BODIES", "build_agent", "build_body", "build_runner"]
+
+BODIES = {
+    "kinematic": "cogarch.bodies.kinematic:KinematicBody",
+    "dart": "cogarch.bodies.dart:DartBody",
+}
+
+
+def build_body(kind: str, params: dict[str, Any]) -> Any:
+    """The body named ``kind`` with its parameters (validated under ``body.<kind>``)."""
+    if kind not in BODIES:
+        raise PluginError(f"body.kind: unknown body {kind!r} (known: {', '.join(sorted(BODIES))})")
+    module, _, attr = BODIES[kind].partition(":")
+    cls = getattr(importlib.import_module(module), attr)
+    return cls(cls.Params.from_mapping(params, f"body.{kind}"))
+
+
+def build_agent(config: AgentConfig, rng: RandomStream, motor: MotorSettings | None = None) -> Agent:
+    """The agent of ``config``: hand-made contexts over motor levels; ``motor`` overrides its settings."""
+    settings = motor or config.motor
+
+    def make_motor(name: str) -> MotorLevel:
+        return MotorLevel(settings, name=name)
+
+    contexts = HandMadeContexts(config.world.contexts(), config.sensor, make_motor)
+    return Agent(contexts, rng)
+
+
+def build_runner(
+    config: AgentConfig,
+    *,
+    seed: int | None = None,
+    observers: Sequence[Observer] = (),
+    body: Any = None,
+) -> Runner:
+    """A ready runner for ``config`` (seed from the file unless given)."""
+    rng = RandomStream(config.run.seed if seed is None else seed)
+    agent = build_agent(config, rng)
+    body = body if body is not None else build_body(config.body, config.body_params)
+    return Runner(agent, body, config.world, rng, observers, config.run.max_cycles)

@@ -1,0 +1,154 @@
+"""Agent files: a TOML document composing levels, body, world and run settings.
+
+``load_config(None)`` gives the embedded thesis default (``cogarch/data/thesis.toml``,
+the same text as ``examples/thesis.toml``). ``--set key.path=value`` overrides are
+applied to the raw document before validation, so they are checked like the file.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from cogarch.errors import ConfigError
+from cogarch.levels.context import ContextParams
+from cogarch.levels.motor import MotorSettings
+from cogarch.params import Params, param
+from cogarch.worlds.arena import Arena
+
+__all__ = ["RunParams", "AgentConfig", "load_config", "load_world", "apply_override", "DEFAULT_SOURCE"]
+
+DEFAULT_SOURCE = "<embedded thesis default>"
+_TOP = {"run", "body", "world", "levels"}
+_LEVELS = {"sensor", "motor"}
+
+
+@dataclass(frozen=True)
+class RunParams(Params):
+    """How long a run goes and which seed drives it."""
+
+    prefix = "run"
+
+    iterations: int = param(50, lo=1, doc="explore + retreat pairs to complete")
+    seed: int = param(0, lo=0, doc="seed of the run's one random generator")
+    max_cycles: int = param(500_000, lo=1, doc="cap on cycles; the run stops unfinished there")
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """A validated agent file: what to build and how long to run it."""
+
+    run: RunParams
+    body: str
+    body_params: dict[str, Any]
+    world: Arena
+    sensor: ContextParams
+    motor: MotorSettings
+    source: str = DEFAULT_SOURCE
+    raw: dict[str, Any] = field(default_factory=dict, repr=False)
+
+
+def default_text() -> str:
+    """The embedded thesis agent file."""
+    return resources.files("cogarch").joinpath("data/thesis.toml").read_text(encoding="utf-8")
+
+
+def _read(path: str | Path | None) -> tuple[dict[str, Any], str]:
+    if path is None:
+        return tomllib.loads(default_text()), DEFAULT_SOURCE
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"{p}: cannot read agent file ({exc.strerror or exc})") from None
+    try:
+        return tomllib.loads(text), str(p)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+
+
+def _parse_value(text: str) -> Any:
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text  # a bare word is a string: --set levels.sensor.prototypes=points
+
+
+def apply_override(raw: dict[str, Any], assignment: str) -> None:
+    """Apply ``a.b.c=value`` (value in TOML syntax, bare words as strings) to ``raw`` in place."""
+    key, sep, text = assignment.partition("=")
+    key = key.strip()
+    if not sep or not key or any(not part for part in key.split(".")):
+        raise ConfigError(f"--set {assignment!r}: must look like key.path=value")
+    *parents, leaf = key.split(".")
+    node = raw
+    for i, part in enumerate(parents):
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise ConfigError(f"--set {assignment!r}: {'.'.join(parents[: i + 1])} is not a table")
+        node = child
+    node[leaf] = _parse_value(text.strip())
+
+
+def _table(raw: Mapping[str, Any], key: str, path: str) -> dict[str, Any]:
+    value = raw.get(key, {})
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"{path}: must be a table (got {value!r})")
+    return dict(value)
+
+
+def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConfig:
+    """Validate a raw agent document; errors carry the key path of the bad value."""
+    for key in raw:
+        if key not in _TOP:
+            raise ConfigError(f"{key}: unknown section (known: {', '.join(sorted(_TOP))})")
+    levels = _table(raw, "levels", "levels")
+    for key in levels:
+        if key not in _LEVELS:
+            raise ConfigError(f"levels.{key}: unknown level (known: {', '.join(sorted(_LEVELS))})")
+    body = _table(raw, "body", "body")
+    kind = body.pop("kind", "dart")
+    if not isinstance(kind, str):
+        raise ConfigError(f"body.kind: must be a string (got {kind!r})")
+    for key, value in body.items():
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"body.{key}: must be a table of {key} body parameters (got {value!r})")
+    return AgentConfig(
+        run=RunParams.from_mapping(_table(raw, "run", "run"), "run"),
+        body=kind,
+        body_params=dict(body.get(kind, {})),
+        world=Arena.from_mapping(_table(raw, "world", "world"), "world"),
+        sensor=ContextParams.from_mapping(_table(levels, "sensor", "levels.sensor"), "levels.sensor"),
+        motor=MotorSettings.from_mapping(_table(levels, "motor", "levels.motor"), "levels.motor"),
+        source=source,
+        raw=raw,
+    )
+
+
+def load_config(
+    path: str | Path | None = None,
+    overrides: Sequence[str] = (),
+    *,
+    world: str | Path | None = None,
+) -> AgentConfig:
+    """Read an agent file (or the embedded default), apply overrides and validate it all."""
+    raw, source = _read(path)
+    raw = copy.deepcopy(raw)
+    if world is not None:
+        raw["world"] = load_world(world)
+    for assignment in overrides:
+        apply_override(raw, assignment)
+    return build_config(raw, source)
+
+
+def load_world(path: str | Path) -> dict[str, Any]:
+    """The ``[world]`` table of a TOML file (a world file or a whole agent file)."""
+    raw, source = _read(path)
+    table = raw.get("world", raw)
+    Arena.from_mapping(table, f"{source}: world")
+    return dict(table)

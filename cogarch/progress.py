@@ -1,0 +1,44 @@
+"""A progress bar observer: iterations done, cycles per second and motor map size, on stderr."""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import TYPE_CHECKING
+
+from cogarch.observers import Observer
+
+if TYPE_CHECKING:
+    from cogarch.runner import IterationRecord, Runner, RunResult
+
+__all__ = ["ProgressBar"]
+
+
+class ProgressBar(Observer):
+    """Redraws one status line on each iteration; silent when stderr is not a terminal."""
+
+    def __init__(self, iterations: int, stream=None) -> None:  # noqa: ANN001
+        self.iterations = iterations
+        self.stream = stream or sys.stderr
+        self._t0 = 0.0
+
+    def on_start(self, runner: Runner) -> None:
+        self._t0 = time.perf_counter()
+
+    def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
+        if not self.stream.isatty():
+            return
+        done = record.iteration
+        width = 30
+        filled = int(width * done / self.iterations)
+        rate = runner.cycle / max(time.perf_counter() - self._t0, 1e-9)
+        self.stream.write(
+            f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{self.iterations} iterations, "
+            f"{runner.cycle} cycles, {rate:,.0f} cycles/s, {record.motor_nodes} motor nodes"
+        )
+        self.stream.flush()
+
+    def on_end(self, runner: Runner, result: RunResult) -> None:
+        if self.stream.isatty():
+            self.stream.write("\n")
+            self.stream.flush()
