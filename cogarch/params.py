@@ -86,9 +86,11 @@ class Params:
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any] | None, path: str = "") -> Self:
         """Build from a mapping (a TOML table); unknown keys and bad values name their key path."""
+        where = path or cls.prefix or cls.__name__
+        if data is not None and not isinstance(data, Mapping):
+            raise ConfigError(f"{where}: must be a table of parameters (got {data!r})")
         data = dict(data or {})
         names = {f.name for f in dataclasses.fields(cls)}
-        where = path or cls.prefix or cls.__name__
         for key in data:
             if key not in names:
                 known = ", ".join(sorted(names))
