@@ -167,6 +167,9 @@ class PrototypeMap:
         """
         if u == v:
             raise ValidationError(f"{self.name}: no self-loop transitions (node {u})")
+        if u not in self._row or v not in self._row:
+            missing = u if u not in self._row else v
+            raise ValidationError(f"{self.name}: transition {u} -> {v}: no node {missing}")
         p = self.edge_params
         succ = self.graph.succ
         if v in succ[u]:
