@@ -53,6 +53,16 @@ class Agent:
             self._motor = motor
         return motor.step(delta, evaluation, self.rng)
 
+    @property
+    def active_context(self) -> Context | None:
+        """The context that ran the last cycle (None before the first)."""
+        return self._context
+
+    @property
+    def active_motor(self) -> MotorLevel | None:
+        """The motor level that ran the last cycle (None before the first)."""
+        return self._motor
+
     def motor_levels(self) -> list[MotorLevel]:
         """Every motor level of every context."""
         return [m for c in self.contexts.contexts.values() for m in c.motor_levels()]
