@@ -1,0 +1,62 @@
+"""Reference controllers for the learning benchmark: a random floor and a hand-made oracle."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from cogarch.agent import Feedback
+from cogarch.bodies.base import Body
+from cogarch.rng import RandomStream
+from cogarch.worlds.arena import Arena
+
+__all__ = ["RandomController", "OracleController"]
+
+
+class RandomController:
+    """Random wheel commands, uniform in [-1, 1]^2, each held for ``hold`` cycles: the floor."""
+
+    def __init__(self, rng: RandomStream, hold: int = 20) -> None:
+        self.rng = rng
+        self.hold = hold
+        self._left = 0
+        self._motor = [0.0, 0.0]
+
+    def step(self, sensor: Sequence[float], feedback: Feedback) -> list[float]:
+        if self._left == 0:
+            self._motor = [self.rng.uniform() * 2.0 - 1.0, self.rng.uniform() * 2.0 - 1.0]
+            self._left = self.hold
+        self._left -= 1
+        return self._motor
+
+
+class OracleController:
+    """Steers up the extrapolated evaluation's gradient, knowing its heading: no learning.
+
+    It uses what the agent does not have (the body's heading and the analytic
+    gradient of XI) and shows how close to the straight-line limit driving can get.
+    """
+
+    def __init__(self, arena: Arena, body: Body, gain: float = 2.0) -> None:
+        self.contexts = arena.contexts()
+        self.body = body
+        self.gain = gain
+
+    def step(self, sensor: Sequence[float], feedback: Feedback) -> list[float]:
+        points, values = self.contexts[feedback.task]
+        gx = gy = 0.0
+        x, y = sensor[0], sensor[1]
+        for (px, py), value in zip(points, values, strict=True):
+            dx, dy = x - px, y - py
+            d = math.hypot(dx, dy)
+            if d > 1e-9:
+                k = -value / (d * (1.0 + d) ** 2)  # d/dx of value / (1 + d)
+                gx += k * dx
+                gy += k * dy
+        heading = self.body.pose.heading
+        error = math.remainder(math.atan2(gy, gx) - heading, math.tau)
+        turn = max(-1.0, min(1.0, self.gain * error))
+        forward = max(0.0, math.cos(error))
+        left, right = forward - turn, forward + turn
+        scale = max(1.0, abs(left), abs(right))
+        return [left / scale, right / scale]

@@ -1,0 +1,168 @@
+"""``cogarch bench learning``: the agent beside reference controllers on the same world and seeds."""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from cogarch.bench.baselines import OracleController, RandomController
+from cogarch.build import build_agent, build_body
+from cogarch.config import AgentConfig
+from cogarch.errors import ValidationError
+from cogarch.rng import RandomStream
+from cogarch.runner import RunResult, Runner
+from cogarch.session import prepare_config
+
+__all__ = ["BASELINES", "THESIS_TABLE3", "learning_benchmark", "figures", "text_report"]
+
+THESIS_TABLE3 = {"first_iteration_mean": 6117, "first10_median": 1411, "last10_median": 374}
+"""The thesis's Table 3 (5 runs x 50 iterations in Simbad)."""
+
+BASELINES = ("random", "frozen", "oracle")
+
+
+def _controller(kind: str, config: AgentConfig, rng: RandomStream, body: Any) -> Any:
+    if kind == "agent":
+        return build_agent(config, rng)
+    if kind == "frozen":
+        return build_agent(config, rng, config.motor.frozen())
+    if kind == "random":
+        return RandomController(rng)
+    if kind == "oracle":
+        return OracleController(config.world, body)
+    raise ValidationError(f"--baselines: unknown controller {kind!r} (known: {', '.join(BASELINES)})")
+
+
+def run_controller(kind: str, config: AgentConfig, seed: int, iterations: int) -> RunResult:
+    """One seed of one controller on ``config``'s world and body."""
+    rng = RandomStream(seed)
+    body = build_body(config.body, config.body_params)
+    controller = _controller(kind, config, rng, body)
+    return Runner(controller, body, config.world, rng, max_cycles=config.run.max_cycles).run(iterations)
+
+
+def _median(values: Sequence[float]) -> float | None:
+    return float(statistics.median(values)) if values else None
+
+
+def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
+    """The benchmark's figures over seeds (see docs/results.md for their definitions)."""
+    last = slice(max(0, iterations - 10), iterations)
+    late = slice(max(0, iterations - 25), iterations)
+    runs, effs, totals, first, final, spikes, green = [], [], [], [], [], [], []
+    for r in results:
+        cycles = [it.cycles for it in r.iterations]
+        optimal = [it.optimal_cycles for it in r.iterations]
+        runs.append({
+            "seed": r.seed,
+            "completed": r.completed,
+            "iterations": len(cycles),
+            "cycles": cycles,
+            "optimal": [round(o, 2) for o in optimal],
+            "total_cycles": r.cycles,
+            "motor_nodes": r.iterations[-1].motor_nodes if r.iterations else 0,
+            "wall_s": round(r.wall_s, 3),
+        })
+        first += cycles[:10]
+        tail = r.iterations[last]
+        final += [it.cycles for it in tail]
+        spikes += cycles[late]
+        green += [it.target_value > 0 for it in tail]
+        done = len(tail) == last.stop - last.start
+        effs.append(sum(optimal[last]) / sum(it.cycles for it in tail) if done else 0.0)
+        totals.append(sum(optimal) / r.cycles if r.cycles else 0.0)
+    f10, l10 = _median(first), _median(final)
+    wall = sum(r.wall_s for r in results)
+    return {
+        "runs": runs,
+        "seeds_completed": sum(r.completed for r in results),
+        "iteration1_median": _median([run["cycles"][0] for run in runs if run["cycles"]]),
+        "first10_median": f10,
+        "last10_median": l10,
+        "learning_ratio": round(f10 / l10, 3) if f10 and l10 else None,
+        "path_efficiency_last10": round(statistics.median(effs), 4),
+        "spike_ratio": round(max(spikes) / statistics.median(spikes), 2) if spikes else None,
+        "green_fraction_last10": round(sum(green) / len(green), 3) if green else 0.0,
+        "total_efficiency": round(statistics.median(totals), 5),
+        "motor_nodes_median": _median([run["motor_nodes"] for run in runs]),
+        "cycles_per_s": round(sum(r.cycles for r in results) / wall) if wall else None,
+    }
+
+
+def learning_benchmark(
+    agent_file: str | Path | None = None,
+    *,
+    body: str | None = None,
+    overrides: Sequence[str] = (),
+    seeds: int = 5,
+    iterations: int = 50,
+    world: str | Path | None = None,
+    baselines: Sequence[str] = BASELINES,
+    max_cycles: int | None = None,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Run the agent and each baseline on seeds ``0..seeds-1``; return one report dict."""
+    config = prepare_config(
+        agent_file, body=body, overrides=overrides, world=world, max_cycles=max_cycles
+    )
+    for kind in baselines:
+        if kind not in BASELINES:
+            raise ValidationError(
+                f"--baselines: unknown controller {kind!r} (known: {', '.join(BASELINES)})"
+            )
+    started = time.perf_counter()
+
+    def run_all(kind: str) -> dict[str, Any]:
+        results = []
+        for seed in range(seeds):
+            results.append(run_controller(kind, config, seed, iterations))
+            _say(progress, f"{kind} seed {seed}: {len(results[-1].iterations)} iterations, "
+                           f"{results[-1].cycles} cycles")
+        return figures(results, iterations)
+
+    report = {
+        "source": config.source,
+        "body": config.body,
+        "seeds": seeds,
+        "iterations": iterations,
+        "max_cycles": config.run.max_cycles,
+        **run_all("agent"),
+        "baselines": {kind: run_all(kind) for kind in baselines},
+        "thesis_table3": THESIS_TABLE3,
+    }
+    report["wall_s"] = round(time.perf_counter() - started, 1)
+    return report
+
+
+def _say(progress: bool, text: str) -> None:
+    if progress:
+        print(text, file=sys.stderr, flush=True)
+
+
+def text_report(report: dict[str, Any]) -> str:
+    """A short table of the headline figures, agent and baselines."""
+    keys = ("seeds_completed", "iteration1_median", "first10_median", "last10_median",
+            "learning_ratio", "path_efficiency_last10", "total_efficiency", "spike_ratio",
+            "green_fraction_last10", "motor_nodes_median", "cycles_per_s")
+    columns = {"agent": report, **report["baselines"]}
+    lines = [f"{report['source']}, body {report['body']}, {report['seeds']} seeds x "
+             f"{report['iterations']} iterations ({report['wall_s']} s)"]
+    lines.append(f"{'':24s}" + "".join(f"{name:>12s}" for name in columns))
+    for key in keys:
+        lines.append(f"{key:24s}" + "".join(f"{_fmt(c.get(key)):>12s}" for c in columns.values()))
+    t = report["thesis_table3"]
+    lines.append(f"thesis Table 3: first iteration mean {t['first_iteration_mean']}, "
+                 f"median 1-10 {t['first10_median']}, median 41-50 {t['last10_median']}")
+    return "\n".join(lines)
+
+
+def _fmt(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
