@@ -2,38 +2,31 @@
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Sequence
 from typing import Any
 
 from cogarch.agent import Agent
 from cogarch.config import AgentConfig
-from cogarch.errors import PluginError
 from cogarch.levels.context import HandMadeContexts
 from cogarch.levels.motor import MotorLevel, MotorSettings
 from cogarch.observers import Observer
+from cogarch.plugins import registry
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner
 
-__all__ = ["BODIES", "build_agent", "build_body", "build_runner"]
-
-BODIES = {
-    "kinematic": "cogarch.bodies.kinematic:KinematicBody",
-    "dart": "cogarch.bodies.dart:DartBody",
-}
+__all__ = ["build_agent", "build_body", "build_runner"]
 
 
 def build_body(kind: str, params: dict[str, Any]) -> Any:
-    """The body named ``kind`` with its parameters (validated under ``body.<kind>``)."""
-    if kind not in BODIES:
-        raise PluginError(f"body.kind: unknown body {kind!r} (known: {', '.join(sorted(BODIES))})")
-    module, _, attr = BODIES[kind].partition(":")
-    cls = getattr(importlib.import_module(module), attr)
-    return cls(cls.Params.from_mapping(params, f"body.{kind}"))
+    """The registered body ``kind`` with its parameters (validated under ``body.<kind>``)."""
+    registry().spec("body", kind, where="body.kind")
+    return registry().build("body", kind, params, where=f"body.{kind}")
 
 
-def build_agent(config: AgentConfig, rng: RandomStream, motor: MotorSettings | None = None) -> Agent:
-    """The agent of ``config``: hand-made contexts over motor levels; ``motor`` overrides its settings."""
+def build_agent(
+    config: AgentConfig, rng: RandomStream, motor: MotorSettings | None = None
+) -> Agent:
+    """The agent of ``config``: hand-made contexts over motor levels (``motor`` overrides)."""
     settings = motor or config.motor
 
     def make_motor(name: str) -> MotorLevel:

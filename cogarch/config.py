@@ -19,11 +19,22 @@ from cogarch.errors import ConfigError
 from cogarch.levels.context import ContextParams
 from cogarch.levels.motor import MotorSettings
 from cogarch.params import Params, param
+from cogarch.plugins import registry
 from cogarch.worlds.arena import Arena
 
-__all__ = ["RunParams", "AgentConfig", "load_config", "load_world", "apply_override", "DEFAULT_SOURCE"]
+__all__ = [
+    "DEFAULT_SOURCE",
+    "DEFAULT_WORLD",
+    "AgentConfig",
+    "RunParams",
+    "apply_override",
+    "build_world",
+    "load_config",
+    "load_world",
+]
 
 DEFAULT_SOURCE = "<embedded thesis default>"
+DEFAULT_WORLD = "arena"
 _TOP = {"run", "body", "world", "levels"}
 _LEVELS = {"sensor", "motor"}
 
@@ -117,13 +128,17 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
         raise ConfigError(f"body.kind: must be a string (got {kind!r})")
     for key, value in body.items():
         if not isinstance(value, Mapping):
-            raise ConfigError(f"body.{key}: must be a table of {key} body parameters (got {value!r})")
+            raise ConfigError(
+                f"body.{key}: must be a table of {key} body parameters (got {value!r})"
+            )
     return AgentConfig(
         run=RunParams.from_mapping(_table(raw, "run", "run"), "run"),
         body=kind,
         body_params=dict(body.get(kind, {})),
-        world=Arena.from_mapping(_table(raw, "world", "world"), "world"),
-        sensor=ContextParams.from_mapping(_table(levels, "sensor", "levels.sensor"), "levels.sensor"),
+        world=build_world(_table(raw, "world", "world"), "world"),
+        sensor=ContextParams.from_mapping(
+            _table(levels, "sensor", "levels.sensor"), "levels.sensor"
+        ),
         motor=MotorSettings.from_mapping(_table(levels, "motor", "levels.motor"), "levels.motor"),
         source=source,
         raw=raw,
@@ -150,5 +165,17 @@ def load_world(path: str | Path) -> dict[str, Any]:
     """The ``[world]`` table of a TOML file (a world file or a whole agent file)."""
     raw, source = _read(path)
     table = raw.get("world", raw)
-    Arena.from_mapping(table, f"{source}: world")
+    build_world(table, f"{source}: world")
     return dict(table)
+
+
+def build_world(table: Mapping[str, Any], path: str = "world") -> Arena:
+    """The world named by ``table["kind"]`` (default ``arena``) built from the rest of the table."""
+    if not isinstance(table, Mapping):
+        raise ConfigError(f"{path}: must be a table (got {table!r})")
+    table = dict(table)
+    kind = table.pop("kind", DEFAULT_WORLD)
+    if not isinstance(kind, str):
+        raise ConfigError(f"{path}.kind: must be a string (got {kind!r})")
+    registry().spec("world", kind, where=f"{path}.kind")
+    return registry().build("world", kind, table, where=path)

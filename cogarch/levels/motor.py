@@ -6,17 +6,22 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from cogarch.errors import ConfigError
 from cogarch.evaluation import GradientParams, GradientSmoother
 from cogarch.exploration import ExplorationParams, randomise
 from cogarch.maps import EdgeParams, PrototypeMap
 from cogarch.optimise import optimise
 from cogarch.params import Params, param
+from cogarch.plugins import registry
 from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation, Specialisation
-from cogarch.rules.generalisation import GeneralisationParams, ThesisGeneralisation
-from cogarch.rules.specialisation import SpecialisationParams, ThesisSpecialisation
+from cogarch.rules.generalisation import GeneralisationParams
+from cogarch.rules.specialisation import SpecialisationParams
 
-__all__ = ["MotorParams", "MotorSettings", "MotorLevel"]
+__all__ = ["DEFAULT_RULE", "MotorLevel", "MotorParams", "MotorSettings"]
+
+DEFAULT_RULE = "thesis"
+"""The rule of a ``[levels.motor.specialisation]`` (or generalisation) table without ``rule``."""
 
 
 @dataclass(frozen=True)
@@ -42,37 +47,69 @@ class MotorParams(Params):
 
 @dataclass(frozen=True)
 class MotorSettings:
-    """Everything a motor level is built from: its own constants and its parts'."""
+    """Everything a motor level is built from: its own constants and its parts'.
+
+    ``specialisation`` and ``generalisation`` hold the parameters of the rules
+    named by ``specialisation_rule`` and ``generalisation_rule`` (registry ids).
+    """
 
     motor: MotorParams = field(default_factory=MotorParams)
     gradient: GradientParams = field(default_factory=GradientParams)
     exploration: ExplorationParams = field(default_factory=ExplorationParams)
     edges: EdgeParams = field(default_factory=EdgeParams)
-    specialisation: SpecialisationParams = field(default_factory=SpecialisationParams)
-    generalisation: GeneralisationParams = field(default_factory=GeneralisationParams)
+    specialisation: Params = field(default_factory=SpecialisationParams)
+    generalisation: Params = field(default_factory=GeneralisationParams)
+    specialisation_rule: str = DEFAULT_RULE
+    generalisation_rule: str = DEFAULT_RULE
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any] | None, path: str = "motor") -> MotorSettings:
-        """Build from a table whose sub-tables name the parts: ``[motor.gradient]`` etc."""
+        """Build from a table whose sub-tables name the parts: ``[motor.gradient]`` etc.
+
+        A rule table may name its rule (``rule = "gwr"``, default ``thesis``) beside
+        that rule's own parameters, which are validated by the rule's parameter class.
+        """
         data = dict(data or {})
-        parts = {
-            "gradient": GradientParams,
-            "exploration": ExplorationParams,
-            "edges": EdgeParams,
-            "specialisation": SpecialisationParams,
-            "generalisation": GeneralisationParams,
-        }
-        built = {
+        parts = {"gradient": GradientParams, "exploration": ExplorationParams, "edges": EdgeParams}
+        built: dict[str, Any] = {
             name: kind.from_mapping(data.pop(name, None), f"{path}.{name}")
             for name, kind in parts.items()
         }
+        for role in ("specialisation", "generalisation"):
+            table = data.pop(role, None)
+            where = f"{path}.{role}"
+            if table is not None and not isinstance(table, Mapping):
+                raise ConfigError(f"{where}: must be a table of parameters (got {table!r})")
+            table = dict(table or {})
+            rule = table.pop("rule", DEFAULT_RULE)
+            if not isinstance(rule, str):
+                raise ConfigError(f"{where}.rule: must be a string (got {rule!r})")
+            kind = registry().params_class(role, rule, where=f"{where}.rule")
+            built[role] = kind.from_mapping(table, where)
+            built[f"{role}_rule"] = rule
         return cls(motor=MotorParams.from_mapping(data, path), **built)
+
+    def make_specialisation(self) -> Specialisation:
+        """A new specialisation rule object: ``specialisation_rule`` with its parameters."""
+        return registry().build(
+            "specialisation", self.specialisation_rule, self.specialisation,
+            where="levels.motor.specialisation",
+        )
+
+    def make_generalisation(self) -> Generalisation:
+        """A new generalisation rule object: ``generalisation_rule`` with its parameters."""
+        return registry().build(
+            "generalisation", self.generalisation_rule, self.generalisation,
+            where="levels.motor.generalisation",
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """Nested plain dict, the shape ``from_mapping`` reads."""
         out: dict[str, Any] = self.motor.to_dict()
-        for name in ("gradient", "exploration", "edges", "specialisation", "generalisation"):
+        for name in ("gradient", "exploration", "edges"):
             out[name] = getattr(self, name).to_dict()
+        out["specialisation"] = {"rule": self.specialisation_rule, **self.specialisation.to_dict()}
+        out["generalisation"] = {"rule": self.generalisation_rule, **self.generalisation.to_dict()}
         return out
 
 
@@ -95,8 +132,8 @@ class MotorLevel:
         self.settings = settings
         self.params = settings.motor
         self.map = PrototypeMap(self.params.dim, settings.edges, name=name)
-        self.specialisation = specialisation or ThesisSpecialisation(settings.specialisation)
-        self.generalisation = generalisation or ThesisGeneralisation(settings.generalisation)
+        self.specialisation = specialisation or settings.make_specialisation()
+        self.generalisation = generalisation or settings.make_generalisation()
         self.smoother = GradientSmoother(settings.gradient)
         zero = [0.0] * self.params.dim
         self.active = self.map.add_node(zero)

@@ -7,7 +7,7 @@ from typing import Protocol, runtime_checkable
 
 from cogarch.maps import PrototypeMap
 
-__all__ = ["Specialisation", "Generalisation"]
+__all__ = ["Activation", "Generalisation", "Specialisation"]
 
 
 @runtime_checkable
@@ -31,9 +31,18 @@ class Generalisation(Protocol):
     """Removes what the map no longer needs, never the active node."""
 
     def prune(self, pmap: PrototypeMap, active: int, clock: int) -> list[int]:
-        """Remove nodes (never ``active``) and return their ids; ``clock`` counts the map's cycles."""
+        """Remove nodes (never ``active``) and return their ids; ``clock`` counts map cycles."""
         ...
 
     def touch(self, pmap: PrototypeMap, node: int, clock: int) -> None:
         """Record that ``node`` fired at ``clock``."""
+        ...
+
+
+@runtime_checkable
+class Activation(Protocol):
+    """Picks the node of a map that fires for an input vector."""
+
+    def fire(self, pmap: PrototypeMap, x: Sequence[float]) -> int:
+        """Return the id of the firing node of the non-empty ``pmap`` for ``x``."""
         ...

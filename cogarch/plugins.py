@@ -1,0 +1,534 @@
+"""The component registry: discover entry points, load them on demand, validate, build.
+
+Every replaceable part of cogarch (bodies, worlds, map rules, levels, observers,
+CLI commands, ...) is a *component* published under the entry-point group
+``cogarch.<kind>``; cogarch's own components are registered through the same
+groups in its ``pyproject.toml``. The three steps stay apart:
+
+- discovery reads installed distributions' metadata and imports nothing;
+- loading imports one component's ``module:attr`` when it is first used, and a
+  failure (import error, a module instead of a callable, a missing method) marks
+  that component broken instead of raising from the listing;
+- building validates the component's parameters and calls its factory, turning
+  any exception or a result of the wrong shape into a :class:`PluginError`.
+
+A name claimed by two distributions is refused: cogarch's own component keeps
+it, otherwise neither is usable until ``COGARCH_PREFER=kind:name=distribution``
+(comma-separated for several) says which one wins.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import importlib.metadata as metadata
+import os
+import re
+import types
+import typing
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from cogarch.errors import CogarchError, ConfigError, PluginError
+from cogarch.params import Params, describe_params
+
+__all__ = [
+    "HOST",
+    "KINDS",
+    "PREFER_ENV",
+    "ComponentSpec",
+    "Kind",
+    "NoParams",
+    "Registry",
+    "describe_component",
+    "parse_prefer",
+    "registry",
+    "reset_registry",
+    "suggest",
+]
+
+HOST = "cogarch"
+"""The distribution whose components keep a name that a plugin also claims."""
+
+PREFER_ENV = "COGARCH_PREFER"
+"""Environment variable choosing the winner of a duplicate name: ``kind:name=distribution``."""
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A component kind: its entry-point group, what a loaded object must offer, how it is built.
+
+    ``style`` is ``"class"`` (a factory called with the parameter object, or with
+    nothing when the component has no parameters), ``"function"`` (used as it is)
+    or ``"object"`` (an instance, used as it is). ``members`` must exist on the
+    loaded object and on what the factory builds; ``built_members`` only on the latter.
+    ``smoke`` kinds are built with default parameters when the registry is validated.
+    A ``table_factory`` names a class method called with the raw parameter table and
+    its key path instead (worlds validate their own tables).
+    """
+
+    name: str
+    doc: str
+    style: str = "class"
+    members: tuple[str, ...] = ()
+    built_members: tuple[str, ...] = ()
+    family: str = ""
+    smoke: bool = False
+    table_factory: str = ""
+
+    @property
+    def group(self) -> str:
+        """The entry-point group of this kind."""
+        return f"cogarch.{self.name}"
+
+
+_OBSERVER = ("on_start", "on_cycle", "on_phase", "on_iteration", "on_end")
+
+KINDS: dict[str, Kind] = {
+    k.name: k
+    for k in (
+        Kind("level", "a level of the agent: a prototype map and the rules working on it"),
+        Kind(
+            "specialisation",
+            "map rule that picks or grows the next node: successor(pmap, active, probe)",
+            members=("successor",),
+            family="rule",
+            smoke=True,
+        ),
+        Kind(
+            "generalisation",
+            "map rule that removes nodes: prune(pmap, active, clock), touch(pmap, node, clock)",
+            members=("prune", "touch"),
+            family="rule",
+            smoke=True,
+        ),
+        Kind(
+            "activation",
+            "map rule that picks the firing node for an input: fire(pmap, x)",
+            members=("fire",),
+            family="rule",
+            smoke=True,
+        ),
+        Kind("evaluation", "function scoring a sensor vector from evaluated points", "function"),
+        Kind("exploration", "function adding noise growing as evaluation falls", "function"),
+        Kind("optimiser", "function moving a stored prototype given the executed one", "function"),
+        Kind(
+            "body",
+            "a body: reset(seed, pose), apply(motor), sense(), pose, max_step",
+            members=("reset", "apply", "sense", "pose"),
+            built_members=("max_step",),
+        ),
+        Kind(
+            "world",
+            "an arena built from the [world] table: home, targets, radius, contexts, ...",
+            members=("from_mapping", "contexts", "optimal_cycles"),
+            built_members=("home", "targets", "radius"),
+            table_factory="from_mapping",
+        ),
+        Kind(
+            "observer",
+            "told by the runner what happens (recorders, viewers, checkpointers)",
+            members=_OBSERVER,
+        ),
+        Kind("command", "a click command added to the cogarch CLI", "object", ("name", "main")),
+    )
+}
+
+
+@dataclass(frozen=True)
+class ComponentSpec:
+    """One registered component; ``params``, ``doc`` and ``loaded`` are filled in on load.
+
+    ``status`` is ``"ok"``, ``"broken"`` (``error`` says why) or ``"shadowed"``
+    (another distribution's component of the same name was preferred).
+    """
+
+    id: str
+    kind: str
+    entry_point: str
+    distribution: str
+    version: str
+    params: type | None = None
+    doc: str = ""
+    status: str = "ok"
+    error: str | None = None
+    loaded: bool = False
+
+    @property
+    def qualified(self) -> str:
+        """``kind:id``, unique over all kinds."""
+        return f"{self.kind}:{self.id}"
+
+    @property
+    def origin(self) -> str:
+        """Where it comes from: distribution, version and entry point."""
+        return f"{self.distribution} {self.version} ({self.entry_point})"
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready fields (``params`` as the class's dotted name)."""
+        out = dataclasses.asdict(self)
+        out["params"] = _qualname(self.params) if self.params else None
+        return out
+
+
+@dataclass(frozen=True)
+class NoParams(Params):
+    """The parameter object of a component that takes no parameters."""
+
+
+def _qualname(cls: type) -> str:
+    return f"{cls.__module__}.{cls.__qualname__}"
+
+
+def parse_prefer(text: str) -> dict[tuple[str, str], str]:
+    """Read ``kind:name=dist,kind:name=dist`` into ``{(kind, name): dist}``."""
+    out: dict[tuple[str, str], str] = {}
+    for item in filter(None, (part.strip() for part in text.split(","))):
+        key, sep, dist = item.partition("=")
+        kind, colon, name = key.strip().partition(":")
+        if not sep or not colon or not kind or not name or not dist.strip():
+            raise ConfigError(f"{PREFER_ENV}: {item!r} must look like kind:name=distribution")
+        out[(kind, name.strip())] = dist.strip()
+    return out
+
+
+def _norm(dist: str) -> str:
+    return re.sub(r"[-_.]+", "-", dist).lower()
+
+
+def suggest(name: str, known: Iterable[str]) -> str:
+    """``"; did you mean 'x'?"`` for the closest known name, or nothing."""
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+class Registry:
+    """Components of the given distributions (default: every installed one), by kind and id.
+
+    Creating a registry only reads metadata; :meth:`load` imports one component,
+    :meth:`validate` loads them all, each guarded so that one broken plugin
+    never stops the others.
+    """
+
+    def __init__(
+        self,
+        distributions: Iterable[metadata.Distribution] | None = None,
+        *,
+        prefer: Mapping[tuple[str, str], str] | None = None,
+        kinds: Mapping[str, Kind] = KINDS,
+    ) -> None:
+        self.kinds = dict(kinds)
+        env = os.environ.get(PREFER_ENV, "")
+        self.prefer = dict(parse_prefer(env) if prefer is None else prefer)
+        self._specs: dict[tuple[str, str], ComponentSpec] = {}
+        self._extra: list[ComponentSpec] = []  # refused duplicates and unknown groups
+        self._objects: dict[tuple[str, str], Any] = {}
+        self._discover(metadata.distributions() if distributions is None else distributions)
+
+    # -- discovery: metadata only ------------------------------------------------
+    def _discover(self, distributions: Iterable[metadata.Distribution]) -> None:
+        claims: dict[tuple[str, str], list[ComponentSpec]] = {}
+        seen: set[str] = set()
+        for dist in distributions:
+            dname = dist.metadata["Name"] or "?"
+            if _norm(dname) in seen:  # the same distribution twice on the path: the first wins
+                continue
+            seen.add(_norm(dname))
+            for ep in dist.entry_points:
+                if not ep.group.startswith("cogarch."):
+                    continue
+                kind = ep.group.removeprefix("cogarch.")
+                spec = ComponentSpec(ep.name, kind, ep.value, dname, dist.version or "?")
+                if kind not in self.kinds:
+                    hint = suggest(kind, self.kinds)
+                    self._extra.append(
+                        dataclasses.replace(
+                            spec,
+                            status="broken",
+                            error=f"unknown component kind {kind!r} (group {ep.group}){hint}",
+                        )
+                    )
+                    continue
+                claims.setdefault((kind, ep.name), []).append(spec)
+        for key, specs in claims.items():
+            winner, losers = self._settle(key, specs)
+            if winner is not None:
+                self._specs[key] = winner
+            self._extra.extend(losers)
+
+    def _settle(
+        self, key: tuple[str, str], specs: list[ComponentSpec]
+    ) -> tuple[ComponentSpec | None, list[ComponentSpec]]:
+        """Pick the spec that owns ``kind:name`` among its claimants; mark the others."""
+        if len(specs) == 1:
+            return specs[0], []
+        kind, name = key
+        how = f"set {PREFER_ENV}={kind}:{name}=<distribution> to choose"
+        wanted = self.prefer.get(key)
+        chosen = [s for s in specs if wanted and _norm(s.distribution) == _norm(wanted)]
+        if len(chosen) == 1:
+            winner = chosen[0]
+            return winner, [
+                dataclasses.replace(
+                    s, status="shadowed", error=f"{PREFER_ENV} prefers {winner.origin}"
+                )
+                for s in specs
+                if s is not winner
+            ]
+        host = [s for s in specs if _norm(s.distribution) == HOST]
+        if len(host) == 1:
+            winner = host[0]
+            return winner, [
+                dataclasses.replace(
+                    s,
+                    status="broken",
+                    error=f"duplicate name: {HOST} already provides {kind} {name!r} "
+                    f"({winner.entry_point}); refused ({how})",
+                )
+                for s in specs
+                if s is not winner
+            ]
+        broken = []
+        for s in specs:
+            others = ", ".join(o.origin for o in specs if o is not s)
+            broken.append(
+                dataclasses.replace(
+                    s,
+                    status="broken",
+                    error=f"duplicate name: {kind} {name!r} is also provided by {others}; "
+                    f"refused ({how})",
+                )
+            )
+        return None, broken
+
+    # -- queries ------------------------------------------------------------------
+    def specs(self, kind: str | None = None) -> list[ComponentSpec]:
+        """Every component (broken and shadowed ones included), sorted by kind then id."""
+        order = {k: i for i, k in enumerate(self.kinds)}
+        every = [*self._specs.values(), *self._extra]
+        if kind is not None:
+            every = [s for s in every if s.kind == kind]
+        return sorted(every, key=lambda s: (order.get(s.kind, len(order)), s.kind, s.id, s.status))
+
+    def names(self, kind: str) -> list[str]:
+        """Ids of ``kind`` that own their name (possibly not loaded yet)."""
+        return sorted(name for k, name in self._specs if k == kind)
+
+    def spec(self, kind: str, name: str, *, where: str = "") -> ComponentSpec:
+        """The spec of ``kind:name``; an unknown name answers with the closest known one."""
+        self._check_kind(kind)
+        key = (kind, name)
+        if key in self._specs:
+            return self._specs[key]
+        refused = [s for s in self._extra if s.kind == kind and s.id == name]
+        if refused:
+            raise PluginError(f"{where or kind}: {kind} {name!r} is unusable: {refused[0].error}")
+        known = self.names(kind)
+        raise PluginError(
+            f"{where or kind}: unknown {kind} {name!r}{suggest(name, known)} "
+            f"(known: {', '.join(known) or 'none'})"
+        )
+
+    def find(self, ident: str) -> ComponentSpec:
+        """The spec of ``kind:name`` or of a bare ``name`` that only one kind uses."""
+        if ":" in ident:
+            kind, _, name = ident.partition(":")
+            return self.spec(kind, name)
+        hits = [s for s in self.specs() if s.id == ident and s.status != "shadowed"]
+        owners = [s for s in hits if (s.kind, s.id) in self._specs]
+        if len(owners) == 1:
+            return owners[0]
+        if len(owners) > 1:
+            choices = ", ".join(s.qualified for s in owners)
+            raise PluginError(f"{ident!r} names several components ({choices}); say which")
+        if hits:
+            raise PluginError(f"{hits[0].qualified} is unusable: {hits[0].error}")
+        known = sorted({s.id for s in self.specs()} | {s.qualified for s in self.specs()})
+        raise PluginError(f"unknown component {ident!r}{suggest(ident, known)}")
+
+    def _check_kind(self, kind: str) -> Kind:
+        if kind not in self.kinds:
+            raise PluginError(f"unknown component kind {kind!r}{suggest(kind, self.kinds)}")
+        return self.kinds[kind]
+
+    # -- loading: one guarded import ------------------------------------------------
+    def load(self, kind: str, name: str, *, where: str = "") -> Any:
+        """Import ``kind:name`` (once) and return its object; a failure raises PluginError."""
+        spec = self.spec(kind, name, where=where)
+        key = (kind, name)
+        if key not in self._objects and spec.status == "ok":
+            self._specs[key] = spec = self._load(spec)
+        if spec.status != "ok":
+            raise PluginError(
+                f"{where or kind}: {kind} {name!r} from {spec.origin} is broken: {spec.error}"
+            )
+        return self._objects[key]
+
+    def _load(self, spec: ComponentSpec) -> ComponentSpec:
+        kind = self.kinds[spec.kind]
+        try:
+            obj = metadata.EntryPoint(spec.id, spec.entry_point, kind.group).load()
+        except Exception as exc:
+            return self._broken(spec, f"import failed: {type(exc).__name__}: {exc}")
+        if isinstance(obj, types.ModuleType):
+            return self._broken(
+                spec, f"points at module {obj.__name__!r}, not a {kind.style}: write 'module:Name'"
+            )
+        if kind.style != "object" and not callable(obj):
+            return self._broken(spec, f"points at a {type(obj).__name__}, not a callable")
+        missing = [m for m in kind.members if not hasattr(obj, m)]
+        if missing and (kind.style == "object" or isinstance(obj, type)):
+            return self._broken(spec, f"lacks {', '.join(missing)} of the {kind.name} protocol")
+        self._objects[(spec.kind, spec.id)] = obj
+        doc = (getattr(obj, "__doc__", None) or "").strip().splitlines()
+        if kind.style == "object":
+            doc = (getattr(obj, "help", None) or "").strip().splitlines() or doc
+        return dataclasses.replace(
+            spec, params=_params_of(obj), doc=doc[0] if doc else "", loaded=True
+        )
+
+    def _broken(self, spec: ComponentSpec, error: str) -> ComponentSpec:
+        return dataclasses.replace(spec, status="broken", error=error, loaded=False)
+
+    def params_class(self, kind: str, name: str, *, where: str = "") -> type:
+        """The parameter class of ``kind:name`` (:class:`NoParams` when it takes none)."""
+        self.load(kind, name, where=where)
+        return self._specs[(kind, name)].params or NoParams
+
+    # -- building: validated parameters, guarded factory ------------------------------
+    def build(
+        self,
+        kind: str,
+        name: str,
+        params: Params | Mapping[str, Any] | None = None,
+        *,
+        where: str = "",
+    ) -> Any:
+        """Build ``kind:name`` with ``params`` (an object, or a table validated under ``where``)."""
+        obj = self.load(kind, name, where=where)
+        k = self.kinds[kind]
+        if k.style != "class":
+            return obj
+        spec = self._specs[(kind, name)]
+        if k.table_factory:
+            if isinstance(params, Params):
+                params = params.to_dict()
+            table = dict(params or {})
+            return self._make(spec, getattr(obj, k.table_factory), table, where or kind)
+        cls = spec.params or NoParams
+        if isinstance(params, Params):
+            if not isinstance(params, cls):
+                raise PluginError(
+                    f"{where or kind}: {kind} {name!r} takes {cls.__name__}, "
+                    f"not {type(params).__name__}"
+                )
+            value = params
+        else:
+            value = cls.from_mapping(params, where or f"{kind}.{name}")
+        return self._make(spec, obj, value) if spec.params is not None else self._make(spec, obj)
+
+    def _make(self, spec: ComponentSpec, factory: Any, *args: Any) -> Any:
+        """Call the factory; an exception or a result lacking the protocol is a PluginError."""
+        k = self.kinds[spec.kind]
+        try:
+            built = factory(*args)
+        except CogarchError:
+            raise
+        except Exception as exc:
+            raise _Failure(spec, f"factory raised {type(exc).__name__}: {exc}") from exc
+        missing = [m for m in (*k.members, *k.built_members) if not hasattr(built, m)]
+        if missing:
+            raise _Failure(
+                spec,
+                f"built a {type(built).__name__}, which lacks {', '.join(missing)} "
+                f"of the {spec.kind} protocol",
+            )
+        return built
+
+    def validate(self, kind: str | None = None) -> list[ComponentSpec]:
+        """Load every component (and build the ``smoke`` kinds with defaults); return all specs."""
+        for spec in self.specs(kind):
+            key = (spec.kind, spec.id)
+            if spec.status != "ok" or self._specs.get(key) is not spec:
+                continue
+            try:
+                self.load(*key)
+                if self.kinds[spec.kind].smoke:
+                    self.build(*key)
+            except _Failure as exc:
+                self._specs[key] = self._broken(self._specs[key], exc.cause)
+            except CogarchError as exc:
+                current = self._specs[key]
+                if current.status == "ok":
+                    self._specs[key] = self._broken(current, f"default build failed: {exc}")
+        return self.specs(kind)
+
+
+class _Failure(PluginError):
+    """A component's factory failed; ``cause`` is the reason without the component's name."""
+
+    def __init__(self, spec: ComponentSpec, cause: str) -> None:
+        super().__init__(f"{spec.kind} {spec.id!r} from {spec.origin}: {cause}")
+        self.cause = cause
+
+
+def _params_of(obj: Any) -> type | None:
+    """The parameter class of a loaded component: its ``Params`` attribute or annotated argument."""
+    declared = getattr(obj, "Params", None)
+    if isinstance(declared, type) and issubclass(declared, Params):
+        return declared
+    target = obj.__init__ if isinstance(obj, type) else obj
+    try:
+        hints = typing.get_type_hints(target)
+    except Exception:
+        return None
+    for arg, hint in hints.items():
+        if arg == "return":
+            continue
+        for t in (hint, *typing.get_args(hint)):
+            if isinstance(t, type) and issubclass(t, Params):
+                return t
+            if isinstance(t, type) and dataclasses.is_dataclass(t) and _parts(t):
+                return t
+    return None
+
+
+def _parts(cls: type) -> dict[str, type[Params]]:
+    """Fields of a settings dataclass that are parameter classes (a composite's parts)."""
+    hints = typing.get_type_hints(cls)
+    return {
+        f.name: hints[f.name]
+        for f in dataclasses.fields(cls)
+        if isinstance(hints.get(f.name), type) and issubclass(hints[f.name], Params)
+    }
+
+
+def describe_component(cls: type | None) -> list[dict[str, Any]]:
+    """Parameter rows of a component's parameter class (parts of a composite prefixed ``part.``)."""
+    if cls is None:
+        return []
+    if issubclass(cls, Params):
+        return describe_params(cls)
+    rows = []
+    for part, sub in _parts(cls).items():
+        for row in describe_params(sub):
+            rows.append({**row, "name": f"{part}.{row['name']}"})
+    return rows
+
+
+_REGISTRY: Registry | None = None
+
+
+def registry() -> Registry:
+    """The registry of the installed distributions, discovered on first use."""
+    global _REGISTRY
+    if _REGISTRY is None:
+        _REGISTRY = Registry()
+    return _REGISTRY
+
+
+def reset_registry() -> None:
+    """Forget the discovered registry (after installing a plugin, or in tests)."""
+    global _REGISTRY
+    _REGISTRY = None
