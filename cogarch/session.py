@@ -95,13 +95,15 @@ def run_session(
         watchers.append(ProgressBar(config.run.iterations))
     runner = build_runner(config, observers=watchers)
     result = runner.run(config.run.iterations)
-    summary = summarise(config, result, out)
+    summary = summarise(config, result, out, int(getattr(runner.controller, "motor_nodes", 0)))
     if out is not None:
         write_outputs(out, result, summary)
     return summary
 
 
-def summarise(config: AgentConfig, result: RunResult, out: Path | None) -> Summary:
+def summarise(
+    config: AgentConfig, result: RunResult, out: Path | None, motor_nodes: int
+) -> Summary:
     """Figures of one run."""
     cycles = [r.cycles for r in result.iterations]
     last = result.iterations[40:50] if len(result.iterations) >= 50 else result.iterations[-10:]
@@ -120,7 +122,7 @@ def summarise(config: AgentConfig, result: RunResult, out: Path | None) -> Summa
         first10_median=statistics.median(cycles[:10]) if cycles else None,
         last10_median=statistics.median(r.cycles for r in last) if last else None,
         path_efficiency_last10=round(eff, 4) if eff is not None else None,
-        motor_nodes=result.iterations[-1].motor_nodes if result.iterations else 0,
+        motor_nodes=motor_nodes,
         out=str(out) if out else None,
     )
 
