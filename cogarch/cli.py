@@ -8,9 +8,9 @@ from pathlib import Path
 
 import click
 
-from cogarch.errors import CogarchError
+from cogarch.errors import CogarchError, PluginError
 
-__all__ = ["main", "cli"]
+__all__ = ["cli", "main"]
 
 
 class _Group(click.Group):
@@ -23,7 +23,64 @@ class _Group(click.Group):
             raise click.ClickException(str(exc)) from None
 
 
-@click.group(cls=_Group)
+class _PluginGroup(_Group):
+    """The top group: cogarch's commands plus those registered under ``cogarch.command``.
+
+    A plugin command is imported only when it is listed or run; one that fails to
+    load is replaced by a stand-in that reports the cause and exits with status 1.
+    """
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        from cogarch.plugins import registry
+
+        return sorted({*super().list_commands(ctx), *registry().names("command")})
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        own = super().get_command(ctx, cmd_name)
+        if own is not None:
+            return own
+        from cogarch.plugins import registry
+
+        reg = registry()
+        if cmd_name not in reg.names("command"):
+            return None
+        try:
+            command = reg.load("command", cmd_name)
+            if not isinstance(command, click.Command):
+                spec = reg.spec("command", cmd_name)
+                raise PluginError(
+                    f"command {cmd_name!r} from {spec.origin} is a {type(command).__name__}, "
+                    "not a click command"
+                )
+        except PluginError as exc:
+            return _broken_command(cmd_name, str(exc))
+        return command
+
+    def resolve_command(
+        self, ctx: click.Context, args: list[str]
+    ) -> tuple[str | None, click.Command | None, list[str]]:
+        name = args[0] if args else ""
+        if name and not name.startswith("-") and self.get_command(ctx, name) is None:
+            from cogarch.plugins import suggest
+
+            hint = suggest(name, self.list_commands(ctx))
+            ctx.fail(f"No such command {name!r}{hint}")
+        return super().resolve_command(ctx, args)
+
+
+def _broken_command(name: str, message: str) -> click.Command:
+    """A stand-in for a plugin command that cannot be loaded: running it reports why."""
+
+    def fail() -> None:
+        raise PluginError(message)
+
+    return click.Command(
+        name, callback=fail, help=f"Broken plugin command: {message}",
+        short_help="(broken plugin command; run it to see why)",
+    )
+
+
+@click.group(cls=_PluginGroup)
 @click.version_option(package_name="cogarch")
 def cli() -> None:
     """cogarch: cognitive architectures that learn prototype maps from experience.
@@ -32,7 +89,10 @@ def cli() -> None:
     Examples:
       cogarch run                                  # the thesis robot, embedded default
       cogarch run examples/thesis.toml --body kinematic --iterations 20
+      cogarch run examples/gwr.toml --set levels.motor.specialisation.insert_error=3
       cogarch bench learning --body kinematic --seeds 5 --json
+      cogarch plugins                              # every component, by kind
+      cogarch describe specialisation:thesis       # a component's doc and parameters
     """
 
 
@@ -129,6 +189,112 @@ def bench_learning(
         max_cycles=max_cycles, progress=not as_json and sys.stderr.isatty(),
     )
     click.echo(json.dumps(report, indent=2) if as_json else text_report(report))
+
+
+_TABLES = {
+    "specialisation": '[levels.motor.specialisation] with rule = "{id}"',
+    "generalisation": '[levels.motor.generalisation] with rule = "{id}"',
+    "body": '[body] kind = "{id}", parameters in [body.{id}]',
+    "world": '[world] kind = "{id}"',
+}
+
+
+@cli.command("plugins")
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON list, one object a component.")
+@click.option("--kind", default=None, help="Only components of this kind (e.g. specialisation).")
+def plugins(as_json: bool, kind: str | None) -> None:
+    """List every component by kind, with its distribution and version; broken ones marked.
+
+    Each component is imported to check it (map rules are also built with their
+    default parameters); one that fails is listed as BROKEN with the cause.
+
+    \b
+    Examples:
+      cogarch plugins
+      cogarch plugins --kind specialisation
+      cogarch plugins --json
+    """
+    from cogarch.plugins import KINDS, registry
+
+    if kind is not None and kind not in KINDS:
+        registry().spec(kind, "")  # raises with the closest kind
+    specs = registry().validate(kind)
+    if as_json:
+        click.echo(json.dumps([s.to_dict() for s in specs], indent=2))
+        return
+    kinds = [kind] if kind else sorted({*KINDS, *(s.kind for s in specs)}, key=_kind_order)
+    for k in kinds:
+        click.echo(f"{k}:" if k in KINDS else f"{k}: (unknown kind)")
+        rows = [s for s in specs if s.kind == k]
+        if not rows:
+            click.echo("  (none)")
+        for s in rows:
+            mark = {"ok": "", "broken": "BROKEN ", "shadowed": "shadowed "}[s.status]
+            click.echo(f"  {s.id:<14} {s.distribution} {s.version}  {s.entry_point}")
+            text = f"{mark}{s.error}" if s.error else s.doc
+            if text:
+                click.echo(f"  {'':<14} {text}")
+
+
+def _kind_order(kind: str) -> int:
+    from cogarch.plugins import KINDS
+
+    return list(KINDS).index(kind) if kind in KINDS else len(KINDS)
+
+
+@cli.command("describe")
+@click.argument("ident", metavar="ID")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def describe(ident: str, as_json: bool) -> None:
+    """Print a component's doc and parameters (type, default, bounds, doc).
+
+    ID is ``kind:name``, or a bare name that only one kind uses.
+
+    \b
+    Examples:
+      cogarch describe kinematic
+      cogarch describe specialisation:thesis
+      cogarch describe gwr --json
+    """
+    from cogarch.plugins import describe_component, registry
+
+    reg = registry()
+    spec = reg.find(ident)
+    obj = reg.load(spec.kind, spec.id)
+    spec = reg.spec(spec.kind, spec.id)
+    rows = describe_component(spec.params)
+    doc = (getattr(obj, "help", None) if spec.kind == "command" else None) or obj.__doc__ or ""
+    if as_json:
+        click.echo(json.dumps({**spec.to_dict(), "doc": _dedent(doc), "parameters": rows},
+                              indent=2, default=str))
+        return
+    click.echo(f"{spec.qualified}  from {spec.origin}")
+    click.echo(_dedent(doc) or "(no documentation)")
+    if spec.kind in _TABLES:
+        click.echo(f"\nIn an agent file: {_TABLES[spec.kind].format(id=spec.id)}")
+    click.echo("\nParameters:" if rows else "\nParameters: none")
+    for r in rows:
+        click.echo(f"  {r['name']} ({r['type']}, default {r['default']!r}{_bounds(r)})")
+        if r["doc"]:
+            click.echo(f"      {r['doc']}")
+
+
+def _dedent(text: str) -> str:
+    import inspect
+
+    return inspect.cleandoc(text)
+
+
+def _bounds(row: dict[str, object]) -> str:
+    """``, >= 0, <= 1`` or ``, one of a|b`` for a parameter row."""
+    parts = []
+    if row["lo"] is not None:
+        parts.append(f"{'>' if row.get('lo_open') else '>='} {row['lo']}")
+    if row["hi"] is not None:
+        parts.append(f"<= {row['hi']}")
+    if row["choices"]:
+        parts.append("one of " + "|".join(map(str, row["choices"])))
+    return "".join(f", {p}" for p in parts)
 
 
 def main() -> None:

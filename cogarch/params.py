@@ -137,6 +137,7 @@ def describe_params(cls: type[Params]) -> list[dict[str, Any]]:
                 "type": hints[f.name].__name__,
                 "default": f.default,
                 "lo": meta.get("lo"),
+                "lo_open": bool(meta.get("lo_open")),
                 "hi": meta.get("hi"),
                 "choices": list(meta["choices"]) if meta.get("choices") else None,
                 "doc": meta.get("doc", ""),
