@@ -46,7 +46,7 @@ class GradientSmoother:
         self.value = params.reset
 
     def update(self, delta_eval: float) -> float:
-        """Feed ``eval_t - eval_{t-1}``; return ``gradient_t`` (XII) after updating the smooth value."""
+        """Feed ``eval_t - eval_{t-1}``; return ``gradient_t`` (XII), updating the smooth value."""
         p = self.params
         gradient = delta_eval / 2.0 - p.need
         if p.smoothing == "average":

@@ -36,7 +36,7 @@ class ExplorationParams(Params):
 
 
 def noise_radius(evaluation: float, p: ExplorationParams) -> float:
-    """``-(rmax/2) tanh(steep * eval) + rmax/2``: wide when things are bad, narrow when good (VIII)."""
+    """``-(rmax/2) tanh(steep eval) + rmax/2``: wide when bad, narrow when good (VIII)."""
     half = p.radius_max / 2.0
     return -half * math.tanh(p.steep * evaluation) + half
 
@@ -44,7 +44,7 @@ def noise_radius(evaluation: float, p: ExplorationParams) -> float:
 def randomise(
     vector: Sequence[float], evaluation: float, p: ExplorationParams, rng: RandomStream
 ) -> list[float]:
-    """The executed activation: ``vector`` plus noise of radius ``noise_radius(evaluation)``, in bounds."""
+    """The executed activation: ``vector`` plus noise of ``noise_radius(eval)``, in bounds."""
     radius = noise_radius(evaluation, p)
     lo, hi = p.lo, p.hi
     out = []

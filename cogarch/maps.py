@@ -63,11 +63,18 @@ class PrototypeMap:
         self._ids: list[int] = []
         self._row: dict[int, int] = {}
         self._next = 0
-        self.cuts = 0  # edges ever removed by local pressure: fragmentation is only possible after one
+        self.cuts = (
+            0  # edges ever removed by local pressure: fragmentation is only possible after one
+        )
 
     # -- nodes ------------------------------------------------------------------
     def __len__(self) -> int:
         return len(self._ids)
+
+    @property
+    def added(self) -> int:
+        """Nodes ever added to the map (ids are never reused)."""
+        return self._next
 
     def __contains__(self, node: object) -> bool:
         return node in self._row
@@ -112,7 +119,7 @@ class PrototypeMap:
         return self._vec[self._row[node]].copy()
 
     def origin(self, node: int) -> np.ndarray:
-        """The ``origin`` vector of ``node``: the activation it was created (or last reached) from."""
+        """The ``origin`` of ``node``: the activation it was created (or last reached) from."""
         return self._origin[self._row[node]].copy()
 
     def set_vector(self, node: int, vector: Sequence[float]) -> None:
@@ -160,7 +167,7 @@ class PrototypeMap:
         return 0.0 if s is None else reliability(s, self.edge_params)
 
     def transition(self, u: int, v: int) -> list[tuple[int, int]]:
-        """Learn that ``v`` fired after ``u``: create or confirm ``u -> v``, then apply local pressure.
+        """Learn that ``v`` fired after ``u``: create or confirm ``u -> v``, then local pressure.
 
         Returns the edges removed by local pressure. Self-loops are refused: there is
         no transition without a change of activation.
@@ -199,7 +206,9 @@ class PrototypeMap:
     def _finite(self, vector: Sequence[float], what: str) -> np.ndarray:
         arr = np.asarray(vector, dtype=float)
         if arr.shape != (self.dim,):
-            raise ValidationError(f"{self.name}.{what}: must have shape ({self.dim},) (got {arr.shape})")
+            raise ValidationError(
+                f"{self.name}.{what}: must have shape ({self.dim},) (got {arr.shape})"
+            )
         if not np.isfinite(arr).all():
             raise NonFiniteError(f"{self.name}.{what}: must be finite (got {arr.tolist()})")
         return arr

@@ -14,7 +14,7 @@ def optimise(
     lo: float,
     hi: float,
 ) -> list[float]:
-    """``stored + (executed - stored) * gain`` kept in ``[lo, hi]``; ``gain = gradient_smooth * fac``.
+    """``stored + (executed - stored) * gain`` in ``[lo, hi]``; ``gain = gradient_smooth * fac``.
 
     A positive gain moves the prototype towards the probe that was executed, the
     further the better it went; a negative gain moves it away.

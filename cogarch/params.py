@@ -34,7 +34,9 @@ def param(
 
 
 def _type_name(kind: type) -> str:
-    return {float: "a finite number", int: "an integer", bool: "true or false", str: "a string"}[kind]
+    return {float: "a finite number", int: "an integer", bool: "true or false", str: "a string"}[
+        kind
+    ]
 
 
 def _check(owner: str, name: str, kind: type, meta: Mapping[str, Any], value: Any) -> Any:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TextIO
 
 from cogarch.observers import Observer
 
@@ -17,7 +17,7 @@ __all__ = ["ProgressBar"]
 class ProgressBar(Observer):
     """Redraws one status line on each iteration; silent when stderr is not a terminal."""
 
-    def __init__(self, iterations: int, stream=None) -> None:  # noqa: ANN001
+    def __init__(self, iterations: int, stream: TextIO | None = None) -> None:
         self.iterations = iterations
         self.stream = stream or sys.stderr
         self._t0 = 0.0

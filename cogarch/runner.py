@@ -146,6 +146,7 @@ class Runner:
         for i, v in enumerate(values):
             if not math.isfinite(v):
                 raise NonFiniteError(
-                    f"sensor value {i} is {v!r} at cycle {cycle}: the body produced a non-finite state"
+                    f"sensor value {i} is {v!r} at cycle {cycle}: "
+                    "the body produced a non-finite state"
                 )
         return values

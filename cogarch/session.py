@@ -48,7 +48,8 @@ class Summary:
             f"{self.source}, body {self.body}, seed {self.seed}: {state}, "
             f"{self.iterations_done}/{self.iterations_asked} iterations in {self.cycles} cycles "
             f"({self.wall_s:.1f} s, {self.cycles / max(self.wall_s, 1e-9):,.0f} cycles/s)",
-            f"median cycles per iteration: first 10 {self.first10_median}, last 10 {self.last10_median}",
+            f"median cycles per iteration: first 10 {self.first10_median}, "
+            f"last 10 {self.last10_median}",
             f"path efficiency of the last 10: {self.path_efficiency_last10}; "
             f"motor prototypes: {self.motor_nodes}",
         ]
@@ -88,7 +89,7 @@ def run_session(
     progress: bool = True,
     observers: Sequence[Observer] = (),
 ) -> Summary:
-    """Run an agent file; write ``curve.csv`` and ``summary.json`` to ``out`` only if it ran cleanly."""
+    """Run an agent file; write ``curve.csv`` and ``summary.json`` to ``out`` if it ran cleanly."""
     config = prepare_config(path, body=body, overrides=overrides, iterations=iterations, seed=seed)
     watchers = list(observers)
     if progress:
@@ -107,9 +108,7 @@ def summarise(
     """Figures of one run."""
     cycles = [r.cycles for r in result.iterations]
     last = result.iterations[40:50] if len(result.iterations) >= 50 else result.iterations[-10:]
-    eff = (
-        sum(r.optimal_cycles for r in last) / sum(r.cycles for r in last) if last else None
-    )
+    eff = sum(r.optimal_cycles for r in last) / sum(r.cycles for r in last) if last else None
     return Summary(
         source=config.source,
         body=config.body,
@@ -133,8 +132,12 @@ def write_outputs(out: Path, result: RunResult, summary: Summary) -> None:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(CURVE_FIELDS)
     for r in result.iterations:
-        writer.writerow([getattr(r, f) if f != "optimal_cycles" else round(r.optimal_cycles, 2)
-                         for f in CURVE_FIELDS])
+        writer.writerow(
+            [
+                getattr(r, f) if f != "optimal_cycles" else round(r.optimal_cycles, 2)
+                for f in CURVE_FIELDS
+            ]
+        )
     write_atomic(out / "curve.csv", buf.getvalue())
     write_atomic(out / "summary.json", json.dumps(asdict(summary), indent=2) + "\n")
 
@@ -151,5 +154,3 @@ def write_atomic(path: Path, text: str | bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-
-

@@ -1,4 +1,4 @@
-"""``cogarch bench learning``: the agent beside reference controllers on the same world and seeds."""
+"""``cogarch bench learning``: the agent beside reference controllers, same world and seeds."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from cogarch.build import build_agent, build_body
 from cogarch.config import AgentConfig
 from cogarch.errors import ValidationError
 from cogarch.rng import RandomStream
-from cogarch.runner import RunResult, Runner
+from cogarch.runner import Runner, RunResult
 from cogarch.session import prepare_config
 
 __all__ = ["BASELINES", "THESIS_TABLE3", "learning_benchmark", "figures", "text_report"]
@@ -34,7 +34,9 @@ def _controller(kind: str, config: AgentConfig, rng: RandomStream, body: Any) ->
         return RandomController(rng)
     if kind == "oracle":
         return OracleController(config.world, body)
-    raise ValidationError(f"--baselines: unknown controller {kind!r} (known: {', '.join(BASELINES)})")
+    raise ValidationError(
+        f"--baselines: unknown controller {kind!r} (known: {', '.join(BASELINES)})"
+    )
 
 
 def run_controller(kind: str, config: AgentConfig, seed: int, iterations: int) -> RunResult:
@@ -42,7 +44,9 @@ def run_controller(kind: str, config: AgentConfig, seed: int, iterations: int) -
     rng = RandomStream(seed)
     body = build_body(config.body, config.body_params)
     controller = _controller(kind, config, rng, body)
-    return Runner(controller, body, config.world, rng, max_cycles=config.run.max_cycles).run(iterations)
+    return Runner(controller, body, config.world, rng, max_cycles=config.run.max_cycles).run(
+        iterations
+    )
 
 
 def _median(values: Sequence[float]) -> float | None:
@@ -57,16 +61,18 @@ def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
     for r in results:
         cycles = [it.cycles for it in r.iterations]
         optimal = [it.optimal_cycles for it in r.iterations]
-        runs.append({
-            "seed": r.seed,
-            "completed": r.completed,
-            "iterations": len(cycles),
-            "cycles": cycles,
-            "optimal": [round(o, 2) for o in optimal],
-            "total_cycles": r.cycles,
-            "motor_nodes": r.iterations[-1].motor_nodes if r.iterations else 0,
-            "wall_s": round(r.wall_s, 3),
-        })
+        runs.append(
+            {
+                "seed": r.seed,
+                "completed": r.completed,
+                "iterations": len(cycles),
+                "cycles": cycles,
+                "optimal": [round(o, 2) for o in optimal],
+                "total_cycles": r.cycles,
+                "motor_nodes": r.iterations[-1].motor_nodes if r.iterations else 0,
+                "wall_s": round(r.wall_s, 3),
+            }
+        )
         first += cycles[:10]
         tail = r.iterations[last]
         final += [it.cycles for it in tail]
@@ -120,8 +126,11 @@ def learning_benchmark(
         results = []
         for seed in range(seeds):
             results.append(run_controller(kind, config, seed, iterations))
-            _say(progress, f"{kind} seed {seed}: {len(results[-1].iterations)} iterations, "
-                           f"{results[-1].cycles} cycles")
+            _say(
+                progress,
+                f"{kind} seed {seed}: {len(results[-1].iterations)} iterations, "
+                f"{results[-1].cycles} cycles",
+            )
         return figures(results, iterations)
 
     report = {
@@ -145,18 +154,32 @@ def _say(progress: bool, text: str) -> None:
 
 def text_report(report: dict[str, Any]) -> str:
     """A short table of the headline figures, agent and baselines."""
-    keys = ("seeds_completed", "iteration1_median", "first10_median", "last10_median",
-            "learning_ratio", "path_efficiency_last10", "total_efficiency", "spike_ratio",
-            "green_fraction_last10", "motor_nodes_median", "cycles_per_s")
+    keys = (
+        "seeds_completed",
+        "iteration1_median",
+        "first10_median",
+        "last10_median",
+        "learning_ratio",
+        "path_efficiency_last10",
+        "total_efficiency",
+        "spike_ratio",
+        "green_fraction_last10",
+        "motor_nodes_median",
+        "cycles_per_s",
+    )
     columns = {"agent": report, **report["baselines"]}
-    lines = [f"{report['source']}, body {report['body']}, {report['seeds']} seeds x "
-             f"{report['iterations']} iterations ({report['wall_s']} s)"]
+    lines = [
+        f"{report['source']}, body {report['body']}, {report['seeds']} seeds x "
+        f"{report['iterations']} iterations ({report['wall_s']} s)"
+    ]
     lines.append(f"{'':24s}" + "".join(f"{name:>12s}" for name in columns))
     for key in keys:
         lines.append(f"{key:24s}" + "".join(f"{_fmt(c.get(key)):>12s}" for c in columns.values()))
     t = report["thesis_table3"]
-    lines.append(f"thesis Table 3: first iteration mean {t['first_iteration_mean']}, "
-                 f"median 1-10 {t['first10_median']}, median 41-50 {t['last10_median']}")
+    lines.append(
+        f"thesis Table 3: first iteration mean {t['first_iteration_mean']}, "
+        f"median 1-10 {t['first10_median']}, median 41-50 {t['last10_median']}"
+    )
     return "\n".join(lines)
 
 

@@ -3,4 +3,11 @@
 from cogarch.levels.context import Context, ContextParams, HandMadeContexts
 from cogarch.levels.motor import MotorLevel, MotorParams, MotorSettings
 
-__all__ = ["Context", "ContextParams", "HandMadeContexts", "MotorLevel", "MotorParams", "MotorSettings"]
+__all__ = [
+    "Context",
+    "ContextParams",
+    "HandMadeContexts",
+    "MotorLevel",
+    "MotorParams",
+    "MotorSettings",
+]

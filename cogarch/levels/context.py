@@ -54,7 +54,9 @@ class Context:
         self.name = name
         self.params = params
         supplied = params.evaluation == "supplied"
-        self.points: list[tuple[float, ...]] = [tuple(map(float, p)) for p in points] if supplied else []
+        self.points: list[tuple[float, ...]] = (
+            [tuple(map(float, p)) for p in points] if supplied else []
+        )
         self.values: list[float] = [float(v) for v in values] if supplied else []
         dim = len(points[0]) if points else 2
         self.sensors = PrototypeMap(dim, name=f"{name}.sensor")
@@ -62,7 +64,9 @@ class Context:
             for i, point in enumerate(points):
                 self.sensors.add_node(point, motor=make_motor(f"{name}.motor{i}"))
         else:
-            centre = [sum(c) / len(points) for c in zip(*points, strict=True)] if points else [0.0] * dim
+            centre = (
+                [sum(c) / len(points) for c in zip(*points, strict=True)] if points else [0.0] * dim
+            )
             self.sensors.add_node(centre, motor=make_motor(f"{name}.motor"))
 
     def evaluate(self, vs: Sequence[float]) -> float:
@@ -101,7 +105,8 @@ class HandMadeContexts:
     ) -> None:
         self.params = params
         self.contexts = {
-            name: Context(name, pts, vals, params, make_motor) for name, (pts, vals) in contexts.items()
+            name: Context(name, pts, vals, params, make_motor)
+            for name, (pts, vals) in contexts.items()
         }
 
     def select(self, task: str) -> Context:

@@ -77,7 +77,7 @@ class Arena:
         }
 
     def optimal_cycles(self, start: Sequence[float], max_step: float) -> float:
-        """Cycles of the shortest straight-line iteration: start -> a good target's edge -> home's edge.
+        """Cycles of the shortest straight iteration: start -> a good target's edge -> home's edge.
 
         At ``max_step`` units per cycle, ignoring turning: the physical limit.
         """
@@ -94,7 +94,9 @@ class Arena:
         return best / max_step
 
 
-def _edge_point(start: Sequence[float], centre: tuple[float, float], r: float) -> tuple[float, float]:
+def _edge_point(
+    start: Sequence[float], centre: tuple[float, float], r: float
+) -> tuple[float, float]:
     dx, dy = start[0] - centre[0], start[1] - centre[1]
     d = math.hypot(dx, dy)
     if d <= r:

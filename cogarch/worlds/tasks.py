@@ -21,7 +21,7 @@ class PhaseEnd:
 
 
 class ExploreRetreat:
-    """Task state of the thesis: ``explore`` ends within ``radius`` of any target, ``retreat`` at home."""
+    """Thesis task state: ``explore`` ends within ``radius`` of any target, ``retreat`` at home."""
 
     def __init__(self, arena: Arena) -> None:
         self.arena = arena
