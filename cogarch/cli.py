@@ -191,6 +191,25 @@ def bench_learning(
     click.echo(json.dumps(report, indent=2) if as_json else text_report(report))
 
 
+@bench.command("speed")
+@click.option("--cycles", type=click.IntRange(1), default=10_000, show_default=True,
+              help="Control cycles per measurement.")
+@click.option("--repeats", type=click.IntRange(1), default=5, show_default=True,
+              help="Interleaved rounds; medians are reported.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def bench_speed(cycles: int, repeats: int, as_json: bool) -> None:
+    """Speed benchmark: cycles/s of the DART and kinematic bodies, alone and under the agent.
+
+    \b
+    Example:
+      cogarch bench speed --cycles 10000 --json
+    """
+    from cogarch.bench.speed import speed_benchmark, text_report
+
+    report = speed_benchmark(cycles, repeats)
+    click.echo(json.dumps(report, indent=2) if as_json else text_report(report))
+
+
 _TABLES = {
     "specialisation": '[levels.motor.specialisation] with rule = "{id}"',
     "generalisation": '[levels.motor.generalisation] with rule = "{id}"',

@@ -1,0 +1,138 @@
+"""Simulation speed: control cycles per second of each body alone and under the agent.
+
+Each body first runs the thesis agent once while its commands are recorded; then, in
+interleaved rounds, four things are timed: the body alone replaying the recorded
+commands, and the full agent loop (a fresh agent each round, so every round repeats
+the same deterministic run). Medians over rounds are reported with their spread,
+because shared machines vary by up to 2x between runs but much less within one.
+"""
+
+from __future__ import annotations
+
+import resource
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+from cogarch.bodies.base import CYCLE_SECONDS, Pose
+from cogarch.build import build_body, build_runner
+from cogarch.config import AgentConfig, load_config
+from cogarch.observers import Observer
+from cogarch.runner import Runner
+
+__all__ = ["speed_benchmark", "text_report", "THESIS_STEPS_PER_S"]
+
+THESIS_STEPS_PER_S = 16_000
+"""Control steps per second of the thesis's Simbad simulator with its agent."""
+
+TARGETS = {"dart_ratio": 0.7, "kinematic_agent_cps": 16_000}
+"""What the figures should reach: agent overhead on DART, and the thesis simulator's speed."""
+
+_KEYS = ("dart_physics_cps", "dart_agent_cps", "kinematic_physics_cps", "kinematic_agent_cps")
+
+
+class _CommandRecorder(Observer):
+    """Keeps the start pose and every motor command of a run."""
+
+    def __init__(self) -> None:
+        self.start = Pose(0.0, 0.0, 0.0)
+        self.commands: list[tuple[float, ...]] = []
+
+    def on_start(self, runner: Runner) -> None:
+        self.start = runner.body.pose
+        self.commands = []
+
+    def on_cycle(self, runner: Runner) -> None:
+        self.commands.append(tuple(runner.motor))
+
+
+def _config(kind: str, cycles: int, seed: int) -> AgentConfig:
+    overrides = [f'body.kind="{kind}"', f"run.max_cycles={cycles}", f"run.seed={seed}"]
+    return load_config(None, overrides)
+
+
+def _agent_timer(config: AgentConfig, body: Any) -> Callable[[], float]:
+    """Cycles per second of one full agent run of ``config`` on ``body``."""
+
+    def measure() -> float:
+        runner = build_runner(config, body=body)
+        result = runner.run(config.run.max_cycles)  # stops at the cycle cap
+        return result.cycles / result.wall_s
+
+    return measure
+
+
+def _physics_timer(body: Any, seed: int, recorder: _CommandRecorder) -> Callable[[], float]:
+    """Cycles per second of ``body`` alone replaying the recorded commands."""
+
+    def measure() -> float:
+        body.reset(seed, recorder.start)
+        apply = body.apply
+        started = time.perf_counter()
+        for motor in recorder.commands:
+            apply(motor)
+        return len(recorder.commands) / (time.perf_counter() - started)
+
+    return measure
+
+
+def speed_benchmark(cycles: int = 10_000, repeats: int = 5, seed: int = 0) -> dict[str, Any]:
+    """Median cycles/s of DART and kinematic bodies alone and under the agent, interleaved."""
+    timers: dict[str, Callable[[], float]] = {}
+    setup: dict[str, Any] = {}
+    for kind in ("dart", "kinematic"):
+        config = _config(kind, cycles, seed)
+        body = build_body(kind, config.body_params)
+        recorder = _CommandRecorder()
+        build_runner(config, body=body, observers=[recorder]).run(cycles)
+        timers[f"{kind}_physics_cps"] = _physics_timer(body, seed, recorder)
+        timers[f"{kind}_agent_cps"] = _agent_timer(config, body)
+        if kind == "dart":
+            setup = {"substeps": body.params.substeps, "time_step": body.params.time_step,
+                     "detector": body.params.detector}
+    rounds: dict[str, list[float]] = {key: [] for key in _KEYS}
+    for r in range(repeats):
+        order = _KEYS if r % 2 == 0 else _KEYS[::-1]
+        for key in order:
+            rounds[key].append(timers[key]())
+    medians = {key: statistics.median(values) for key, values in rounds.items()}
+    spread = {
+        key: round((max(values) - min(values)) / medians[key], 3) for key, values in rounds.items()
+    }
+    report: dict[str, Any] = {key: round(medians[key]) for key in _KEYS}
+    report["dart_ratio"] = round(medians["dart_agent_cps"] / medians["dart_physics_cps"], 3)
+    report["kinematic_ratio"] = round(
+        medians["kinematic_agent_cps"] / medians["kinematic_physics_cps"], 3
+    )
+    report["sim_s_per_wall_s"] = round(medians["dart_agent_cps"] * CYCLE_SECONDS, 1)
+    report["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
+    report["noise"] = max(spread.values())
+    report["spread"] = spread
+    report["rounds"] = {key: [round(v) for v in values] for key, values in rounds.items()}
+    report["cycles"] = cycles
+    report["repeats"] = repeats
+    report["dart"] = setup
+    report["thesis_steps_per_s"] = THESIS_STEPS_PER_S
+    report["targets"] = dict(TARGETS)
+    report["meets_targets"] = all(report[key] >= bound for key, bound in TARGETS.items())
+    return report
+
+
+def text_report(report: dict[str, Any]) -> str:
+    """A few lines for a terminal."""
+    d = report["dart"]
+    lines = [
+        f"{report['cycles']} cycles x {report['repeats']} interleaved rounds (medians); "
+        f"DART {d['substeps']} x {d['time_step']} s per cycle, {d['detector']} detector",
+        f"DART:      physics {report['dart_physics_cps']:>8,} cycles/s, "
+        f"agent {report['dart_agent_cps']:>8,} cycles/s, ratio {report['dart_ratio']}",
+        f"kinematic: physics {report['kinematic_physics_cps']:>8,} cycles/s, "
+        f"agent {report['kinematic_agent_cps']:>8,} cycles/s, ratio {report['kinematic_ratio']}",
+        f"DART agent runs {report['sim_s_per_wall_s']} simulated s per wall s; "
+        f"thesis simulator ~{report['thesis_steps_per_s']:,} steps/s",
+        f"noise (largest spread between rounds / median): {report['noise']}; "
+        f"peak RSS {report['peak_rss_mb']} MB",
+        f"targets {report['targets']}: {'met' if report['meets_targets'] else 'NOT met'}",
+    ]
+    return "\n".join(lines)
