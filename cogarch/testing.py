@@ -1,0 +1,309 @@
+"""Conformance checks for component authors, in the spirit of gymnasium's ``check_env``.
+
+Each check drives a component through its protocol with seeded inputs and raises
+``AssertionError`` with a message naming the component and what went wrong:
+wrong types, outputs that are not finite, and runs that differ under the same seed.
+Call them from a plugin's own tests::
+
+    from cogarch.testing import check_rule
+    def test_my_rule_conforms():
+        check_rule(MyRule)
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from cogarch.bodies.base import Pose
+from cogarch.maps import PrototypeMap
+
+__all__ = ["check_body", "check_rule", "check_world"]
+
+_ROLES = {
+    "specialisation": ("successor",),
+    "generalisation": ("prune", "touch"),
+    "activation": ("fire",),
+}
+
+
+def _fresh(component: Any, members: Sequence[str]) -> Callable[[], Any]:
+    """A maker of fresh copies: the factory itself, or deep copies of an instance."""
+    if isinstance(component, type) or not all(hasattr(component, m) for m in members):
+        if not callable(component):
+            raise AssertionError(f"{component!r}: neither a component nor a factory of one")
+        return component
+    return lambda: copy.deepcopy(component)
+
+
+def _name(component: Any) -> str:
+    return getattr(component, "__name__", None) or type(component).__name__
+
+
+def _finite(values: Any, what: str) -> None:
+    arr = np.asarray(values, dtype=float)
+    assert np.isfinite(arr).all(), f"{what} must be finite (got {arr.tolist()})"
+
+
+def _role(component: Any, kind: str | None) -> str:
+    if kind is not None:
+        assert kind in _ROLES, f"kind must be one of {', '.join(_ROLES)} (got {kind!r})"
+        return kind
+    probe = component() if isinstance(component, type) else component
+    for role, members in _ROLES.items():
+        if all(callable(getattr(probe, m, None)) for m in members):
+            return role
+    raise AssertionError(
+        f"{_name(component)}: implements none of the rule protocols "
+        "(specialisation: successor; generalisation: prune and touch; activation: fire)"
+    )
+
+
+def check_rule(
+    rule: Any, *, kind: str | None = None, dims: Sequence[int] = (2, 5), steps: int = 200,
+    seed: int = 0,
+) -> None:
+    """Check a map rule (an instance, or a class / factory making one with no arguments).
+
+    The role is taken from the methods it has unless ``kind`` names it. The rule is
+    driven ``steps`` times on maps of each dimension in ``dims``, twice from fresh
+    copies with the same seed; both runs must agree exactly.
+    """
+    role = _role(rule, kind)
+    make = _fresh(rule, _ROLES[role])
+    drive = {"specialisation": _drive_specialisation, "generalisation": _drive_generalisation,
+             "activation": _drive_activation}[role]
+    name = _name(rule)
+    for dim in dims:
+        runs = []
+        for _ in range(2):
+            try:
+                runs.append(drive(make(), dim, steps, seed, name))
+            except AssertionError:
+                raise
+            except Exception as exc:
+                raise AssertionError(
+                    f"{name} ({role}, dim {dim}): raised {type(exc).__name__}: {exc}"
+                ) from exc
+        assert runs[0] == runs[1], (
+            f"{name} ({role}, dim {dim}): two runs with seed {seed} differ; "
+            "draw randomness only from what the rule is given"
+        )
+
+
+def _snapshot(pmap: PrototypeMap) -> tuple[Any, ...]:
+    ids, vectors = pmap.vectors()
+    _, origins = pmap.origins()
+    edges = sorted((u, v, round(s, 12)) for u, v, s in pmap.graph.edges(data="s"))
+    return tuple(ids), vectors.round(12).tolist(), origins.round(12).tolist(), edges
+
+
+def _drive_specialisation(rule: Any, dim: int, steps: int, seed: int, name: str) -> list[Any]:
+    rng = np.random.default_rng(seed)
+    pmap = PrototypeMap(dim, name=f"check.{dim}d")
+    active = pmap.add_node([0.0] * dim)
+    trace: list[Any] = []
+    where = f"{name} (specialisation, dim {dim})"
+    for step in range(steps):
+        before = set(pmap)
+        probe = tuple(rng.uniform(-1.0, 1.0, dim).tolist())
+        out = rule.successor(pmap, active, probe)
+        at = f"{where}, call {step}"
+        assert isinstance(out, tuple) and len(out) == 2, (
+            f"{at}: successor() must return (node, created) (got {out!r})"
+        )
+        node, created = out
+        assert isinstance(created, bool), f"{at}: 'created' must be a bool (got {created!r})"
+        assert isinstance(node, (int, np.integer)) and not isinstance(node, bool), (
+            f"{at}: 'node' must be an int node id (got {node!r})"
+        )
+        assert node in pmap, f"{at}: returned node {node} is not in the map"
+        assert active in pmap, f"{at}: the active node {active} was removed"
+        if created:
+            assert node not in before, f"{at}: created=True but node {node} already existed"
+            assert pmap.state(active, node) is not None, (
+                f"{at}: a new node must be connected from the active node {active}"
+            )
+        else:
+            assert node in before, f"{at}: created=False but node {node} is new"
+            assert node != active, (
+                f"{at}: an existing successor must differ from the active node {active}"
+            )
+            pmap.transition(active, node)
+        for n in pmap:
+            _finite(pmap.vector(n), f"{at}: vector of node {n}")
+            _finite(pmap.origin(n), f"{at}: origin of node {n}")
+        moved = (pmap.vector(node) + rng.uniform(-0.2, 0.2, dim)).clip(-1.0, 1.0)
+        pmap.set_vector(node, moved)  # what optimisation does between switches
+        active = int(node)
+        trace.append((active, created))
+    return [trace, _snapshot(pmap)]
+
+
+def _random_map(dim: int, size: int, rng: np.random.Generator) -> PrototypeMap:
+    pmap = PrototypeMap(dim, name=f"check.{dim}d")
+    nodes = [pmap.add_node(rng.uniform(-1.0, 1.0, dim).tolist()) for _ in range(size)]
+    for _ in range(size * 2):
+        u, v = rng.choice(nodes, 2, replace=False).tolist()
+        pmap.transition(u, v)
+    return pmap
+
+
+def _drive_generalisation(rule: Any, dim: int, steps: int, seed: int, name: str) -> list[Any]:
+    rng = np.random.default_rng(seed)
+    pmap = _random_map(dim, 12, rng)
+    where = f"{name} (generalisation, dim {dim})"
+    trace: list[Any] = []
+    for clock in range(1, steps + 1):
+        at = f"{where}, clock {clock}"
+        if len(pmap) < 4 or rng.uniform() < 0.2:
+            new = pmap.add_node(rng.uniform(-1.0, 1.0, dim).tolist())
+            pmap.transition(next(iter(pmap)), new)
+        nodes = list(pmap)
+        active = nodes[int(rng.integers(len(nodes)))]
+        if len(nodes) > 1 and rng.uniform() < 0.5:
+            other = nodes[int(rng.integers(len(nodes)))]
+            if other != active:
+                pmap.transition(other, active)
+        before = set(pmap)
+        rule.touch(pmap, active, clock)
+        removed = rule.prune(pmap, active, clock)
+        assert isinstance(removed, list), f"{at}: prune() must return a list (got {removed!r})"
+        assert all(isinstance(n, (int, np.integer)) for n in removed), (
+            f"{at}: prune() must return node ids (got {removed!r})"
+        )
+        assert active not in removed and active in pmap, f"{at}: the active node was removed"
+        assert set(removed) <= before, f"{at}: prune() reports nodes that were not in the map"
+        gone = before - set(pmap)
+        assert gone == set(removed), (
+            f"{at}: prune() returned {sorted(removed)} but removed {sorted(gone)}"
+        )
+        trace.append(sorted(int(n) for n in removed))
+    return [trace, _snapshot(pmap)]
+
+
+def _drive_activation(rule: Any, dim: int, steps: int, seed: int, name: str) -> list[Any]:
+    rng = np.random.default_rng(seed)
+    pmap = _random_map(dim, 10, rng)
+    where = f"{name} (activation, dim {dim})"
+    trace = []
+    for step in range(steps):
+        x = tuple(rng.uniform(-1.0, 1.0, dim).tolist())
+        node = rule.fire(pmap, x)
+        at = f"{where}, call {step}"
+        assert isinstance(node, (int, np.integer)) and not isinstance(node, bool), (
+            f"{at}: fire() must return an int node id (got {node!r})"
+        )
+        assert node in pmap, f"{at}: fire() returned {node}, which is not in the map"
+        trace.append(int(node))
+    return [trace, _snapshot(pmap)]
+
+
+def check_body(body: Any, *, cycles: int = 300, seed: int = 0) -> None:
+    """Check a body (an instance, or a class / factory making one with no arguments).
+
+    It must offer ``reset``, ``apply``, ``sense``, ``pose`` and a positive ``max_step``;
+    from a reset it must report the reset pose, keep every sense and pose finite,
+    travel at most ``max_step`` per cycle, and repeat itself exactly under one seed.
+    """
+    members = ("reset", "apply", "sense", "pose", "max_step")
+    make = _fresh(body, members)
+    name = _name(body)
+    runs = []
+    for _ in range(2):
+        try:
+            runs.append(_drive_body(make(), cycles, seed, name))
+        except AssertionError:
+            raise
+        except Exception as exc:
+            raise AssertionError(f"{name} (body): raised {type(exc).__name__}: {exc}") from exc
+    assert runs[0] == runs[1], (
+        f"{name} (body): two runs with seed {seed} and the same commands differ; "
+        "all randomness must come from reset(seed, ...)"
+    )
+
+
+def _drive_body(body: Any, cycles: int, seed: int, name: str) -> list[Any]:
+    for m in ("reset", "apply", "sense", "pose", "max_step"):
+        assert hasattr(body, m), f"{name} (body): lacks '{m}' of the Body protocol"
+    step = body.max_step
+    assert isinstance(step, (int, float)) and math.isfinite(step) and step > 0, (
+        f"{name} (body): max_step must be a positive finite number (got {step!r})"
+    )
+    rng = np.random.default_rng(seed)
+    start = Pose(1.0, -2.0, 0.5)
+    body.reset(seed, start)
+    pose = tuple(body.pose)
+    assert len(pose) == 3, f"{name} (body): pose must be (x, y, heading) (got {pose!r})"
+    _finite(pose, f"{name} (body): pose after reset")
+    assert math.dist(pose[:2], start[:2]) < 1e-6, (
+        f"{name} (body): after reset(seed, {tuple(start)}) the pose is {pose}"
+    )
+    trace = []
+    last = body.sense()
+    for cycle in range(cycles):
+        motor = rng.uniform(-1.0, 1.0, 2).tolist()
+        body.apply(motor)
+        sense = body.sense()
+        at = f"{name} (body), cycle {cycle}"
+        assert isinstance(sense, Sequence) and len(sense) >= 2, (
+            f"{at}: sense() must return a sequence of at least (x, y) (got {sense!r})"
+        )
+        _finite(sense, f"{at}: sense()")
+        pose = tuple(body.pose)
+        _finite(pose, f"{at}: pose")
+        moved = math.dist(pose[:2], tuple(last[:2])) if cycle else 0.0
+        assert moved <= step * 1.05 + 1e-9, (
+            f"{at}: moved {moved:.4g} in one cycle, more than max_step {step}"
+        )
+        last = sense
+        trace.append(tuple(round(float(v), 9) for v in (*sense, *pose)))
+    return trace
+
+
+def check_world(world: Any) -> None:
+    """Check a world instance: home, targets and radius, its contexts, optimal cycles, round trip.
+
+    Contexts ``explore`` and ``retreat`` must list finite points with one value
+    each; ``optimal_cycles`` must be finite and non-negative, and repeat itself;
+    ``type(world).from_mapping(world.to_dict())`` must give an equal world.
+    """
+    name = type(world).__name__
+    for m in ("home", "targets", "radius", "contexts", "optimal_cycles", "to_dict"):
+        assert hasattr(world, m), f"{name} (world): lacks '{m}' of the World protocol"
+    assert len(world.home) == 2, f"{name} (world): home must be (x, y) (got {world.home!r})"
+    _finite(world.home, f"{name} (world): home")
+    assert world.targets, f"{name} (world): needs at least one target"
+    for i, t in enumerate(world.targets):
+        _finite([t.x, t.y, t.value], f"{name} (world): target {i}")
+    assert math.isfinite(world.radius) and world.radius > 0, (
+        f"{name} (world): radius must be positive and finite (got {world.radius!r})"
+    )
+    contexts = world.contexts()
+    assert set(contexts) >= {"explore", "retreat"}, (
+        f"{name} (world): contexts() must include explore and retreat (got {sorted(contexts)})"
+    )
+    for ctx, pair in contexts.items():
+        points, values = pair
+        assert len(points) == len(values) and points, (
+            f"{name} (world): context {ctx!r} needs points with one value each"
+        )
+        _finite(points, f"{name} (world): points of context {ctx!r}")
+        _finite(values, f"{name} (world): values of context {ctx!r}")
+    assert contexts == world.contexts(), f"{name} (world): contexts() changed between calls"
+    for start in (world.home, (world.targets[0].x, world.targets[0].y), (3.0, -4.0)):
+        cycles = world.optimal_cycles(start, 0.1)
+        assert isinstance(cycles, (int, float)) and math.isfinite(cycles) and cycles >= 0, (
+            f"{name} (world): optimal_cycles({start}, 0.1) must be finite and >= 0 (got {cycles!r})"
+        )
+        assert cycles == world.optimal_cycles(start, 0.1), (
+            f"{name} (world): optimal_cycles({start}, 0.1) changed between calls"
+        )
+    again = type(world).from_mapping(world.to_dict())
+    assert again == world, (
+        f"{name} (world): from_mapping(to_dict()) gives {again!r}, not the same world"
+    )
