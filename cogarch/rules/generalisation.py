@@ -40,15 +40,17 @@ class ThesisGeneralisation:
             horizon = clock - p.prune_after
             stale = [n for n, t in pmap.graph.nodes(data="fired", default=clock) if t < horizon]
             removed += self._remove(pmap, stale, active)
-        if not removed and pmap.cuts == pmap.graph.graph.get("cuts_seen"):
-            return removed  # orphans and fragments only appear when an edge or node went
-        pmap.graph.graph["cuts_seen"] = pmap.cuts
+        if not removed and pmap.graph.graph.get("pruned_at") == _signature(pmap):
+            return removed  # orphans and fragments only appear when an edge or node came or went
         doomed = set(pmap.orphans())
         if p.drop_fragments and len(pmap) > 1:
             parts = pmap.components()
             if len(parts) > 1:
                 doomed.update(n for c in parts if active not in c for n in c)
-        return sorted(removed + self._remove(pmap, doomed, active))
+        removed = sorted(removed + self._remove(pmap, doomed, active))
+        # nothing is left to remove unless the active node was spared (it may not be next time)
+        pmap.graph.graph["pruned_at"] = None if active in doomed else _signature(pmap)
+        return removed
 
     @staticmethod
     def _remove(pmap: PrototypeMap, nodes: object, active: int) -> list[int]:
@@ -56,3 +58,8 @@ class ThesisGeneralisation:
         for node in gone:
             pmap.remove_node(node)
         return gone
+
+
+def _signature(pmap: PrototypeMap) -> tuple[int, int, int]:
+    """Changes that can leave orphans or fragments: edges cut, nodes added, nodes removed."""
+    return pmap.cuts, pmap.added, len(pmap)
