@@ -1,0 +1,143 @@
+"""The arena (validation, contexts), the explore/retreat tasks and the optimal cycles."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from cogarch.config import load_config
+from cogarch.errors import ConfigError
+from cogarch.worlds import Arena, ExploreRetreat, PhaseEnd, Target
+
+
+def _arena(**extra) -> Arena:
+    data = {
+        "home": [0.0, 0.0],
+        "targets": [
+            {"at": [3.0, 4.0], "value": 1.0},
+            {"at": [1.0, 0.0], "value": -1.0},
+            {"at": [0.0, -2.0], "value": 1.0},
+        ],
+    }
+    data.update(extra)
+    return Arena.from_mapping(data)
+
+
+# -- arena ----------------------------------------------------------------------------
+
+
+def test_from_mapping_and_defaults():
+    a = _arena()
+    assert a.home == (0.0, 0.0)
+    assert a.targets[0] == Target(3.0, 4.0, 1.0)
+    assert (a.radius, a.size, a.bounded) == (1.0, 20.0, False)
+    assert Arena.from_mapping(a.to_dict()) == a
+
+
+def test_the_thesis_default_world():
+    world = load_config(overrides=['body.kind="kinematic"']).world
+    assert world.home == (0.0, 0.0)
+    assert [t.value for t in world.targets] == [-1.0, 1.0, 1.0, -1.0, 1.0]  # points 1..5
+    assert world.radius == 1.0
+
+
+def test_contexts():
+    ctx = _arena().contexts()
+    assert ctx["explore"] == ([(3.0, 4.0), (1.0, 0.0), (0.0, -2.0)], [1.0, -1.0, 1.0])
+    assert ctx["retreat"] == ([(0.0, 0.0)], [1.0])
+
+
+@pytest.mark.parametrize(
+    ("data", "fragments"),
+    [
+        ({"targets": [{"at": [1, 1], "value": 1}], "colour": 1}, ["world.colour", "unknown"]),
+        ({"targets": []}, ["world.targets", "non-empty"]),
+        ({}, ["world.targets"]),
+        ({"targets": [{"value": 1}]}, ["world.targets[0]", "'at'"]),
+        ({"targets": [{"at": [1, 1], "value": 1, "x": 0}]}, ["world.targets[0]"]),
+        ({"targets": [{"at": [1, 1, 1], "value": 1}]}, ["world.targets[0].at", "pair"]),
+        ({"targets": [{"at": [1, math.nan], "value": 1}]}, ["world.targets[0].at[1]", "nan"]),
+        ({"targets": [{"at": [1, 1], "value": "good"}]}, ["world.targets[0].value", "'good'"]),
+        ({"targets": [{"at": [1, 1], "value": -1}]}, ["world.targets", "positive"]),
+        ({"targets": [{"at": [1, 1]}], "radius": 0}, ["world.radius", "> 0", "0"]),
+        ({"targets": [{"at": [1, 1]}], "size": -20}, ["world.size", "-20"]),
+        ({"targets": [{"at": [1, 1]}], "bounded": "yes"}, ["world.bounded", "'yes'"]),
+        ({"targets": [{"at": [1, 1]}], "home": [0, True]}, ["world.home[1]", "True"]),
+    ],
+)
+def test_invalid_world_names_the_key(data, fragments):
+    with pytest.raises(ConfigError) as info:
+        Arena.from_mapping(data)
+    for fragment in fragments:
+        assert fragment in str(info.value)
+
+
+def test_target_value_defaults_to_plus_one():
+    assert Arena.from_mapping({"targets": [{"at": [2, 2]}]}).targets[0].value == 1.0
+
+
+# -- optimal cycles -------------------------------------------------------------------
+
+
+def test_optimal_cycles_by_hand():
+    a = Arena.from_mapping({"targets": [{"at": [3.0, 4.0], "value": 1.0}]})
+    # out: |(3,4)| - 1 = 4; the explore phase ends at (3,4) - (3,4)/5 = (2.4, 3.2);
+    # back: |(2.4, 3.2)| - 1 = 4 - 1 = 3; 7 units at 0.1 per cycle = 70 cycles
+    assert a.optimal_cycles((0.0, 0.0), 0.1) == pytest.approx(70.0)
+    assert a.optimal_cycles((0.0, 0.0), 1.0) == pytest.approx(7.0)
+
+
+def test_optimal_cycles_takes_the_best_good_target_and_ignores_harmful_ones():
+    # targets (3, 4) +1: 7 units; (1, 0) -1: ignored though nearest;
+    # (0, -2) +1: out 2 - 1 = 1, ends at (0, -1), back |(0, -1)| - 1 = 0: 1 unit -> 10 cycles
+    assert _arena().optimal_cycles((0.0, 0.0), 0.1) == pytest.approx(10.0)
+
+
+def test_optimal_cycles_when_starting_inside_a_target():
+    a = Arena.from_mapping({"targets": [{"at": [3.0, 4.0], "value": 1.0}]})
+    # start (3, 4.5) is within the radius: out 0; back |(3, 4.5)| - 1 = 5.408327 - 1 = 4.408327
+    assert a.optimal_cycles((3.0, 4.5), 1.0) == pytest.approx(math.hypot(3, 4.5) - 1)
+
+
+@pytest.mark.parametrize("start", [(0.0, 0.0), (1.0, 0.0), (0.7, -0.7), (-1.0, 0.0)])
+def test_optimal_cycles_is_close_to_the_brute_force_optimum(start):
+    a = Arena.from_mapping({"targets": [{"at": [6.0, 6.0], "value": 1.0}]})
+    n = 20_000
+    best = math.inf
+    for i in range(n):  # any touching point on the target's circle, then straight home
+        t = i * math.tau / n
+        p = (6 + math.cos(t), 6 + math.sin(t))
+        best = min(best, math.dist(start, p) + max(0.0, math.hypot(*p) - 1))
+    got = a.optimal_cycles(start, 1.0)
+    assert got >= best - 1e-6  # never below what is physically possible
+    assert got == pytest.approx(best, rel=1e-3)  # the nearest touching point is near-optimal
+
+
+# -- tasks ----------------------------------------------------------------------------
+
+
+def test_explore_ends_at_any_target_and_retreat_at_home():
+    tasks = ExploreRetreat(_arena(radius=0.5))
+    assert tasks.task == "explore"
+    assert tasks.check((2.0, 2.0)) is None
+    assert tasks.check((0.0, 0.0)) is None  # home does not end explore
+    assert tasks.check((1.4, 0.4)) is None  # sqrt(0.16 + 0.16) = 0.566 from (1, 0): outside
+    end = tasks.check((1.3, 0.3))  # sqrt(0.09 + 0.09) = 0.424 from the harmful (1, 0): inside
+    assert end == PhaseEnd("explore", 1, -1.0)
+    assert tasks.task == "retreat"
+    assert tasks.check((3.0, 4.0)) is None  # a target does not end retreat
+    assert tasks.check((0.3, -0.4)) == PhaseEnd("retreat", -1, 1.0)  # 0.5 from home: inside
+    assert tasks.task == "explore"
+
+
+def test_reach_radius_is_inclusive_and_first_listed_target_wins():
+    a = Arena.from_mapping(
+        {"targets": [{"at": [2.0, 0.0], "value": 1.0}, {"at": [2.5, 0.0], "value": -1.0}]}
+    )
+    tasks = ExploreRetreat(a)
+    assert tasks.check((1.0, 0.0)) == PhaseEnd("explore", 0, 1.0)  # exactly at distance 1
+    tasks.reset()
+    assert tasks.task == "explore"
+    assert tasks.check((2.25, 0.0)).target == 0  # inside both discs
+    assert ExploreRetreat(a).check((0.99, 0.0)) is None
