@@ -101,7 +101,8 @@ class Runner:
         iteration_start = 0
         phase: PhaseEnd | None = None
         cycle = 0
-        while cycle < self.max_cycles:
+        done = False
+        while cycle < self.max_cycles and not done:
             motor = controller.step(sensor, fb)
             body.apply(motor)
             cycle += 1
@@ -129,8 +130,7 @@ class Runner:
                     for o in self.observers:
                         o.on_iteration(self, record)
                     iteration_start, start = cycle, sensor
-                    if len(result.iterations) == iterations:
-                        break
+                    done = len(result.iterations) == iterations
             for o in watchers:
                 o.on_cycle(self)
         result.cycles = cycle
