@@ -147,7 +147,13 @@ def run(
 
 @cli.group(cls=_Group)
 def bench() -> None:
-    """Benchmarks: learning against reference controllers, and simulation speed."""
+    """Benchmarks: learning against reference controllers, and simulation speed.
+
+    \b
+    Examples:
+      cogarch bench learning --body kinematic --seeds 5 --iterations 50 --json
+      cogarch bench learning --agent examples/gwr.toml --body kinematic --baselines ''
+    """
 
 
 @bench.command("learning")

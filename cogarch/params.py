@@ -95,7 +95,7 @@ class Params:
         names = {f.name for f in dataclasses.fields(cls)}
         for key in data:
             if key not in names:
-                known = ", ".join(sorted(names))
+                known = ", ".join(sorted(names)) or "none"
                 raise ConfigError(f"{where}.{key}: unknown parameter (known: {known})")
         hints = _hints(cls)
         fields = {f.name: f for f in dataclasses.fields(cls)}
