@@ -1,0 +1,160 @@
+"""Agent files and --set overrides: every bad value fails before the first cycle, named."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from cogarch.build import build_runner
+from cogarch.config import RunParams, apply_override, default_text, load_config
+from cogarch.errors import CogarchError, ConfigError, PluginError, ValidationError
+from cogarch.evaluation import GradientParams
+from cogarch.levels.motor import MotorSettings
+from cogarch.maps import EdgeParams
+
+KINEMATIC = 'body.kind="kinematic"'
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_embedded_default_is_the_example_file():
+    assert default_text() == (ROOT / "examples" / "thesis.toml").read_text(encoding="utf-8")
+    from_file = load_config(ROOT / "examples" / "thesis.toml", [KINEMATIC])
+    embedded = load_config(None, [KINEMATIC])
+    assert (from_file.run, from_file.world, from_file.motor) == (
+        embedded.run, embedded.world, embedded.motor
+    )
+    assert embedded.source == "<embedded thesis default>"
+
+
+def test_config_holds_the_values_of_the_file():
+    # the defaults are being tuned: compare with the file rather than with fixed numbers
+    raw = tomllib.loads(default_text())
+    c = load_config(overrides=[KINEMATIC])
+    assert c.body == "kinematic"
+    assert c.run.to_dict() == {**RunParams().to_dict(), **raw["run"]}
+    motor = raw["levels"]["motor"]
+    assert c.motor.gradient.to_dict() == {**GradientParams().to_dict(), **motor["gradient"]}
+    assert c.motor.edges.to_dict() == {**EdgeParams().to_dict(), **motor["edges"]}
+    assert c.sensor.prototypes == raw["levels"]["sensor"]["prototypes"]
+    assert c.world.to_dict() == {**c.world.to_dict(), **raw["world"]}
+
+
+def test_overrides_are_applied_and_typed():
+    c = load_config(
+        overrides=[
+            KINEMATIC,
+            "levels.motor.gradient.ssc=20",
+            "levels.motor.gradient.smoothing=leaky",  # a bare word is a string
+            'levels.sensor.prototypes="points"',
+            "levels.motor.specialisation.origin_update=false",
+            "run.iterations=7",
+            "body.kinematic.max_step=0.25",
+            "world.bounded=true",
+        ]
+    )
+    assert c.motor.gradient.ssc == 20.0
+    assert c.motor.gradient.smoothing == "leaky"
+    assert c.sensor.prototypes == "points"
+    assert c.motor.specialisation.origin_update is False
+    assert c.run.iterations == 7
+    assert c.body_params["max_step"] == 0.25
+    assert c.world.bounded is True
+    assert c.motor.gradient.need == load_config(overrides=[KINEMATIC]).motor.gradient.need
+
+
+def test_later_override_wins_and_raw_default_is_not_mutated():
+    c = load_config(overrides=[KINEMATIC, "run.seed=3", "run.seed=4"])
+    assert c.run.seed == 4
+    assert load_config(overrides=[KINEMATIC]).run.seed == 0
+
+
+@pytest.mark.parametrize(
+    ("override", "fragments"),
+    [
+        ("levels.motor.gradient.ssc=-1", ["levels.motor.gradient.ssc", "-1"]),
+        ("levels.motor.edges.weak=-0.05", ["levels.motor.edges.weak", "-0.05"]),
+        ("levels.motor.fac=nan", ["levels.motor.fac", "nan"]),
+        ("levels.motor.exploration.radius_max=inf", ["levels.motor.exploration.radius_max", "inf"]),
+        ("levels.motor.gradient.sscc=20", ["levels.motor.gradient.sscc", "unknown"]),
+        ("levels.motor.facc=1", ["levels.motor.facc", "unknown"]),
+        ('levels.motor.fac="ten"', ["levels.motor.fac", "'ten'"]),
+        ("levels.motor.gradient.smoothing=sum", ["levels.motor.gradient.smoothing", "'sum'"]),
+        ("levels.motor.gradient=5", ["levels.motor.gradient", "5"]),
+        ("levels.motor.generalisation.prune_after=2.5", ["prune_after", "2.5"]),
+        ("levels.motor.specialisation.origin_update=1", ["origin_update", "1"]),
+        ("levels.sensor.evaluation=guessed", ["levels.sensor.evaluation", "'guessed'"]),
+        ("levels.planning.depth=3", ["levels.planning", "unknown"]),
+        ("levels.motor=3", ["levels.motor", "3"]),
+        ("runs.seed=1", ["runs", "unknown section"]),
+        ("run.seed=-1", ["run.seed", "-1"]),
+        ("run.iterations=0", ["run.iterations", "0"]),
+        ("run.max_cycles=true", ["run.max_cycles", "True"]),
+        ("run.seed.x=1", ["run.seed", "not a table"]),
+        ("world.radius=-1", ["world.radius", "-1"]),
+        ("world.targets=[]", ["world.targets"]),
+        ("body.kind=3", ["body.kind", "3"]),
+        ("body.kinematic=0.1", ["body.kinematic", "0.1"]),
+        ("run.seed", ["run.seed", "key.path=value"]),
+        ("=3", ["key.path=value"]),
+        ("run..seed=3", ["key.path=value"]),
+    ],
+)
+def test_invalid_override_names_parameter_and_value(override, fragments):
+    with pytest.raises(ValidationError) as info:  # ConfigError or its base ValidationError
+        load_config(overrides=[KINEMATIC, override])
+    for fragment in fragments:
+        assert fragment in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("override", "fragments", "kind"),
+    [
+        ("body.kinematic.max_step=-0.1", ["body.kinematic.max_step", "-0.1"], ValidationError),
+        ("body.kinematic.track=nan", ["body.kinematic.track", "nan"], ValidationError),
+        ("body.kinematic.wheels=3", ["body.kinematic.wheels", "unknown"], ValidationError),
+        ('body.kind="hovercraft"', ["body.kind", "'hovercraft'"], PluginError),
+    ],
+)
+def test_invalid_body_fails_when_the_run_is_built(override, fragments, kind):
+    config = load_config(overrides=[KINEMATIC, override])
+    with pytest.raises(kind) as info:
+        build_runner(config)  # before any cycle: the runner is not even there yet
+    for fragment in fragments:
+        assert fragment in str(info.value)
+    assert isinstance(info.value, CogarchError)
+
+
+def test_unreadable_and_malformed_files(tmp_path: Path):
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_config(tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[run\nseed = 1\n")
+    with pytest.raises(ConfigError, match=r"bad\.toml: not valid TOML"):
+        load_config(bad)
+    typo = tmp_path / "typo.toml"
+    typo.write_text("[run]\nsed = 1\n")
+    with pytest.raises(ConfigError, match=r"run\.sed: unknown parameter"):
+        load_config(typo)
+
+
+def test_world_file_replaces_the_world(tmp_path: Path):
+    world = tmp_path / "world.toml"
+    world.write_text('[world]\nhome = [1.0, 2.0]\ntargets = [{ at = [5.0, 5.0], value = 1.0 }]\n')
+    c = load_config(overrides=[KINEMATIC], world=world)
+    assert c.world.home == (1.0, 2.0) and len(c.world.targets) == 1
+    world.write_text("targets = []\n")
+    with pytest.raises(ConfigError, match="targets"):
+        load_config(overrides=[KINEMATIC], world=world)
+
+
+def test_apply_override_builds_missing_tables():
+    raw: dict = {}
+    apply_override(raw, "levels.motor.edges.slope = 0.375")
+    assert raw == {"levels": {"motor": {"edges": {"slope": 0.375}}}}
+
+
+def test_motor_settings_round_trip():
+    c = load_config(overrides=[KINEMATIC, "levels.motor.edges.slope=0.375"])
+    assert MotorSettings.from_mapping(c.motor.to_dict()) == c.motor
