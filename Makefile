@@ -4,17 +4,18 @@ PY := $(VENV)/bin/python
 
 .PHONY: run test lint bench clean
 
-$(VENV)/.installed: pyproject.toml
+$(VENV)/.installed: pyproject.toml plugins/cogarch-gwr/pyproject.toml
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[test]"
+	$(PY) -m pip install --quiet -e plugins/cogarch-gwr
 	touch $@
 
 run: $(VENV)/.installed
 	$(VENV)/bin/cogarch run --out runs/thesis
 
 test: $(VENV)/.installed
-	$(VENV)/bin/ruff check cogarch tests
+	$(VENV)/bin/ruff check cogarch tests plugins
 	$(PY) -m pytest
 
 bench: $(VENV)/.installed
