@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -39,7 +40,7 @@ class MotorParams(Params):
         doc="successor search with this cycle's executed activation or the stored one",
     )
     credit: str = param(
-        "active",
+        "producer",
         choices=("active", "producer"),
         doc="optimise the node active after the transition (pseudocode) or the one that acted",
     )
@@ -102,6 +103,10 @@ class MotorSettings:
             "generalisation", self.generalisation_rule, self.generalisation,
             where="levels.motor.generalisation",
         )
+
+    def frozen(self) -> MotorSettings:
+        """The same settings with optimisation switched off (the ``frozen`` baseline)."""
+        return dataclasses.replace(self, motor=self.motor.replace(optimise=False))
 
     def to_dict(self) -> dict[str, Any]:
         """Nested plain dict, the shape ``from_mapping`` reads."""
