@@ -24,15 +24,22 @@ def build_body(kind: str, params: dict[str, Any]) -> Any:
 
 
 def build_agent(
-    config: AgentConfig, rng: RandomStream, motor: MotorSettings | None = None
+    config: AgentConfig,
+    rng: RandomStream,
+    motor: MotorSettings | None = None,
+    body: Any = None,
 ) -> Agent:
-    """The agent of ``config``: hand-made contexts over motor levels (``motor`` overrides)."""
+    """The agent of ``config``: hand-made contexts over motor levels (``motor`` overrides).
+
+    ``body`` lends its heading to a sensor level that senses it (bearing mode).
+    """
     settings = motor or config.motor
 
     def make_motor(name: str) -> MotorLevel:
         return MotorLevel(settings, name=name)
 
-    contexts = HandMadeContexts(config.world.contexts(), config.sensor, make_motor)
+    heading = (lambda: body.pose.heading) if body is not None else None
+    contexts = HandMadeContexts(config.world.contexts(), config.sensor, make_motor, heading)
     return Agent(contexts, rng)
 
 
@@ -45,6 +52,6 @@ def build_runner(
 ) -> Runner:
     """A ready runner for ``config`` (seed from the file unless given)."""
     rng = RandomStream(config.run.seed if seed is None else seed)
-    agent = build_agent(config, rng)
     body = body if body is not None else build_body(config.body, config.body_params)
+    agent = build_agent(config, rng, body=body)
     return Runner(agent, body, config.world, rng, observers, config.run.max_cycles)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 from cogarch.params import Params, param
 
-__all__ = ["extrapolated_evaluation", "GradientParams", "GradientSmoother"]
+__all__ = ["extrapolated_evaluation", "evaluation_gradient", "GradientParams", "GradientSmoother"]
 
 
 def extrapolated_evaluation(
@@ -20,6 +20,20 @@ def extrapolated_evaluation(
         dist = math.sqrt(sum((a - b) * (a - b) for a, b in zip(vs, vr, strict=True)))  # IX
         total += value / (1.0 + dist)  # X, XI
     return total
+
+
+def evaluation_gradient(
+    vs: Sequence[float], points: Sequence[Sequence[float]], values: Sequence[float]
+) -> list[float]:
+    """Spatial gradient of XI at ``vs``: where the extrapolated evaluation rises."""
+    grad = [0.0] * len(vs)
+    for vr, value in zip(points, values, strict=True):
+        diff = [a - b for a, b in zip(vs, vr, strict=True)]
+        dist = math.sqrt(sum(d * d for d in diff))
+        if dist > 0.0:
+            k = -value / (dist * (1.0 + dist) ** 2)  # d/dvs of value / (1 + dist)
+            grad = [g + k * d for g, d in zip(grad, diff, strict=True)]
+    return grad
 
 
 @dataclass(frozen=True)

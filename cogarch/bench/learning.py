@@ -27,9 +27,9 @@ BASELINES = ("random", "frozen", "oracle")
 
 def _controller(kind: str, config: AgentConfig, rng: RandomStream, body: Any) -> Any:
     if kind == "agent":
-        return build_agent(config, rng)
+        return build_agent(config, rng, body=body)
     if kind == "frozen":
-        return build_agent(config, rng, config.motor.frozen())
+        return build_agent(config, rng, config.motor.frozen(), body=body)
     if kind == "random":
         return RandomController(rng)
     if kind == "oracle":

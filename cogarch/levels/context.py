@@ -8,10 +8,12 @@ one for the whole context.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
-from cogarch.evaluation import extrapolated_evaluation
+from cogarch.errors import ValidationError
+from cogarch.evaluation import evaluation_gradient, extrapolated_evaluation
 from cogarch.levels.motor import MotorLevel
 from cogarch.maps import PrototypeMap
 from cogarch.params import Params, param
@@ -27,9 +29,11 @@ class ContextParams(Params):
 
     prototypes: str = param(
         "context",
-        choices=("context", "points"),
-        doc="one motor map per context, or one per evaluated point (nearest fires)",
+        choices=("context", "points", "bearing"),
+        doc="one motor map per context, one per evaluated point (nearest fires), or one per "
+        "bearing sector of the rising evaluation in the body's frame",
     )
+    sectors: int = param(8, lo=1, doc="bearing mode: sensor prototypes evenly spaced in bearing")
     evaluation: str = param(
         "supplied",
         choices=("supplied", "learned"),
@@ -50,6 +54,7 @@ class Context:
         values: Sequence[float],
         params: ContextParams,
         make_motor: Callable[[str], MotorLevel],
+        heading: Callable[[], float] | None = None,
     ) -> None:
         self.name = name
         self.params = params
@@ -60,7 +65,15 @@ class Context:
         self.values: list[float] = [float(v) for v in values] if supplied else []
         dim = len(points[0]) if points else 2
         self.sensors = PrototypeMap(dim, name=f"{name}.sensor")
-        if params.prototypes == "points" and points:
+        self._heading = heading
+        if params.prototypes == "bearing":
+            if heading is None:
+                raise ValidationError("levels.sensor.prototypes: 'bearing' needs a body's heading")
+            for k in range(params.sectors):
+                angle = 2.0 * math.pi * k / params.sectors
+                node = self.sensors.add_node([math.cos(angle), math.sin(angle)])
+                self.sensors.graph.nodes[node]["motor"] = make_motor(f"{name}.motor{k}")
+        elif params.prototypes == "points" and points:
             for i, point in enumerate(points):
                 self.sensors.add_node(point, motor=make_motor(f"{name}.motor{i}"))
         else:
@@ -74,9 +87,22 @@ class Context:
         return extrapolated_evaluation(vs, self.points, self.values)
 
     def motor(self, vs: Sequence[float]) -> MotorLevel:
-        """The motor level of the firing sensor prototype (1-NN on ``vs``)."""
-        node = self.sensors.nearest(vs) if len(self.sensors) > 1 else next(iter(self.sensors))
+        """The motor level of the firing sensor prototype (1-NN on the sensor vector)."""
+        if len(self.sensors) == 1:
+            node = next(iter(self.sensors))
+        elif self.params.prototypes == "bearing":
+            node = self.sensors.nearest(self.bearing(vs))
+        else:
+            node = self.sensors.nearest(vs)
         return self.sensors.graph.nodes[node]["motor"]
+
+    def bearing(self, vs: Sequence[float]) -> tuple[float, float]:
+        """Unit vector towards the rising evaluation, in the body's frame (bearing mode)."""
+        gx, gy = evaluation_gradient(vs, self.points, self.values)
+        if self._heading is None or (gx == 0.0 and gy == 0.0):
+            return (1.0, 0.0)
+        angle = math.atan2(gy, gx) - self._heading()
+        return (math.cos(angle), math.sin(angle))
 
     def feedback(self, vs: Sequence[float], value: float) -> None:
         """Learned mode: memorise ``vs`` with ``value`` unless a known point explains it."""
@@ -102,10 +128,11 @@ class HandMadeContexts:
         contexts: Mapping[str, tuple[Sequence[Sequence[float]], Sequence[float]]],
         params: ContextParams,
         make_motor: Callable[[str], MotorLevel],
+        heading: Callable[[], float] | None = None,
     ) -> None:
         self.params = params
         self.contexts = {
-            name: Context(name, pts, vals, params, make_motor)
+            name: Context(name, pts, vals, params, make_motor, heading)
             for name, (pts, vals) in contexts.items()
         }
 
