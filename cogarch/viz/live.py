@@ -17,8 +17,9 @@ import statistics
 import subprocess
 import sys
 import time
+import tomllib
 from collections import deque
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from types import FrameType
 from typing import Any
@@ -27,7 +28,7 @@ import meshcat
 import umsgpack
 import zmq
 
-from cogarch.errors import CogarchError
+from cogarch.errors import CogarchError, ConfigError
 from cogarch.observers import Observer
 from cogarch.params import Params, param
 from cogarch.viz.scene import ROOT, Placement, Scene, placement_matrix
@@ -37,6 +38,7 @@ __all__ = [
     "MeshcatServer",
     "MeshcatViewer",
     "live_viewer",
+    "viewer_params",
     "serve_until_interrupted",
     "viewer_speed",
 ]
@@ -55,6 +57,20 @@ class ViewerParams(Params):
     field_cells: int = param(48, lo=2, hi=400, doc="cells per side of the evaluation surface")
     max_cps: float = param(0.0, lo=0.0, doc="slow the run to this many cycles/s (0: no limit)")
     timeout: float = param(10.0, lo=0.1, doc="seconds to wait for the meshcat server to answer")
+
+
+def viewer_params(overrides: Sequence[str] = ()) -> ViewerParams:
+    """Viewer parameters from ``KEY=VALUE`` strings (values in TOML syntax), validated."""
+    values: dict[str, Any] = {}
+    for item in overrides:
+        key, sep, text = item.partition("=")
+        if not sep:
+            raise ConfigError(f"--view-set {item!r}: expected KEY=VALUE")
+        try:
+            values[key.strip()] = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            raise ConfigError(f"--view-set {item!r}: {text!r} is not a TOML value") from None
+    return ViewerParams.from_mapping(values)
 
 
 def _die_with_parent() -> None:

@@ -194,6 +194,7 @@ class Scene:
             name: _CONTEXT_COLORS[i % len(_CONTEXT_COLORS)] for i, name in enumerate(self.contexts)
         }
         self.maps: dict[str, Slots] = {}
+        self._map_cache: tuple[Any, ...] | None = None
         self.built_fields: set[tuple[str, int]] = set()
 
     # -- snapshots ----------------------------------------------------------------
@@ -268,7 +269,7 @@ class Scene:
                 self._sensor_pin(root[f"sensors/{name}/{node}"], self.context_colors[name])
         self._robot(root)
         self._panel(root)
-        self.maps, self.built_fields = {}, set()
+        self.maps, self.built_fields, self._map_cache = {}, set(), None
 
     def require(self, vis: meshcat.Visualizer, snap: Snapshot) -> None:
         """Create what ``snap`` needs and is not built yet: a motor map's slots, a field."""
@@ -412,12 +413,24 @@ class Scene:
         for name in self.maps:
             visible[f"motor/maps/{_safe(name)}"] = name == snap.motor
         if snap.has_map and snap.motor in self.maps:
-            self._map_state(snap, self.maps[snap.motor], places, visible)
+            key = (snap.motor, id(snap.nodes), id(snap.edges))
+            if self._map_cache is None or self._map_cache[0] != key:
+                drawn: tuple[dict[str, Placement], dict[str, bool]] = ({}, {})
+                self._map_state(snap, self.maps[snap.motor], *drawn)
+                self._map_cache = (key, snap.nodes, snap.edges, drawn)  # holds the ids' owners
+            map_places, map_visible = self._map_cache[3]
+            places.update(map_places)
+            visible.update(map_visible)
+            at = self._map_cache[3][0].get(f"motor/maps/{_safe(snap.motor)}/nodes/"
+                                           f"{self.maps[snap.motor].nodes.get(snap.active, -1)}")
+            if at is not None:
+                places["motor/firing"] = at
+            visible["motor/firing"] = at is not None
         return places, visible
 
     def _map_state(self, snap: Snapshot, slots: Slots, places: dict[str, Placement],
                    visible: dict[str, bool]) -> None:
-        """The motor panel: nodes at their vectors, edges as thick as reliable, the firing node."""
+        """The motor panel: nodes at their vectors, edges as thick as they are reliable."""
         cx, cy = self.panel_centre
         reach = self.panel_reach
         prefix = f"motor/maps/{_safe(snap.motor or '')}"
@@ -447,9 +460,6 @@ class Scene:
         used = set(slots.edges.values())
         for slot in range(slots.built_edges):
             visible[f"{prefix}/edges/{slot}"] = slot in used
-        if snap.active in at:
-            places["motor/firing"] = _place(*at[snap.active], 0.2)
-        visible["motor/firing"] = snap.active in at
 
     # -- the trail --------------------------------------------------------------
     @staticmethod
@@ -485,8 +495,9 @@ class OfflineWindow:
     def send(self, command: Any) -> None:
         """Apply one meshcat command to the tree (the server's semantics)."""
         data = command.lower()
-        packed = umsgpack.packb(data)
         kind = data["type"]
+        precision = "single" if kind == "set_animation" else "double"  # halves the page's tracks
+        packed = umsgpack.packb(data, force_float_precision=precision)
         if kind == "set_animation":
             self.animation = packed
             return

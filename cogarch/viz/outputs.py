@@ -1,0 +1,33 @@
+"""What every ``cogarch run --out DIR`` leaves besides the curve: replay and pictures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from cogarch.observers import Observer
+from cogarch.viz.replay import ReplayRecorder
+
+__all__ = ["RunPictures", "run_outputs"]
+
+
+class RunPictures(Observer):
+    """Draws the run's learning curve and its learned motor maps into ``out`` when it ends."""
+
+    def __init__(self, out: Path) -> None:
+        self.out = Path(out)
+
+    def on_end(self, runner: Any, result: Any) -> None:
+        from cogarch.viz.plots import plot_curve, plot_maps
+
+        cycles = [r.cycles for r in result.iterations]
+        plot_curve([(result.seed, cycles)], self.out / "curve.png",
+                   f"seed {result.seed}: {len(cycles)} iterations, {result.cycles:,} cycles")
+        levels = getattr(runner.controller, "motor_levels", None)
+        if levels is not None:
+            plot_maps(levels(), self.out / "map.png")
+
+
+def run_outputs(out: Path) -> list[Observer]:
+    """The observers that write a run's replay and pictures into ``out``."""
+    return [ReplayRecorder(Path(out) / "replay.html"), RunPictures(out)]

@@ -1,0 +1,100 @@
+"""Pictures of a run: the learning curve against the thesis's Table 3, and the learned motor maps.
+
+Drawn with matplotlib's object API on the Agg canvas (no pyplot, no display needed)
+and written atomically.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import statistics
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from cogarch.bench.learning import THESIS_TABLE3
+from cogarch.session import write_atomic
+
+__all__ = ["plot_curve", "plot_learning_report", "plot_maps"]
+
+
+def _save(fig: Figure, path: Path) -> None:
+    FigureCanvasAgg(fig)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    write_atomic(Path(path), buf.getvalue())
+
+
+def plot_curve(runs: Sequence[tuple[int, Sequence[int]]], path: Path, title: str = "") -> None:
+    """Cycles per iteration of each ``(seed, cycles)`` run and their median (log scale)."""
+    fig = Figure(figsize=(8, 4.8))
+    ax = fig.add_subplot()
+    longest = max((len(c) for _, c in runs), default=0)
+    for seed, cycles in runs:
+        if cycles:
+            ax.plot(range(1, len(cycles) + 1), cycles, lw=0.8, alpha=0.45, label=f"seed {seed}")
+    if len(runs) > 1 and longest:
+        median = [statistics.median(c[i] for _, c in runs if len(c) > i) for i in range(longest)]
+        ax.plot(range(1, longest + 1), median, color="black", lw=2.2, label="median over seeds")
+    t3 = THESIS_TABLE3
+    ax.hlines(t3["first10_median"], 1, 10, colors="tab:red", lw=2.5, linestyles="--",
+              label=f"thesis median, iterations 1-10: {t3['first10_median']:,}")
+    ax.hlines(t3["last10_median"], 41, 50, colors="tab:green", lw=2.5, linestyles="--",
+              label=f"thesis median, iterations 41-50: {t3['last10_median']:,}")
+    ax.plot([1], [t3["first_iteration_mean"]], marker="*", ms=13, color="tab:purple",
+            linestyle="none", label=f"thesis mean, iteration 1: {t3['first_iteration_mean']:,}")
+    ax.set_yscale("log")
+    ax.set_xlim(0.5, max(50, longest) + 0.5)
+    ax.set_xlabel("iteration (explore + retreat)")
+    ax.set_ylabel("cycles per iteration")
+    ax.set_title(title or "learning curve")
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=7, ncol=2, loc="upper right")
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_learning_report(report: Mapping[str, Any], path: Path) -> None:
+    """The curve of a ``cogarch bench learning`` report (its ``runs``), to ``path``."""
+    runs = [(int(r["seed"]), list(r["cycles"])) for r in report.get("runs", [])]
+    title = f"{report.get('source', 'agent')}, body {report.get('body', '?')}: {len(runs)} seeds"
+    plot_curve(runs, path, title)
+
+
+def plot_maps(levels: Sequence[Any], path: Path) -> None:
+    """Each motor map as the thesis drew it: nodes at their vectors, edges as thick as reliable."""
+    n = max(1, len(levels))
+    cols = min(n, 3)
+    rows = math.ceil(n / cols)
+    fig = Figure(figsize=(4.2 * cols, 4.2 * rows))
+    for k, level in enumerate(levels):
+        ax = fig.add_subplot(rows, cols, k + 1)
+        ids, vecs = level.map.vectors()
+        at = {i: (float(v[0]), float(v[1]) if len(v) > 1 else 0.0)
+              for i, v in zip(ids, vecs, strict=True)}
+        for u, v, rel in level.map.edges():
+            (x0, y0), (x1, y1) = at[u], at[v]
+            ax.annotate("", xy=(x1, y1), xytext=(x0, y0),
+                        arrowprops={"arrowstyle": "-|>", "lw": 0.2 + 2.2 * rel,
+                                    "color": (0.2, 0.3, 0.5, 0.15 + 0.5 * rel),
+                                    "shrinkA": 4, "shrinkB": 4, "mutation_scale": 8})
+        if at:
+            xs, ys = zip(*at.values(), strict=True)
+            ax.scatter(xs, ys, s=28, color="white", edgecolors="black", zorder=3)
+        if level.active in at:
+            ax.scatter(*at[level.active], s=70, color="gold", edgecolors="black", zorder=4)
+        ax.axhline(0, color="grey", lw=0.5)
+        ax.axvline(0, color="grey", lw=0.5)
+        ax.set_xlim(-1.15, 1.15)
+        ax.set_ylim(-1.15, 1.15)
+        ax.set_aspect("equal")
+        ax.set_xlabel("left wheel")
+        ax.set_ylabel("right wheel")
+        ax.set_title(f"{level.map.name}: {len(ids)} nodes, "
+                     f"{level.map.graph.number_of_edges()} edges", fontsize=9)
+    fig.tight_layout()
+    _save(fig, path)

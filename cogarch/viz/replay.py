@@ -1,0 +1,277 @@
+"""The replay: a recording observer and the self-contained ``replay.html`` it writes.
+
+Recording is cheap per cycle: the observer looks at the run every ``sample_every``
+cycles (doubling the interval whenever it holds twice the frames it needs, so a
+long run keeps a bounded record) and copies the active motor map every
+``map_every`` cycles or when another map takes over. At the end the samples are
+thinned to ``frames`` and turned into a meshcat animation in a page that plays
+from ``file://``; ``serve_replay`` serves it on localhost.
+"""
+
+from __future__ import annotations
+
+import bisect
+import contextlib
+import dataclasses
+import functools
+import http.server
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import meshcat
+import numpy as np
+
+from cogarch.observers import Observer
+from cogarch.params import Params, param
+from cogarch.viz.scene import ROOT, OfflineWindow, Placement, Scene, Snapshot, placement_matrix
+
+__all__ = ["ReplayParams", "ReplayRecorder", "replay_html", "serve_replay"]
+
+
+@dataclass(frozen=True)
+class ReplayParams(Params):
+    """How densely a run is recorded and how long its replay is."""
+
+    prefix = "replay"
+
+    sample_every: int = param(20, lo=1, doc="cycles between samples (doubles as the run grows)")
+    map_every: int = param(500, lo=1, doc="cycles between copies of the active motor map")
+    frames: int = param(3000, lo=2, doc="animation frames at most")
+    map_frames: int = param(400, lo=2, doc="motor map copies kept per map at most")
+    fps: int = param(30, lo=1, hi=240, doc="frames per second of the replay")
+    trail_frames: int = param(300, lo=0, doc="frames a trail piece stays visible (0: no trail)")
+    trail_pieces: int = param(150, lo=1, doc="trail pieces at most (each one polyline)")
+    field_cells: int = param(40, lo=2, hi=400, doc="cells per side of the evaluation surface")
+
+
+class ReplayRecorder(Observer):
+    """Records a run for its replay; ``html()`` builds the page, ``on_end`` writes ``path``."""
+
+    def __init__(self, path: Path | None = None, params: ReplayParams | None = None,
+                 write: Callable[[Path, str], None] | None = None) -> None:
+        self.path = path
+        self.params = params or ReplayParams()
+        self.write = write or _write_text
+        self.scene: Scene | None = None
+        self.samples: list[Snapshot] = []
+        self.maps: dict[str, list[Snapshot]] = {}
+        self.every = self.params.sample_every
+        self._left = 1
+        self._next_map = 0
+        self._map_motor: str | None = None
+
+    def on_start(self, runner: Any) -> None:
+        contexts = getattr(getattr(runner.controller, "contexts", None), "contexts", None)
+        shapes_of = getattr(runner.body, "visual_shapes", None)
+        shapes = shapes_of() if shapes_of is not None else None
+        self.scene = Scene(runner.arena, contexts, shapes, self.params.field_cells)
+        self.samples, self.maps = [], {}
+        self.every = self.params.sample_every
+        self._left, self._next_map, self._map_motor = 1, 0, None
+        self._sample(runner)
+
+    def on_cycle(self, runner: Any) -> None:
+        self._left -= 1
+        if not self._left:
+            self._left = self.every
+            self._sample(runner)
+
+    def on_end(self, runner: Any, result: Any) -> None:
+        self._next_map = 0
+        self._sample(runner)
+        if self.path is not None:
+            self.write(self.path, self.html())
+
+    def _sample(self, runner: Any) -> None:
+        scene = self.scene
+        assert scene is not None
+        snap = scene.snapshot(runner, with_map=False)
+        if snap.motor is not None and (snap.motor != self._map_motor
+                                       or runner.cycle >= self._next_map):
+            snap = scene.snapshot(runner, with_map=True)
+            self._map_motor, self._next_map = snap.motor, runner.cycle + self.params.map_every
+            kept = self.maps.setdefault(snap.motor, [])
+            kept.append(snap)
+            if len(kept) >= 2 * self.params.map_frames:
+                kept[:] = kept[::2]
+        self.samples.append(snap)
+        if len(self.samples) >= 2 * self.params.frames:
+            self.samples = self.samples[::2]
+            self.every *= 2
+
+    def html(self) -> str:
+        """The replay page of what was recorded."""
+        assert self.scene is not None
+        return replay_html(self.scene, self.samples, self.maps, self.params)
+
+
+def _write_text(path: Path, text: str) -> None:
+    from cogarch.session import write_atomic
+
+    write_atomic(path, text)
+
+
+class _Track:
+    """One animated property, keyed only where its value changes (three.js interpolates between)."""
+
+    def __init__(self, kind: str) -> None:
+        self.kind = kind
+        self.times: list[int] = []
+        self.values: list[Any] = []
+
+    def add(self, frame: int, value: Any) -> None:
+        """Key ``value`` at ``frame`` if it differs from the last key."""
+        if self.values and self.values[-1] == value:
+            return
+        self.times.append(frame)
+        self.values.append(value)
+
+    def lower(self, name: str, last: int) -> dict[str, Any]:
+        """The track as three.js parses it, held to frame ``last``."""
+        times, values = list(self.times), list(self.values)
+        if times[-1] < last:
+            times.append(last)
+            values.append(values[-1])
+        flat = values if self.kind == "bool" else [v for value in values for v in value]
+        return {"name": name, "type": self.kind, "times": times, "values": flat}
+
+
+class _SetAnimation:
+    """meshcat's set_animation command with compact typed-array tracks."""
+
+    def __init__(self, clips: dict[str, list[dict[str, Any]]], fps: int) -> None:
+        self.clips = clips
+        self.fps = fps
+
+    def lower(self) -> dict[str, Any]:
+        """The command as meshcat's viewer reads it (tracks as flat times and values)."""
+        return {
+            "type": "set_animation",
+            "path": "",
+            "options": {"play": True, "repetitions": 1},
+            "animations": [
+                {"path": f"/meshcat/{ROOT}/{path}",
+                 "clip": {"fps": self.fps, "name": "default", "tracks": tracks}}
+                for path, tracks in self.clips.items()
+            ],
+        }
+
+
+def _thin(items: Sequence[Any], most: int) -> list[Any]:
+    """At most ``most`` items, evenly spread, first and last kept."""
+    if len(items) <= most:
+        return list(items)
+    idx = np.unique(np.linspace(0, len(items) - 1, most).round().astype(int))
+    return [items[i] for i in idx]
+
+
+def _with_map(snap: Snapshot, maps: dict[str, list[Snapshot]]) -> Snapshot:
+    """``snap`` with the nodes and edges of its motor map's latest copy at or before it."""
+    kept = maps.get(snap.motor or "")
+    if snap.has_map or not kept:
+        return snap
+    i = bisect.bisect_right([m.cycle for m in kept], snap.cycle) - 1
+    if i < 0:
+        return snap
+    copy = kept[i]
+    return dataclasses.replace(snap, nodes=copy.nodes, edges=copy.edges, has_map=True)
+
+
+def replay_html(scene: Scene, samples: Sequence[Snapshot], maps: dict[str, list[Snapshot]],
+                params: ReplayParams) -> str:
+    """Build the scene and its animation from recorded samples; return the page."""
+    window = OfflineWindow()
+    vis = meshcat.Visualizer(window=window)
+    scene.build(vis)
+    frames = [_with_map(s, maps) for s in _thin(samples, params.frames)]
+    tracks: dict[str, dict[str, _Track]] = {}
+
+    def track(path: str, prop: str, kind: str) -> _Track:
+        props = tracks.setdefault(path, {})
+        if prop not in props:
+            props[prop] = _Track(kind)
+        return props[prop]
+
+    first: tuple[dict[str, Placement], dict[str, bool]] | None = None
+    for f, snap in enumerate(frames):
+        scene.require(vis, snap)  # slots follow the map frame by frame, as live
+        places, visible = scene.state(snap)
+        if first is None:
+            first = (places, visible)
+        for path, p in places.items():
+            track(path, ".position", "vector3").add(f, p.position)
+            track(path, ".quaternion", "quaternion").add(f, p.quaternion)
+            track(path, ".scale", "vector3").add(f, p.scale)
+        for path, on in visible.items():
+            track(path, ".visible", "bool").add(f, on)
+    if first is not None:
+        root = vis[ROOT]
+        for path, p in first[0].items():
+            root[path].set_transform(placement_matrix(p))
+        for path, on in first[1].items():
+            root[path].set_property("visible", on)
+    if params.trail_frames:
+        _trail(scene, vis, samples, frames, params, track)
+    last = len(frames) - 1
+    if last > 0:
+        clips = {
+            path: [t.lower(name, last) for name, t in props.items()]
+            for path, props in tracks.items()
+            if any(len(t.times) > 1 for t in props.values())
+        }
+        window.send(_SetAnimation(clips, params.fps))
+    return window.html()
+
+
+def _trail(scene: Scene, vis: meshcat.Visualizer, samples: Sequence[Snapshot],
+           frames: Sequence[Snapshot], params: ReplayParams,
+           track: Callable[[str, str, str], _Track]) -> None:
+    """Trail pieces drawn from every sample, each shown from its last frame for a while."""
+    cycles = [s.cycle for s in samples]
+    step = max(1, -(-len(frames) // params.trail_pieces))
+    for k, start in enumerate(range(0, len(frames) - 1, step)):
+        end = min(start + step, len(frames) - 1)
+        lo = bisect.bisect_left(cycles, frames[start].cycle)
+        hi = bisect.bisect_right(cycles, frames[end].cycle)
+        points = [(s.pose[0], s.pose[1]) for s in samples[lo:hi]]
+        if len(points) < 2:
+            continue
+        scene.trail_piece(vis, k, points)
+        path = f"trail/{k}"
+        vis[ROOT][path].set_property("visible", False)
+        t = track(path, ".visible", "bool")
+        t.add(0, False)
+        t.add(end, True)
+        if end + params.trail_frames < len(frames) - 1:
+            t.add(end + params.trail_frames, False)
+
+
+class _Handler(http.server.SimpleHTTPRequestHandler):
+    """Serves one folder quietly; ``/`` is the replay page."""
+
+    def do_GET(self) -> None:
+        if self.path in ("/", ""):
+            self.path = "/replay.html"
+        super().do_GET()
+
+    def log_message(self, format: str, *args: Any) -> None:
+        """No request log on stderr."""
+
+
+@contextlib.contextmanager
+def serve_replay(folder: Path, port: int = 0, host: str = "127.0.0.1"
+                 ) -> Iterator[tuple[str, http.server.ThreadingHTTPServer]]:
+    """Serve ``folder`` (holding ``replay.html``) on localhost; yield the URL, then shut down."""
+    handler = functools.partial(_Handler, directory=str(folder))
+    server = http.server.ThreadingHTTPServer((host, port), handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield f"http://{host}:{server.server_address[1]}/replay.html", server
+    finally:
+        server.shutdown()
+        server.server_close()
+        thread.join(timeout=5)
