@@ -120,6 +120,12 @@ body_option = click.option(
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Folder for curve.csv and summary.json.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option("--view", is_flag=True,
+              help="Watch the run live in a browser (meshcat; prints the URL).")
+@click.option("--keep-open", is_flag=True,
+              help="With --view: keep the viewer up after the run, until Ctrl-C.")
+@click.option("--view-set", "view_overrides", multiple=True, metavar="KEY=VALUE",
+              help="Viewer parameter, e.g. period=0.1 or max_cps=2000 (repeatable).")
 def run(
     config: Path | None,
     body: str | None,
@@ -128,6 +134,9 @@ def run(
     seed: int | None,
     out: Path | None,
     quiet: bool,
+    view: bool,
+    keep_open: bool,
+    view_overrides: tuple[str, ...],
 ) -> None:
     """Run an agent file (default: the embedded thesis agent) and write its learning curve.
 
@@ -135,14 +144,55 @@ def run(
     Examples:
       cogarch run --out runs/thesis
       cogarch run examples/thesis.toml --body kinematic --seed 3 --set levels.motor.gradient.ssc=20
+      cogarch run --view --keep-open --view-set max_cps=2000
     """
+    import contextlib
+
     from cogarch.session import run_session
 
-    summary = run_session(
-        config, body=body, overrides=overrides, iterations=iterations, seed=seed,
-        out=out, progress=not quiet,
-    )
-    click.echo(summary.text())
+    watchers: list[object] = []
+    if out is not None:
+        from cogarch.viz.outputs import run_outputs
+
+        watchers += run_outputs(out)
+    with contextlib.ExitStack() as stack:
+        if view:
+            from cogarch.viz.live import live_viewer, serve_until_interrupted, viewer_params
+
+            viewer = stack.enter_context(live_viewer(viewer_params(view_overrides)))
+            click.echo(f"viewer: {viewer.url}")
+            watchers.insert(0, viewer)
+        summary = run_session(
+            config, body=body, overrides=overrides, iterations=iterations, seed=seed,
+            out=out, progress=not quiet, observers=watchers,
+        )
+        click.echo(summary.text())
+        if view and keep_open:
+            click.echo(f"viewer still open at {viewer.url} (Ctrl-C to stop)")
+            serve_until_interrupted()
+
+
+@cli.command()
+@click.argument("folder", type=click.Path(file_okay=False, exists=True, path_type=Path))
+@click.option("--port", type=click.IntRange(0, 65535), default=0,
+              help="Port on 127.0.0.1 (default: any free one).")
+def replay(folder: Path, port: int) -> None:
+    """Serve the replay.html of a run's --out FOLDER on localhost until Ctrl-C.
+
+    \b
+    Example:
+      cogarch run --out runs/thesis && cogarch replay runs/thesis
+    """
+    if not (folder / "replay.html").is_file():
+        raise click.ClickException(
+            f"{folder}: no replay.html (cogarch run --out {folder} writes one)"
+        )
+    from cogarch.viz.live import serve_until_interrupted
+    from cogarch.viz.replay import serve_replay
+
+    with serve_replay(folder, port) as (url, _):
+        click.echo(f"replay: {url} (Ctrl-C to stop)")
+        serve_until_interrupted()
 
 
 @cli.group(cls=_Group)
@@ -170,6 +220,8 @@ def bench() -> None:
 @click.option("--max-cycles", type=click.IntRange(1), default=None,
               help="Cap on cycles per seed (default: the agent file's run.max_cycles).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also draw the agent's learning curves into this PNG file.")
 def bench_learning(
     agent_file: Path | None,
     body: str | None,
@@ -180,6 +232,7 @@ def bench_learning(
     baselines: str,
     max_cycles: int | None,
     as_json: bool,
+    plot: Path | None,
 ) -> None:
     """Learning benchmark: the agent beside random, frozen and oracle controllers.
 
@@ -194,6 +247,10 @@ def bench_learning(
         world=world, baselines=[b for b in baselines.split(",") if b],
         max_cycles=max_cycles, progress=not as_json and sys.stderr.isatty(),
     )
+    if plot is not None:
+        from cogarch.viz.plots import plot_learning_report
+
+        plot_learning_report(report, plot)
     click.echo(json.dumps(report, indent=2) if as_json else text_report(report))
 
 
