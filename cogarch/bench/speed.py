@@ -26,7 +26,7 @@ __all__ = ["speed_benchmark", "text_report", "THESIS_STEPS_PER_S"]
 THESIS_STEPS_PER_S = 16_000
 """Control steps per second of the thesis's Simbad simulator with its agent."""
 
-TARGETS = {"dart_ratio": 0.7, "kinematic_agent_cps": 16_000}
+TARGETS = {"dart_ratio": 0.7, "kinematic_agent_cps": 16_000, "viewer_ratio": 0.5}
 """What the figures should reach: agent overhead on DART, and the thesis simulator's speed."""
 
 _KEYS = ("dart_physics_cps", "dart_agent_cps", "kinematic_physics_cps", "kinematic_agent_cps")
@@ -114,6 +114,9 @@ def speed_benchmark(cycles: int = 10_000, repeats: int = 5, seed: int = 0) -> di
     report["repeats"] = repeats
     report["dart"] = setup
     report["thesis_steps_per_s"] = THESIS_STEPS_PER_S
+    from cogarch.viz.live import viewer_speed  # the only bench part that needs meshcat
+
+    report.update(viewer_speed(max(cycles, 20_000), repeats))
     report["targets"] = dict(TARGETS)
     report["meets_targets"] = all(report[key] >= bound for key, bound in TARGETS.items())
     return report
@@ -133,6 +136,8 @@ def text_report(report: dict[str, Any]) -> str:
         f"thesis simulator ~{report['thesis_steps_per_s']:,} steps/s",
         f"noise (largest spread between rounds / median): {report['noise']}; "
         f"peak RSS {report['peak_rss_mb']} MB",
+        f"live viewer (no browser): agent {report['viewer_agent_cps']:,} cycles/s, "
+        f"ratio {report['viewer_ratio']} to the same run without it",
         f"targets {report['targets']}: {'met' if report['meets_targets'] else 'NOT met'}",
     ]
     return "\n".join(lines)
