@@ -168,8 +168,7 @@ def run(
         )
         click.echo(summary.text())
         if view and keep_open:
-            click.echo(f"viewer still open at {viewer.url} (Ctrl-C to stop)")
-            serve_until_interrupted()
+            serve_until_interrupted(f"viewer still open at {viewer.url} (Ctrl-C to stop)")
 
 
 @cli.command()
@@ -191,8 +190,7 @@ def replay(folder: Path, port: int) -> None:
     from cogarch.viz.replay import serve_replay
 
     with serve_replay(folder, port) as (url, _):
-        click.echo(f"replay: {url} (Ctrl-C to stop)")
-        serve_until_interrupted()
+        serve_until_interrupted(f"replay: {url} (Ctrl-C to stop)")
 
 
 @cli.group(cls=_Group)

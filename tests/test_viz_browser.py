@@ -233,7 +233,7 @@ def test_no_server_left_after_keep_open_and_ctrl_c() -> None:
         deadline = time.monotonic() + 20
         while b"still open" not in cli.out and time.monotonic() < deadline:
             cli.out += os.read(cli.proc.stdout.fileno(), 4096)  # type: ignore[union-attr]
-        assert cli.servers(), "viewer not kept open"
+        assert cli.servers(), f"viewer not kept open: {cli.out!r}"
         cli.proc.send_signal(signal.SIGINT)
         assert cli.finish() == 0
         cli.assert_clean()

@@ -367,9 +367,11 @@ def live_viewer(params: ViewerParams | None = None) -> Iterator[MeshcatViewer]:
             signal.signal(sig, handler)
 
 
-def serve_until_interrupted(poll: float = 0.5) -> None:
-    """Block until Ctrl-C (or SIGTERM, under ``live_viewer``); return normally then."""
+def serve_until_interrupted(message: str = "", poll: float = 0.5) -> None:
+    """Print ``message``, then block until Ctrl-C (or SIGTERM under ``live_viewer``)."""
     with contextlib.suppress(KeyboardInterrupt):
+        if message:
+            print(message, flush=True)
         while True:
             time.sleep(poll)
 
