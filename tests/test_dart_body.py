@@ -46,20 +46,20 @@ def test_substeps_must_fill_one_cycle() -> None:
 
 @pytest.mark.parametrize("heading", [0.0, 0.7, 2.5])
 def test_drives_straight_the_ideal_distance(heading: float) -> None:
-    """Half command: rim speed 1 m/s, reached by the 4 m/s^2 ramp in 25 substeps of 0.01 s.
+    """Command 0.48: rim speed 0.96 m/s, reached by the 8 m/s^2 ramp in 12 substeps of 0.01 s.
 
-    Rolling without slip, the ramp covers sum(0.04 k * 0.01, k = 1..25) = 0.13 m and the
-    remaining 175 substeps 1.75 m: 1.88 m in 40 cycles, straight along the heading.
+    Rolling without slip, the ramp covers sum(0.08 k * 0.01, k = 1..12) = 0.0624 m and the
+    remaining 188 substeps 1.8048 m: 1.8672 m in 40 cycles, straight along the heading.
     """
     body = DartBody()
     body.reset(0, Pose(1.0, -2.0, heading))
-    end = _run(body, np.full((40, 2), 0.5))[-1]
+    end = _run(body, np.full((40, 2), 0.48))[-1]
     dx, dy = end.x - 1.0, end.y + 2.0
     along = dx * math.cos(heading) + dy * math.sin(heading)
     across = -dx * math.sin(heading) + dy * math.cos(heading)
-    assert along == pytest.approx(1.88, rel=0.005)
-    assert abs(across) < 1e-3
-    assert abs(math.remainder(end.heading - heading, math.tau)) < 1e-3
+    assert along == pytest.approx(1.8672, rel=0.005)
+    assert abs(across) < 3e-3
+    assert abs(math.remainder(end.heading - heading, math.tau)) < 3e-3
 
 
 def test_turns_like_a_differential_drive() -> None:
@@ -112,9 +112,9 @@ def test_non_finite_state_names_time_and_degree_of_freedom() -> None:
 def test_slow_manoeuvres_agree_with_the_kinematic_body() -> None:
     """At most 0.3 of full speed (0.6 m/s) the DART robot lags the kinematic one only by its ramp.
 
-    Each change of speed costs v / (2 a) s of travel: 0.6 / 8 = 0.075 s, i.e. 0.045 m and,
-    on the arcs, a few hundredths of a radian; the tolerance is 0.06 m and 0.08 rad on
-    a 1.5 m path.
+    Each change of speed costs v / (2 a) s of travel: 0.6 / 16 = 0.0375 s, i.e. 0.0225 m
+    and, on the arcs, a few hundredths of a radian; the tolerance is 0.03 m and 0.04 rad
+    on a 1.5 m path.
     """
     plan = [(0.3, 0.3)] * 20 + [(0.2, 0.3)] * 20 + [(-0.1, 0.1)] * 10 + [(0.25, 0.15)] * 20
     kinematic, dart = KinematicBody(), DartBody()
@@ -124,8 +124,8 @@ def test_slow_manoeuvres_agree_with_the_kinematic_body() -> None:
         kinematic.apply(motor)
         dart.apply(motor)
         k, d = kinematic.pose, dart.pose
-        assert math.hypot(k.x - d.x, k.y - d.y) < 0.06
-        assert abs(math.remainder(k.heading - d.heading, math.tau)) < 0.08
+        assert math.hypot(k.x - d.x, k.y - d.y) < 0.03
+        assert abs(math.remainder(k.heading - d.heading, math.tau)) < 0.04
 
 
 def test_walls_stop_the_robot_at_the_bound() -> None:

@@ -60,13 +60,13 @@ class DartParams(Params):
     wheel_mass: float = param(0.3, lo=0.0, lo_open=True, doc="mass of each driven wheel (kg)")
     caster_mass: float = param(0.1, lo=0.0, lo_open=True, doc="mass of the caster ball (kg)")
     friction: float = param(
-        1.0, lo=0.0, doc="friction coefficient of wheels and ground (DART takes the lower of two)"
+        2.0, lo=0.0, doc="friction coefficient of wheels and ground (DART takes the lower of two)"
     )
     caster_friction: float = param(0.0, lo=0.0, doc="friction coefficient of the caster ball")
     max_accel: float = param(
-        4.0, lo=0.0,
-        doc="limit of the wheel rim acceleration (m/s^2), kept below the grip so the wheels "
-        "do not slip (0: wheel speeds jump to the command)",
+        8.0, lo=0.0,
+        doc="limit of the wheel rim acceleration (m/s^2), kept within the grip so the wheels "
+        "hardly slip (0: wheel speeds jump to the command and the wheels skid)",
     )
     substeps: int = param(5, lo=1, doc="physics steps per control cycle")
     time_step: float = param(
@@ -124,7 +124,7 @@ class DartBody:
     A full command (1, 1) turns the wheels at ``max_step / CYCLE_SECONDS / wheel_radius``
     rad/s, so the robot's nominal speed and turn rate equal the kinematic body's with
     the same ``max_step`` and ``track``. It reaches that speed only after accelerating
-    against friction (about four cycles from rest with ``friction = 1``).
+    through the ``max_accel`` ramp (five cycles from rest to full speed by default).
     """
 
     Params = DartParams
