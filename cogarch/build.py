@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from cogarch.agent import Agent
+from cogarch.bodies.mount import SensorMount
 from cogarch.config import AgentConfig
 from cogarch.levels.context import HandMadeContexts
 from cogarch.levels.motor import MotorLevel, MotorSettings
@@ -17,10 +18,14 @@ from cogarch.runner import Runner
 __all__ = ["build_agent", "build_body", "build_runner"]
 
 
-def build_body(kind: str, params: dict[str, Any]) -> Any:
-    """The registered body ``kind`` with its parameters (validated under ``body.<kind>``)."""
+def build_body(kind: str, params: dict[str, Any], sensor_offset: float = 0.0) -> Any:
+    """The registered body ``kind`` with its parameters (validated under ``body.<kind>``).
+
+    With ``sensor_offset > 0`` the body senses the point that far ahead of its axle.
+    """
     registry().spec("body", kind, where="body.kind")
-    return registry().build("body", kind, params, where=f"body.{kind}")
+    body = registry().build("body", kind, params, where=f"body.{kind}")
+    return SensorMount(body, sensor_offset) if sensor_offset else body
 
 
 def build_agent(
@@ -52,6 +57,7 @@ def build_runner(
 ) -> Runner:
     """A ready runner for ``config`` (seed from the file unless given)."""
     rng = RandomStream(config.run.seed if seed is None else seed)
-    body = body if body is not None else build_body(config.body, config.body_params)
+    if body is None:
+        body = build_body(config.body, config.body_params, config.sensor_offset)
     agent = build_agent(config, rng, body=body)
     return Runner(agent, body, config.world, rng, observers, config.run.max_cycles)

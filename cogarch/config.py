@@ -8,6 +8,7 @@ applied to the raw document before validation, so they are checked like the file
 from __future__ import annotations
 
 import copy
+import math
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -62,6 +63,7 @@ class AgentConfig:
     motor: MotorSettings
     source: str = DEFAULT_SOURCE
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
+    sensor_offset: float = 0.0
 
 
 def default_text() -> str:
@@ -126,6 +128,11 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
     kind = body.pop("kind", "dart")
     if not isinstance(kind, str):
         raise ConfigError(f"body.kind: must be a string (got {kind!r})")
+    offset = body.pop("sensor_offset", 0.0)
+    if isinstance(offset, bool) or not isinstance(offset, (int, float)) or not (
+        math.isfinite(offset) and offset >= 0
+    ):
+        raise ConfigError(f"body.sensor_offset: must be a finite number >= 0 (got {offset!r})")
     for key, value in body.items():
         if not isinstance(value, Mapping):
             raise ConfigError(
@@ -142,6 +149,7 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
         motor=MotorSettings.from_mapping(_table(levels, "motor", "levels.motor"), "levels.motor"),
         source=source,
         raw=raw,
+        sensor_offset=float(offset),
     )
 
 

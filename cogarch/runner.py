@@ -97,7 +97,7 @@ class Runner:
         body, tasks, controller = self.body, self.tasks, self.controller
         sensor = self._sensed(body.sense(), 0)
         fb = feedback[tasks.task]
-        start = sensor
+        start = body.pose[:2]
         iteration_start = 0
         phase: PhaseEnd | None = None
         cycle = 0
@@ -108,7 +108,7 @@ class Runner:
             cycle += 1
             sensor = self._sensed(body.sense(), cycle)
             self.cycle, self.sensor, self.motor = cycle, sensor, motor
-            end = tasks.check(sensor)
+            end = tasks.check(body.pose)  # tasks are judged at the chassis, not the sensor
             if end is None:
                 fb = feedback[tasks.task]
             else:
@@ -129,7 +129,7 @@ class Runner:
                     result.iterations.append(record)
                     for o in self.observers:
                         o.on_iteration(self, record)
-                    iteration_start, start = cycle, sensor
+                    iteration_start, start = cycle, body.pose[:2]
                     done = len(result.iterations) == iterations
             for o in watchers:
                 o.on_cycle(self)

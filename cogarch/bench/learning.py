@@ -42,7 +42,7 @@ def _controller(kind: str, config: AgentConfig, rng: RandomStream, body: Any) ->
 def run_controller(kind: str, config: AgentConfig, seed: int, iterations: int) -> RunResult:
     """One seed of one controller on ``config``'s world and body."""
     rng = RandomStream(seed)
-    body = build_body(config.body, config.body_params)
+    body = build_body(config.body, config.body_params, config.sensor_offset)
     controller = _controller(kind, config, rng, body)
     return Runner(controller, body, config.world, rng, max_cycles=config.run.max_cycles).run(
         iterations
