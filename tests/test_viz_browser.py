@@ -103,13 +103,13 @@ def check_picture(img: Image.Image) -> None:
 
 
 class Cli:
-    """``cogarch run --view`` in a subprocess, tagged so that its meshcat server can be found."""
+    """``cogarch run --view`` (kinematic body) in a subprocess, tagged to find its meshcat server."""
 
     def __init__(self, *args: str) -> None:
         self.tag = uuid.uuid4().hex
         env = dict(os.environ, COGARCH_TEST_TAG=self.tag)
         self.proc = subprocess.Popen(
-            [*CLI, "run", "--view", "--quiet", *args],
+            [*CLI, "run", "--view", "--quiet", "--body", "kinematic", *args],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
         )
         self.out = b""
