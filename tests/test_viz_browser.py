@@ -103,7 +103,7 @@ def check_picture(img: Image.Image) -> None:
 
 
 class Cli:
-    """``cogarch run --view`` (kinematic body) in a subprocess, tagged to find its meshcat server."""
+    """``cogarch run --view`` (kinematic body) in a subprocess, tagged to find its server."""
 
     def __init__(self, *args: str) -> None:
         self.tag = uuid.uuid4().hex
