@@ -16,6 +16,11 @@ def extrapolated_evaluation(
 ) -> float:
     """``sum_r value_r / (1 + |vs - vr|)``: similarity-weighted sum of known evaluations (XI)."""
     total = 0.0
+    if len(vs) == 2:  # the planar case, every cycle: math.hypot is several times cheaper
+        x, y = vs
+        for (rx, ry), value in zip(points, values, strict=True):
+            total += value / (1.0 + math.hypot(x - rx, y - ry))
+        return total
     for vr, value in zip(points, values, strict=True):
         dist = math.sqrt(sum((a - b) * (a - b) for a, b in zip(vs, vr, strict=True)))  # IX
         total += value / (1.0 + dist)  # X, XI

@@ -63,9 +63,8 @@ class PrototypeMap:
         self._ids: list[int] = []
         self._row: dict[int, int] = {}
         self._next = 0
-        self.cuts = (
-            0  # edges ever removed by local pressure: fragmentation is only possible after one
-        )
+        self._floor = _state_at(self.edge_params.thresh, self.edge_params)  # state at thresh
+        self.cuts = 0  # edges ever removed by local pressure: fragmentation needs one
 
     # -- nodes ------------------------------------------------------------------
     def __len__(self) -> int:
@@ -117,6 +116,10 @@ class PrototypeMap:
     def vector(self, node: int) -> np.ndarray:
         """The prototype vector of ``node`` (a copy)."""
         return self._vec[self._row[node]].copy()
+
+    def vector_list(self, node: int) -> list[float]:
+        """The prototype vector of ``node`` as a list of floats (cheap for small vectors)."""
+        return self._vec[self._row[node]].tolist()
 
     def origin(self, node: int) -> np.ndarray:
         """The ``origin`` of ``node``: the activation it was created (or last reached) from."""
@@ -178,20 +181,24 @@ class PrototypeMap:
             missing = u if u not in self._row else v
             raise ValidationError(f"{self.name}: transition {u} -> {v}: no node {missing}")
         p = self.edge_params
-        succ = self.graph.succ
-        if v in succ[u]:
-            succ[u][v]["s"] += p.conf  # II
+        out = self.graph.succ[u]
+        if v in out:
+            out[v]["s"] += p.conf  # II
         else:
             self.graph.add_edge(u, v, s=p.s0)
         removed = []
-        floor = _state_at(p.thresh, p)
-        for a, b in [(u, w) for w in succ[u] if w != v] + [
-            (w, v) for w in self.graph.pred[v] if w != u
-        ]:
-            data = succ[a][b]
-            data["s"] -= p.weak  # I
-            if data["s"] < floor:
-                removed.append((a, b))
+        floor = self._floor
+        weak = p.weak
+        for w, data in out.items():  # I: the other out-edges of u ...
+            if w != v:
+                data["s"] -= weak
+                if data["s"] < floor:
+                    removed.append((u, w))
+        for w, data in self.graph.pred[v].items():  # ... and the other in-edges of v
+            if w != u:
+                data["s"] -= weak
+                if data["s"] < floor:
+                    removed.append((w, v))
         if removed:
             self.graph.remove_edges_from(removed)
             self.cuts += len(removed)
@@ -203,7 +210,16 @@ class PrototypeMap:
         for u, v, s in self.graph.edges(data="s"):
             yield u, v, reliability(s, p)
 
-    def _finite(self, vector: Sequence[float], what: str) -> np.ndarray:
+    def _finite(self, vector: Sequence[float], what: str) -> np.ndarray | Sequence[float]:
+        if type(vector) is list and len(vector) == self.dim:  # the per-cycle path: no array
+            try:
+                finite = all(map(math.isfinite, vector))
+            except TypeError:
+                finite = None  # not numbers: let numpy name the problem below
+            if finite:
+                return vector
+            if finite is False:
+                raise NonFiniteError(f"{self.name}.{what}: must be finite (got {vector})")
         arr = np.asarray(vector, dtype=float)
         if arr.shape != (self.dim,):
             raise ValidationError(

@@ -173,7 +173,7 @@ class MotorLevel:
                 self._optimise(lo, hi)
         self.generalisation.touch(pmap, self.active, self.clock)
         self.executed = randomise(
-            pmap.vector(self.active).tolist(), evaluation, self.settings.exploration, rng
+            pmap.vector_list(self.active), evaluation, self.settings.exploration, rng
         )
         return self.executed
 
@@ -193,5 +193,5 @@ class MotorLevel:
         if not self.params.optimise:
             return
         gain = self.smoother.value * self.params.fac
-        stored = self.map.vector(self.active).tolist()
+        stored = self.map.vector_list(self.active)
         self.map.set_vector(self.active, optimise(stored, self.executed, gain, lo, hi))
