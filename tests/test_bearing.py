@@ -77,3 +77,20 @@ def test_bearing_mode_needs_a_heading():
     params = ContextParams(prototypes="bearing")
     with pytest.raises(ValidationError, match="bearing"):
         Context("explore", [(0.0, 10.0)], [1.0], params, lambda n: MotorLevel(MotorSettings()))
+
+
+def test_hysteresis_keeps_the_firing_prototype_on_a_border():
+    params = ContextParams(prototypes="points", hysteresis=0.5)
+    ctx = Context(
+        "explore",
+        [(0.0, 0.0), (2.0, 0.0)],
+        [1.0, 1.0],
+        params,
+        lambda name: MotorLevel(MotorSettings(), name=name),
+    )
+    first = ctx.motor((0.9, 0.0))  # nearer (0, 0)
+    assert ctx.motor((1.1, 0.0)) is first  # (2, 0) nearer by 0.2 only: no switch
+    second = ctx.motor((1.3, 0.0))  # nearer by 0.6 > 0.5: switch
+    assert second is not first
+    assert ctx.motor((0.9, 0.0)) is second  # and back only past the margin
+    assert ctx.motor((0.7, 0.0)) is first

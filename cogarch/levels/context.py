@@ -34,6 +34,9 @@ class ContextParams(Params):
         "bearing sector of the rising evaluation in the body's frame",
     )
     sectors: int = param(8, lo=1, doc="bearing mode: sensor prototypes evenly spaced in bearing")
+    hysteresis: float = param(
+        0.0, lo=0.0, doc="a new sensor prototype fires only when nearer than the firing one by this"
+    )
     evaluation: str = param(
         "supplied",
         choices=("supplied", "learned"),
@@ -66,6 +69,7 @@ class Context:
         dim = len(points[0]) if points else 2
         self.sensors = PrototypeMap(dim, name=f"{name}.sensor")
         self._heading = heading
+        self._firing = -1
         if params.prototypes == "bearing":
             if heading is None:
                 raise ValidationError("levels.sensor.prototypes: 'bearing' needs a body's heading")
@@ -87,14 +91,29 @@ class Context:
         return extrapolated_evaluation(vs, self.points, self.values)
 
     def motor(self, vs: Sequence[float]) -> MotorLevel:
-        """The motor level of the firing sensor prototype (1-NN on the sensor vector)."""
-        if len(self.sensors) == 1:
-            node = next(iter(self.sensors))
-        elif self.params.prototypes == "bearing":
-            node = self.sensors.nearest(self.bearing(vs))
+        """The motor level of the firing sensor prototype (1-NN on the sensor vector).
+
+        The firing prototype only changes when another one is nearer by more than
+        ``hysteresis``, so a sensor vector on a cell border does not flip the motor
+        level every cycle (each flip costs the new level a cycle of credit).
+        """
+        sensors = self.sensors
+        if len(sensors) == 1:
+            node = next(iter(sensors))
         else:
-            node = self.sensors.nearest(vs)
-        return self.sensors.graph.nodes[node]["motor"]
+            x = self.bearing(vs) if self.params.prototypes == "bearing" else vs
+            node = sensors.nearest(x)
+            current = self._firing
+            if (
+                node != current
+                and current in sensors
+                and _distance(sensors.vector_list(current), x)
+                - _distance(sensors.vector_list(node), x)
+                <= self.params.hysteresis
+            ):
+                node = current
+            self._firing = node
+        return sensors.graph.nodes[node]["motor"]
 
     def bearing(self, vs: Sequence[float]) -> tuple[float, float]:
         """Unit vector towards the rising evaluation, in the body's frame (bearing mode)."""
@@ -118,6 +137,10 @@ class Context:
     def motor_levels(self) -> list[MotorLevel]:
         """Every motor level owned by this context's sensor prototypes."""
         return [m for _, m in self.sensors.graph.nodes(data="motor")]
+
+
+def _distance(a: Sequence[float], b: Sequence[float]) -> float:
+    return math.sqrt(sum((p - q) * (p - q) for p, q in zip(a, b, strict=True)))
 
 
 class HandMadeContexts:
