@@ -50,7 +50,7 @@ class GradientParams(Params):
     need: float = param(
         5e-5, doc="subtracted from every per-cycle gradient (thesis 0.1; XII); see docs/model.md"
     )
-    ssc: float = param(7.0, lo=1.0, doc="smoothing span in cycles (thesis 20; XIII)")
+    ssc: float = param(4.0, lo=1.0, doc="smoothing span in cycles (thesis 20; XIII)")
     smoothing: str = param(
         "average", choices=("average", "leaky"), doc="XIII read as running average or leaky sum"
     )

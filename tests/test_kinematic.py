@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cogarch.bodies import Body, KinematicBody, KinematicParams, Pose
-from cogarch.errors import ValidationError
+from cogarch.errors import NonFiniteError, ValidationError
 
 
 def _body(x=0.0, y=0.0, h=0.0, **params) -> KinematicBody:
@@ -138,3 +138,14 @@ def test_bounded_body_never_leaves_the_square_and_never_exceeds_max_step(motors,
 def test_invalid_geometry_is_refused(kwargs, name):
     with pytest.raises(ValidationError, match=name):
         KinematicParams(**kwargs)
+
+
+def test_a_blow_up_names_what_and_when():
+    body = KinematicBody(KinematicParams(max_step=1e308))
+    body.reset(0, Pose(0.0, 0.0, 0.0))
+    body.apply([1.0, 1.0])  # v = 1e308: still finite, position 1e308
+    with pytest.raises(NonFiniteError, match=r"position became non-finite .* 0\.10 s"):
+        body.apply([1.0, 1.0])  # 2e308 overflows
+    body.reset(0, Pose(0.0, 0.0, 0.0))
+    with pytest.raises(NonFiniteError, match=r"wheel speeds .* 0\.00 s"):
+        body.apply([-1.0, 1.0])  # w = 2e308 / 0.5 overflows before any cos

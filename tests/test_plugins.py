@@ -158,12 +158,13 @@ def test_agent_file_errors_name_the_key(reg: Registry, override: str, message: s
 
 
 def test_default_agent_keeps_the_thesis_rules(reg: Registry) -> None:
+    from cogarch.bodies import KinematicBody
     from cogarch.build import build_agent
     from cogarch.rng import RandomStream
 
     config = load_config(None)
     assert config.motor.specialisation_rule == config.motor.generalisation_rule == "thesis"
-    agent = build_agent(config, RandomStream(0))
+    agent = build_agent(config, RandomStream(0), body=KinematicBody())
     level = agent.motor_levels()[0]
     assert type(level.specialisation).__name__ == "ThesisSpecialisation"
     assert type(level.generalisation).__name__ == "ThesisGeneralisation"

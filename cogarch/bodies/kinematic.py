@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from cogarch.bodies.base import CYCLE_SECONDS, Pose
+from cogarch.errors import NonFiniteError
 from cogarch.params import Params, param
 
 __all__ = ["KinematicParams", "KinematicBody"]
@@ -40,22 +41,34 @@ class KinematicBody:
     def __init__(self, params: KinematicParams | None = None) -> None:
         self.params = params or KinematicParams()
         self.max_step = self.params.max_step
-        self._x = self._y = self._h = 0.0
+        self._x = self._y = self._h = self._t = 0.0
 
     def reset(self, seed: int, pose: Pose) -> None:
         self._x, self._y, self._h = float(pose[0]), float(pose[1]), float(pose[2])
+        self._t = 0.0
 
     def apply(self, motor: Sequence[float]) -> None:
         left, right = motor[0], motor[1]
         step = self.params.max_step
         v = (left + right) * 0.5 * step
         w = (right - left) * step / self.params.track
+        if not (math.isfinite(v) and math.isfinite(w)):
+            self._blow_up("wheel speeds", (v, w), motor)
         mid = self._h + 0.5 * w  # midpoint heading: exact for straight lines, 2nd order on arcs
         self._x += v * math.cos(mid)
         self._y += v * math.sin(mid)
         self._h = math.remainder(self._h + w, math.tau)
+        self._t += CYCLE_SECONDS
         if self.params.bound:
             self._reflect(self.params.bound)
+        if not (math.isfinite(self._x) and math.isfinite(self._y)):
+            self._blow_up("position", (self._x, self._y), motor)
+
+    def _blow_up(self, what: str, values: tuple[float, float], motor: Sequence[float]) -> None:
+        raise NonFiniteError(
+            f"kinematic body: {what} became non-finite {values} at simulated time "
+            f"{self._t:.2f} s (wheel commands {list(motor)}, max_step {self.params.max_step})"
+        )
 
     def _reflect(self, b: float) -> None:
         if abs(self._x) > b:

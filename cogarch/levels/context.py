@@ -28,14 +28,14 @@ class ContextParams(Params):
     prefix = "sensor"
 
     prototypes: str = param(
-        "context",
+        "bearing",
         choices=("context", "points", "bearing"),
         doc="one motor map per context, one per evaluated point (nearest fires), or one per "
         "bearing sector of the rising evaluation in the body's frame",
     )
     sectors: int = param(8, lo=1, doc="bearing mode: sensor prototypes evenly spaced in bearing")
     hysteresis: float = param(
-        0.0, lo=0.0, doc="a new sensor prototype fires only when nearer than the firing one by this"
+        0.2, lo=0.0, doc="a new sensor prototype fires only when nearer than the firing one by this"
     )
     evaluation: str = param(
         "supplied",
