@@ -31,6 +31,17 @@ def evaluation_gradient(
     vs: Sequence[float], points: Sequence[Sequence[float]], values: Sequence[float]
 ) -> list[float]:
     """Spatial gradient of XI at ``vs``: where the extrapolated evaluation rises."""
+    if len(vs) == 2:  # the planar case, every cycle in bearing mode
+        x, y = vs
+        gx = gy = 0.0
+        for (rx, ry), value in zip(points, values, strict=True):
+            dx, dy = x - rx, y - ry
+            dist = math.hypot(dx, dy)
+            if dist > 0.0:
+                k = -value / (dist * (1.0 + dist) ** 2)
+                gx += k * dx
+                gy += k * dy
+        return [gx, gy]
     grad = [0.0] * len(vs)
     for vr, value in zip(points, values, strict=True):
         diff = [a - b for a, b in zip(vs, vr, strict=True)]

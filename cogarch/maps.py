@@ -23,6 +23,9 @@ from cogarch.params import Params, param
 
 __all__ = ["EdgeParams", "PrototypeMap", "reliability"]
 
+_SMALL = 24
+"""Up to this many planar nodes, nearest() loops in Python instead of calling numpy."""
+
 
 @dataclass(frozen=True)
 class EdgeParams(Params):
@@ -147,6 +150,14 @@ class PrototypeMap:
         if n == 0:
             raise ValidationError(f"{self.name}: nearest() on an empty map")
         table = self._vec if key == "vector" else self._origin
+        if n <= _SMALL and self.dim == 2:  # a plain loop beats numpy's set-up on small maps
+            x0, x1 = x[0], x[1]
+            best, best_d = 0, math.inf
+            for i, (a, b) in enumerate(table[:n].tolist()):
+                d = (a - x0) * (a - x0) + (b - x1) * (b - x1)
+                if d < best_d:
+                    best, best_d = i, d
+            return self._ids[best]
         d = table[:n] - np.asarray(x, dtype=float)
         return self._ids[int(np.argmin(np.einsum("ij,ij->i", d, d)))]
 

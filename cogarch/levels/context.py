@@ -75,8 +75,9 @@ class Context:
                 raise ValidationError("levels.sensor.prototypes: 'bearing' needs a body's heading")
             for k in range(params.sectors):
                 angle = 2.0 * math.pi * k / params.sectors
-                node = self.sensors.add_node([math.cos(angle), math.sin(angle)])
-                self.sensors.graph.nodes[node]["motor"] = make_motor(f"{name}.motor{k}")
+                self.sensors.add_node(
+                    [math.cos(angle), math.sin(angle)], motor=make_motor(f"{name}.motor{k}")
+                )
         elif params.prototypes == "points" and points:
             for i, point in enumerate(points):
                 self.sensors.add_node(point, motor=make_motor(f"{name}.motor{i}"))
@@ -85,6 +86,7 @@ class Context:
                 [sum(c) / len(points) for c in zip(*points, strict=True)] if points else [0.0] * dim
             )
             self.sensors.add_node(centre, motor=make_motor(f"{name}.motor"))
+        self._motors: dict[int, MotorLevel] = dict(self.sensors.graph.nodes(data="motor"))
 
     def evaluate(self, vs: Sequence[float]) -> float:
         """Extrapolated evaluation of ``vs`` from this context's evaluated points (XI)."""
@@ -113,7 +115,7 @@ class Context:
             ):
                 node = current
             self._firing = node
-        return sensors.graph.nodes[node]["motor"]
+        return self._motors[node]
 
     def bearing(self, vs: Sequence[float]) -> tuple[float, float]:
         """Unit vector towards the rising evaluation, in the body's frame (bearing mode)."""
