@@ -38,7 +38,7 @@ def evaluation_gradient(
             dx, dy = x - rx, y - ry
             dist = math.hypot(dx, dy)
             if dist > 0.0:
-                k = -value / (dist * (1.0 + dist) ** 2)
+                k = -value / (dist * (1.0 + dist) * (1.0 + dist))
                 gx += k * dx
                 gy += k * dy
         return [gx, gy]
@@ -47,7 +47,7 @@ def evaluation_gradient(
         diff = [a - b for a, b in zip(vs, vr, strict=True)]
         dist = math.sqrt(sum(d * d for d in diff))
         if dist > 0.0:
-            k = -value / (dist * (1.0 + dist) ** 2)  # d/dvs of value / (1 + dist)
+            k = -value / (dist * (1.0 + dist) * (1.0 + dist))  # d/dvs of value / (1 + dist)
             grad = [g + k * d for g, d in zip(grad, diff, strict=True)]
     return grad
 

@@ -50,7 +50,7 @@ class OracleController:
             dx, dy = x - px, y - py
             d = math.hypot(dx, dy)
             if d > 1e-9:
-                k = -value / (d * (1.0 + d) ** 2)  # d/dx of value / (1 + d)
+                k = -value / (d * (1.0 + d) * (1.0 + d))  # d/dx of value / (1 + d)
                 gx += k * dx
                 gy += k * dy
         heading = self.body.pose.heading
