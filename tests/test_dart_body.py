@@ -144,9 +144,9 @@ def test_every_link_has_a_transform_and_a_shape() -> None:
     body = DartBody()
     body.reset(0, Pose(3.0, 4.0, math.pi / 2))
     transforms, shapes = body.transforms(), body.visual_shapes()
-    assert set(transforms) == set(shapes) == {
-        "ground", "chassis", "left_wheel", "right_wheel", "caster"
-    }
+    robot = {"chassis", "left_wheel", "right_wheel", "caster"}
+    assert set(transforms) == robot | {"ground"}
+    assert set(shapes) == robot  # the ground is drawn by the viewer's own floor
     assert shapes["left_wheel"].kind == "cylinder" and shapes["caster"].kind == "sphere"
     # heading +y: the left wheel sits track / 2 = 0.25 m towards -x, at axle height 0.1 m
     np.testing.assert_allclose(transforms["left_wheel"][:3, 3], [2.75, 4.0, 0.1], atol=1e-9)

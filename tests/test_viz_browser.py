@@ -239,3 +239,17 @@ def test_no_server_left_after_keep_open_and_ctrl_c() -> None:
         cli.assert_clean()
     finally:
         cli.kill()
+
+
+def test_replay_of_a_dart_run_draws_its_links(tmp_path: Path) -> None:
+    out = tmp_path / "dart"
+    done = subprocess.run(
+        [*CLI, "run", "--body", "dart", "--quiet", "--iterations", "2", "--out", str(out)],
+        capture_output=True, text=True, timeout=240,
+    )
+    assert done.returncode == 0, done.stderr
+    img = screenshot((out / "replay.html").as_uri(), tmp_path / "dart.png")
+    assert len(set(img.get_flattened_data())) > 200, "blank page (the ground box hides all?)"
+    assert pixels_like(img, COLORS["good"]) > 40, "no good (green) target"
+    assert pixels_like(img, COLORS["bad"]) > 40, "no bad (red) target"
+    assert pixels_like(img, COLORS["robot"]) > 15, "no DART chassis"

@@ -229,7 +229,7 @@ class DartBody:
         mass = p.chassis_mass
         chassis.setInertia(dart.dynamics.Inertia(mass, np.array(centre), box.computeInertia(mass)))
         self._shape(chassis, box, _iso(centre), friction=p.friction,
-                    visual=VisualShape("box", (length, width, height), (0.2, 0.4, 0.8),
+                    visual=VisualShape("box", (length, width, height), (0.54, 0.17, 0.89),
                                        _iso(centre).matrix()))
         self.chassis = chassis
         wheel_width = 0.1 * track
@@ -349,8 +349,8 @@ class DartBody:
         return {name: link.getWorldTransform().matrix() for name, link in self._links.items()}
 
     def visual_shapes(self) -> dict[str, VisualShape]:
-        """The drawn shape of every link, by link name (one shape per link)."""
-        return dict(self._shapes)
+        """The drawn shape of every link but the ground (viewers draw their own floor)."""
+        return {name: shape for name, shape in self._shapes.items() if name != "ground"}
 
 
 def _heading(a: float, b: float, c: float) -> float:

@@ -43,7 +43,7 @@ COLORS = {
     "home": 0x2060FF,
     "robot": 0x8A2BE2,
     "nose": 0xFFFFFF,
-    "trail": 0xA070E0,
+    "trail": 0xB8A8D8,
     "rim": 0x55595F,
     "plate": 0x2B2F38,
     "node": 0xF0F0F0,
