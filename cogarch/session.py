@@ -142,12 +142,19 @@ def write_outputs(out: Path, result: RunResult, summary: Summary) -> None:
     write_atomic(out / "summary.json", json.dumps(asdict(summary), indent=2) + "\n")
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_atomic(path: Path, text: str | bytes) -> None:
     """Write ``path`` so that it is either the old file or the complete new one, never half."""
     path.parent.mkdir(parents=True, exist_ok=True)
     data = text.encode("utf-8") if isinstance(text, str) else text
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(fd, 0o666 & ~_umask())  # the mode an ordinary open() would give
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.replace(tmp, path)
