@@ -87,6 +87,8 @@ class Context:
             )
             self.sensors.add_node(centre, motor=make_motor(f"{name}.motor"))
         self._motors: dict[int, MotorLevel] = dict(self.sensors.graph.nodes(data="motor"))
+        ids, vectors = self.sensors.vectors()  # the hand-made sensor map does not change
+        self._cells = list(zip(ids, vectors.tolist(), strict=True))
 
     def evaluate(self, vs: Sequence[float]) -> float:
         """Extrapolated evaluation of ``vs`` from this context's evaluated points (XI)."""
@@ -99,23 +101,19 @@ class Context:
         ``hysteresis``, so a sensor vector on a cell border does not flip the motor
         level every cycle (each flip costs the new level a cycle of credit).
         """
-        sensors = self.sensors
-        if len(sensors) == 1:
-            node = next(iter(sensors))
-        else:
-            x = self.bearing(vs) if self.params.prototypes == "bearing" else vs
-            node = sensors.nearest(x)
-            current = self._firing
-            if (
-                node != current
-                and current in sensors
-                and _distance(sensors.vector_list(current), x)
-                - _distance(sensors.vector_list(node), x)
-                <= self.params.hysteresis
-            ):
-                node = current
-            self._firing = node
-        return self._motors[node]
+        if len(self._cells) == 1:
+            return self._motors[self._cells[0][0]]
+        x = self.bearing(vs) if self.params.prototypes == "bearing" else vs
+        best, best_d, current_d = -1, math.inf, math.inf
+        for node, vector in self._cells:
+            d = math.dist(vector, x)
+            if d < best_d:
+                best, best_d = node, d
+            if node == self._firing:
+                current_d = d
+        if best != self._firing and current_d - best_d > self.params.hysteresis:
+            self._firing = best  # (the first call always fires: current_d is infinite)
+        return self._motors[self._firing]
 
     def bearing(self, vs: Sequence[float]) -> tuple[float, float]:
         """Unit vector towards the rising evaluation, in the body's frame (bearing mode)."""
@@ -139,10 +137,6 @@ class Context:
     def motor_levels(self) -> list[MotorLevel]:
         """Every motor level owned by this context's sensor prototypes."""
         return [m for _, m in self.sensors.graph.nodes(data="motor")]
-
-
-def _distance(a: Sequence[float], b: Sequence[float]) -> float:
-    return math.sqrt(sum((p - q) * (p - q) for p, q in zip(a, b, strict=True)))
 
 
 class HandMadeContexts:
