@@ -138,11 +138,13 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
             raise ConfigError(
                 f"body.{key}: must be a table of {key} body parameters (got {value!r})"
             )
+    run = RunParams.from_mapping(_table(raw, "run", "run"), "run")
+    world = build_world(_table(raw, "world", "world"), "world")
     return AgentConfig(
-        run=RunParams.from_mapping(_table(raw, "run", "run"), "run"),
+        run=run,
         body=kind,
-        body_params=dict(body.get(kind, {})),
-        world=build_world(_table(raw, "world", "world"), "world"),
+        body_params=_body_params(body, kind, world),
+        world=world,
         sensor=ContextParams.from_mapping(
             _table(levels, "sensor", "levels.sensor"), "levels.sensor"
         ),
@@ -151,6 +153,14 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
         raw=raw,
         sensor_offset=float(offset),
     )
+
+
+def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, Any]:
+    """The ``[body.<kind>]`` table; a bounded world walls the body in unless it says otherwise."""
+    params = dict(body.get(kind, {}))
+    if getattr(world, "bounded", False):
+        params.setdefault("bound", world.size / 2.0)  # the square arena, centred on the origin
+    return params
 
 
 def load_config(
