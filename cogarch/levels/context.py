@@ -115,6 +115,11 @@ class Context:
             self._firing = best  # (the first call always fires: current_d is infinite)
         return self._motors[self._firing]
 
+    @property
+    def firing(self) -> int:
+        """The firing sensor prototype (the only one, or the last chosen by ``motor``)."""
+        return self._cells[0][0] if len(self._cells) == 1 else self._firing
+
     def bearing(self, vs: Sequence[float]) -> tuple[float, float]:
         """Unit vector towards the rising evaluation, in the body's frame (bearing mode)."""
         gx, gy = evaluation_gradient(vs, self.points, self.values)

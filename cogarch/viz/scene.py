@@ -53,6 +53,9 @@ COLORS = {
 }
 """Colours of the scene (0xRRGGBB); the browser test looks for good, bad and robot."""
 
+_RING = 1.2
+"""Radius (world units) of the ring of bearing cells drawn around the robot."""
+
 _CONTEXT_COLORS = (0xFF9F1C, 0x17BECF, 0xE377C2, 0x8C564B)
 _FIELD_LOW = np.array([0.36, 0.45, 0.60])
 _FIELD_MID = np.array([0.86, 0.86, 0.84])
@@ -214,9 +217,7 @@ class Scene:
             field = (ctx_name, len(context.points))
             if field not in self.fields:
                 self.fields[field] = self._field_grid(context)
-            sensors = context.sensors
-            if len(sensors) and runner.sensor:
-                sensor = sensors.nearest(runner.sensor) if len(sensors) > 1 else next(iter(sensors))
+            sensor = context.firing
         nodes: tuple[tuple[int, float, float], ...] = ()
         edges: tuple[tuple[int, int, float], ...] = ()
         if motor is not None and with_map:
@@ -403,8 +404,12 @@ class Scene:
                 places[f"links/{_safe(name)}"] = p
         for name, context in self.contexts.items():
             visible[f"labels/context/{name}"] = name == snap.context
+            bearing = getattr(context.params, "prototypes", "") == "bearing"
             for node in context.sensors:
                 vx, vy = context.sensors.vector(node)[:2]
+                if bearing:  # a bearing cell stands on a ring around the robot, in its direction
+                    vx, vy = (x + _RING * (vx * math.cos(h) - vy * math.sin(h)),
+                              y + _RING * (vx * math.sin(h) + vy * math.cos(h)))
                 on = name == snap.context and node == snap.sensor
                 places[f"sensors/{name}/{node}"] = _place(vx, vy, 0.0, scale=(1.0, 1.0, 1.0) if on
                                                           else (0.6, 0.6, 0.6))
