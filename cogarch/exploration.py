@@ -19,7 +19,9 @@ class ExplorationParams(Params):
 
     prefix = "exploration"
 
-    radius_max: float = param(0.6, lo=0.0, doc="largest noise radius, at very negative evaluation")
+    radius_max: float = param(
+        0.9, lo=0.0, doc="largest noise radius, at very negative evaluation (thesis 0.6)"
+    )
     steep: float = param(2.0, lo=0.0, doc="steepness of the radius over evaluation (VIII)")
     noise: str = param(
         "gaussian",

@@ -119,7 +119,7 @@ def test_ssc_one_means_no_smoothing_and_reset_restores_the_reset_value():
 
 
 def test_noise_radius_by_hand():
-    p = ExplorationParams()
+    p = ExplorationParams(radius_max=0.6)
     assert noise_radius(0.0, p) == pytest.approx(0.3, abs=1e-15)  # -(0.3) tanh(0) + 0.3
     # eval 0.5: tanh(1) = 0.761594; -0.3 * 0.761594 + 0.3 = 0.071522
     assert noise_radius(0.5, p) == pytest.approx(0.071522, abs=1e-6)
@@ -130,7 +130,7 @@ def test_noise_radius_by_hand():
 
 
 def test_squared_reading_by_hand():
-    p = ExplorationParams(noise="squared")
+    p = ExplorationParams(radius_max=0.6, noise="squared")
     # radius 0.3 at eval 0. Dimension 1, v = 0.9:
     #   rPos = 0.3 (0.8^2 + 0.6^2) / 2 = 0.15; 0.9 + 0.15 >= 1, so rPos *= (1 - 0.9): 0.015   (V)
     #   rNeg = 0.3 (0.5^2 + 0.5^2) / 2 = 0.075; 0.9 - 0.075 >= -1: unchanged
@@ -146,14 +146,14 @@ def test_squared_reading_by_hand():
 
 
 def test_gaussian_reading_by_hand():
-    p = ExplorationParams(noise="gaussian")
+    p = ExplorationParams(radius_max=0.6, noise="gaussian")
     # radius 0.3: 0.2 + 0.3 * 0.5 = 0.35; -0.1 + 0.3 * -1 = -0.4; 0.5 + 0.3 * 10 = 3.5 -> 1
     out = randomise([0.2, -0.1, 0.5], 0.0, p, ScriptedRandom(normal=[0.5, -1.0, 10.0]))
     assert out == pytest.approx([0.35, -0.4, 1.0], abs=1e-12)
 
 
 def test_gaussian_noise_has_standard_deviation_radius():
-    p = ExplorationParams(noise="gaussian")
+    p = ExplorationParams(radius_max=0.6, noise="gaussian")
     rng = RandomStream(7)
     xs = [randomise([0.0], 0.0, p, rng)[0] for _ in range(20_000)]
     assert statistics.fmean(xs) == pytest.approx(0.0, abs=0.01)
@@ -161,7 +161,7 @@ def test_gaussian_noise_has_standard_deviation_radius():
 
 
 def test_squared_noise_is_bounded_by_the_radius_and_centred():
-    p = ExplorationParams(noise="squared")
+    p = ExplorationParams(radius_max=0.6, noise="squared")
     rng = RandomStream(3)
     xs = [randomise([0.0], 0.0, p, rng)[0] for _ in range(20_000)]
     assert max(abs(x) for x in xs) < 0.3  # rPos, rNeg in [0, radius): |rPos - rNeg| < radius
@@ -194,7 +194,7 @@ def test_randomised_activation_stays_in_bounds(v, evaluation, radius_max, noise,
 )
 def test_squared_reading_bound_rules_alone_keep_default_range(v, draws, evaluation):
     """With radius <= 0.6 on [-1, 1], V and VI alone keep the result in bounds (no clamp needed)."""
-    p = ExplorationParams(noise="squared")
+    p = ExplorationParams(radius_max=0.6, noise="squared")
     radius = noise_radius(evaluation, p)
     r_pos = radius * (draws[0] ** 2 + draws[1] ** 2) / 2
     r_neg = radius * (draws[2] ** 2 + draws[3] ** 2) / 2

@@ -19,7 +19,7 @@ def test_defaults_are_the_documented_constants():
     e = EdgeParams()
     assert (e.s0, e.conf, e.weak, e.slope, e.centre, e.thresh) == (10.0, 1.0, 0.05, 0.5, 10.0, 0.01)
     x = ExplorationParams()
-    assert (x.radius_max, x.steep, x.lo, x.hi) == (0.6, 2.0, -1.0, 1.0)
+    assert (x.radius_max, x.steep, x.lo, x.hi) == (0.9, 2.0, -1.0, 1.0)  # thesis radius 0.6
 
 
 @pytest.mark.parametrize(

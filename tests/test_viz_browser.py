@@ -196,7 +196,7 @@ def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
         assert (out / name).is_file(), name
     page = (out / "replay.html").read_text()
     assert "<script src=" not in page and len(page) < 10_000_000  # self-contained, sensible size
-    check_picture(screenshot((out / "replay.html").as_uri(), tmp_path / "replay.png"))
+    check_picture(virtual_time_screenshot((out / "replay.html").as_uri(), tmp_path / "replay.png"))
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
@@ -248,8 +248,21 @@ def test_replay_of_a_dart_run_draws_its_links(tmp_path: Path) -> None:
         capture_output=True, text=True, timeout=240,
     )
     assert done.returncode == 0, done.stderr
-    img = screenshot((out / "replay.html").as_uri(), tmp_path / "dart.png")
+    img = virtual_time_screenshot((out / "replay.html").as_uri(), tmp_path / "dart.png")
     assert len(set(img.get_flattened_data())) > 200, "blank page (the ground box hides all?)"
     assert pixels_like(img, COLORS["good"]) > 40, "no good (green) target"
     assert pixels_like(img, COLORS["bad"]) > 40, "no bad (red) target"
     assert pixels_like(img, COLORS["robot"]) > 15, "no DART chassis"
+
+
+def virtual_time_screenshot(url: str, out: Path, budget_ms: int = 500) -> Image.Image:
+    """A screenshot after ``budget_ms`` of virtual time: the same animation frame every run."""
+    subprocess.run(
+        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
+         "--disable-quic", "--no-first-run", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync", f"--user-data-dir={out.parent / 'ud'}",
+         "--window-size=1024,768", f"--virtual-time-budget={budget_ms}", f"--screenshot={out}",
+         url],
+        capture_output=True, timeout=120, check=True,
+    )
+    return Image.open(out).convert("RGB")

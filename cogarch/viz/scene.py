@@ -292,10 +292,12 @@ class Scene:
                         cy + self.panel_side / 2 + 0.9, 0.8, anchor="left")
         nodes = Slots.assign(slots.nodes, [n for n, _, _ in snap.nodes])
         edges = Slots.assign(slots.edges, [(u, v) for u, v, _ in snap.edges])
-        for i in range(slots.built_nodes, nodes):
+        for i in range(slots.built_nodes, nodes):  # built hidden: placed and shown per frame
             group[f"nodes/{i}"].set_object(g.Sphere(0.16), _lambert(COLORS["node"]))
+            group[f"nodes/{i}"].set_property("visible", False)
         for i in range(slots.built_edges, edges):
             group[f"edges/{i}"].set_object(g.Cylinder(1.0, 1.0), _lambert(COLORS["edge"]))
+            group[f"edges/{i}"].set_property("visible", False)
         slots.built_nodes = max(slots.built_nodes, nodes)
         slots.built_edges = max(slots.built_edges, edges)
 
