@@ -181,7 +181,9 @@ class Cli:
 
 def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    cli = Cli("--out", str(out), "--set", "run.max_cycles=40000", "--view-set", "max_cps=12000")
+    # capped, not finished: about 7 s at 12,000 cycles/s, longer than the screenshot takes
+    cli = Cli("--out", str(out), "--iterations", "1000", "--set", "run.max_cycles=80000",
+              "--view-set", "max_cps=12000")
     try:
         url = cli.wait_url()
         assert cli.servers(), "no meshcat server while the run goes on"
