@@ -144,10 +144,6 @@ class Slots:
         return max(table.values(), default=-1) + 1
 
 
-def _hex_rgb(color: int) -> tuple[float, float, float]:
-    return ((color >> 16) / 255.0, ((color >> 8) & 255) / 255.0, (color & 255) / 255.0)
-
-
 def _rgb_hex(rgb: Sequence[float]) -> int:
     r, gg, b = (max(0, min(255, round(c * 255))) for c in rgb)
     return (r << 16) | (gg << 8) | b
