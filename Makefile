@@ -2,7 +2,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench clean chromium
 
 $(VENV)/.installed: pyproject.toml plugins/cogarch-gwr/pyproject.toml
 	python3 -m venv $(VENV)
@@ -14,7 +14,12 @@ $(VENV)/.installed: pyproject.toml plugins/cogarch-gwr/pyproject.toml
 run: $(VENV)/.installed
 	$(VENV)/bin/cogarch run --out runs/thesis
 
-test: $(VENV)/.installed
+# headless Chromium (Debian's package) for the viewer's browser tests; skipped without it
+chromium:
+	@command -v chromium >/dev/null || (apt-get update && DEBIAN_FRONTEND=noninteractive \
+		apt-get install -y chromium chromium-driver) || echo "no chromium: browser tests skip"
+
+test: $(VENV)/.installed chromium
 	$(VENV)/bin/ruff check cogarch tests plugins
 	$(PY) -m pytest
 
