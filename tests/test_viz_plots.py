@@ -1,0 +1,54 @@
+"""Plots: the learning curve beside Table 3 and the motor maps, checked by their pixels."""
+
+from pathlib import Path
+
+from click.testing import CliRunner
+from PIL import Image
+
+from cogarch.cli import cli
+from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.viz.plots import plot_curve, plot_learning_report, plot_maps
+
+RED, GREEN, GOLD = (214, 39, 40), (44, 160, 44), (255, 215, 0)  # tab:red, tab:green, gold
+
+
+def _count(img: Image.Image, rgb: tuple[int, int, int], tol: int = 30) -> int:
+    return sum(
+        1 for p in img.convert("RGB").get_flattened_data()
+        if all(abs(a - b) <= tol for a, b in zip(p, rgb, strict=True))
+    )
+
+
+def test_curve_shows_the_thesis_medians(tmp_path: Path):
+    out = tmp_path / "curve.png"
+    plot_curve([(0, [900, 700, 500] * 17), (1, [800, 600, 400] * 17)], out, "two seeds")
+    img = Image.open(out)
+    assert img.size == (880, 528)  # 8 x 4.8 inches at 110 dpi
+    assert _count(img, RED) > 50 and _count(img, GREEN) > 50  # Table 3's two medians
+
+
+def test_report_plot_and_empty_runs(tmp_path: Path):
+    report = {"source": "x", "body": "kinematic", "runs": [{"seed": 0, "cycles": []}]}
+    plot_learning_report(report, tmp_path / "empty.png")  # a seed that finished nothing
+    assert Image.open(tmp_path / "empty.png").size == (880, 528)
+
+
+def test_map_picture_marks_the_firing_node(tmp_path: Path):
+    level = MotorLevel(MotorSettings())
+    second = level.map.add_node([0.8, 0.9])
+    level.map.transition(level.active, second)
+    level.active = second
+    plot_maps([level, MotorLevel(MotorSettings())], tmp_path / "map.png")
+    img = Image.open(tmp_path / "map.png")
+    assert img.size == (924, 462)  # two panels of 4.2 inches
+    assert _count(img, GOLD) > 20
+
+
+def test_bench_learning_plot_option(tmp_path: Path):
+    out = tmp_path / "bench.png"
+    result = CliRunner().invoke(cli, [
+        "bench", "learning", "--body", "kinematic", "--seeds", "1", "--iterations", "2",
+        "--baselines", "", "--plot", str(out),
+    ])
+    assert result.exit_code == 0, result.output
+    assert Image.open(out).size == (880, 528)
