@@ -14,10 +14,14 @@ $(VENV)/.installed: pyproject.toml plugins/cogarch-gwr/pyproject.toml
 run: $(VENV)/.installed
 	$(VENV)/bin/cogarch run --out runs/thesis
 
-# headless Chromium (Debian's package) for the viewer's browser tests; skipped without it
+# headless Chromium (Debian's package, as root) for the viewer's browser tests; skipped without it.
+# Only chromium, its driver and what they depend on are installed (no recommends); apt's output
+# goes to $(APT_LOG).
+APT_LOG ?= /tmp/cogarch-apt.log
 chromium:
-	@command -v chromium >/dev/null || (apt-get update && DEBIAN_FRONTEND=noninteractive \
-		apt-get install -y chromium chromium-driver) || echo "no chromium: browser tests skip"
+	@command -v chromium >/dev/null || { echo "installing Debian's chromium with apt-get (log: $(APT_LOG))"; \
+		(apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
+		chromium chromium-driver) >$(APT_LOG) 2>&1; } || echo "no chromium: browser tests skip"
 
 test: $(VENV)/.installed chromium
 	$(VENV)/bin/ruff check cogarch tests plugins

@@ -328,7 +328,7 @@ def _kind_order(kind: str) -> int:
 def describe(ident: str, as_json: bool) -> None:
     """Print a component's doc and parameters (type, default, bounds, doc).
 
-    ID is ``kind:name``, or a bare name that only one kind uses.
+    ID is kind:name, or a bare name that only one kind uses.
 
     \b
     Examples:

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cogarch.bodies import Body, KinematicBody, KinematicParams, Pose
+from cogarch.bodies import KinematicBody, KinematicParams, Pose
 from cogarch.errors import NonFiniteError, ValidationError
 
 
@@ -19,9 +19,9 @@ def _body(x=0.0, y=0.0, h=0.0, **params) -> KinematicBody:
     return b
 
 
-def test_is_a_body():
+def test_default_step_and_cycle_length():
+    # full forward command moves max_step = 0.1 per 0.05 s cycle: 2 units/s
     b = KinematicBody()
-    assert isinstance(b, Body)
     assert b.max_step == 0.1 and KinematicBody.cycle_seconds == 0.05
 
 

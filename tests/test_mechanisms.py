@@ -186,26 +186,40 @@ def test_randomised_activation_stays_in_bounds(v, evaluation, radius_max, noise,
     assert all(math.isfinite(x) and -1.0 <= x <= 1.0 for x in out)
 
 
+@pytest.mark.parametrize(
+    ("v", "draws", "expected"),
+    [
+        # radius 0.3 (eval 0, radius_max 0.6). rPos = 0.3 (0.9^2 + 0.9^2) / 2 = 0.243:
+        # 0.95 + 0.243 >= 1, so V scales it by 1 - 0.95: 0.01215. rNeg = 0.3 (0.01 + 0.09) / 2
+        # = 0.015: 0.95 - 0.015 = 0.935 >= -1, kept. v' = 0.95 + 0.01215 - 0.015 = 0.94715
+        (0.95, [0.9, 0.9, 0.1, 0.3], 0.94715),
+        # rPos = 0.3 (0.04 + 0.16) / 2 = 0.03, kept; rNeg = 0.3 (1 + 0.81) / 2 = 0.2715 (draw 1
+        # is excluded by rnd, 0.999999 ~ 1): -0.9 - 0.2715 < -1, VI scales it by -0.9 + 1 = 0.1:
+        # 0.02715. v' = -0.9 + 0.03 - 0.02715 = -0.89715
+        (-0.9, [0.2, 0.4, 0.999999, 0.9], -0.89715),
+        # both extreme: v = 1, rPos scaled by 0 -> 0; rNeg = 0.3 (0.25 + 0.25) / 2 = 0.075
+        (1.0, [0.7, 0.7, 0.5, 0.5], 0.925),
+    ],
+)
+def test_squared_reading_bound_rules_by_hand(v, draws, expected):
+    """V and VI shrink a perturbation that would cross a bound (worked by hand)."""
+    p = ExplorationParams(radius_max=0.6, noise="squared")
+    out = randomise([v], 0.0, p, ScriptedRandom(uniform=draws))
+    assert out[0] == pytest.approx(expected, abs=1e-5)
+
+
 @settings(max_examples=200, deadline=None)
 @given(
     v=st.floats(-1.0, 1.0),
     draws=st.lists(st.floats(0.0, 1.0, exclude_max=True), min_size=4, max_size=4),
     evaluation=st.floats(-50.0, 50.0),
 )
-def test_squared_reading_bound_rules_alone_keep_default_range(v, draws, evaluation):
-    """With radius <= 0.6 on [-1, 1], V and VI alone keep the result in bounds (no clamp needed)."""
+def test_squared_reading_moves_at_most_the_radius(v, draws, evaluation):
+    """Property: with radius <= 0.6 on [-1, 1], the result is in bounds and within the radius."""
     p = ExplorationParams(radius_max=0.6, noise="squared")
-    radius = noise_radius(evaluation, p)
-    r_pos = radius * (draws[0] ** 2 + draws[1] ** 2) / 2
-    r_neg = radius * (draws[2] ** 2 + draws[3] ** 2) / 2
-    if v + r_pos >= 1.0:
-        r_pos *= 1.0 - v
-    if v - r_neg < -1.0:
-        r_neg *= v + 1.0
-    expected = v + r_pos - r_neg
-    assert -1.0 <= expected <= 1.0
-    out = randomise([v], evaluation, p, ScriptedRandom(uniform=draws))
-    assert out[0] == pytest.approx(expected, abs=1e-12)
+    out = randomise([v], evaluation, p, ScriptedRandom(uniform=draws))[0]
+    assert -1.0 <= out <= 1.0
+    assert abs(out - v) <= noise_radius(evaluation, p) + 1e-12
 
 
 # -- bidirectional optimisation (3.4.4) ----------------------------------------------

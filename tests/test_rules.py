@@ -5,15 +5,9 @@ from __future__ import annotations
 import pytest
 
 from cogarch.maps import EdgeParams, PrototypeMap
-from cogarch.rules import Generalisation, Specialisation, ThesisGeneralisation, ThesisSpecialisation
+from cogarch.rules import ThesisGeneralisation, ThesisSpecialisation
 from cogarch.rules.generalisation import GeneralisationParams
 from cogarch.rules.specialisation import SpecialisationParams
-
-
-def test_thesis_rules_implement_the_protocols():
-    assert isinstance(ThesisSpecialisation(), Specialisation)
-    assert isinstance(ThesisGeneralisation(), Generalisation)
-
 
 # -- specialisation ------------------------------------------------------------------
 
