@@ -117,8 +117,12 @@ body_option = click.option(
 @set_option
 @click.option("--iterations", type=int, default=None, help="Iterations to run (explore + retreat).")
 @click.option("--seed", type=int, default=None, help="Seed of the run's random generator.")
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
-              help="Folder for curve.csv and summary.json.")
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="Folder for the run's files: curve.csv, summary.json, curve.png, map.png "
+              "and replay.html. They appear together when the run ends; a folder that "
+              "already holds a run is refused unless --overwrite.")
+@click.option("--overwrite", is_flag=True,
+              help="With --out: replace a folder that holds an earlier run, as a whole.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @click.option("--view", is_flag=True,
               help="Watch the run live in a browser (meshcat; prints the URL).")
@@ -126,19 +130,32 @@ body_option = click.option(
               help="With --view: keep the viewer up after the run, until Ctrl-C.")
 @click.option("--view-set", "view_overrides", multiple=True, metavar="KEY=VALUE",
               help="Viewer parameter, e.g. period=0.1 or max_cps=2000 (repeatable).")
+@click.pass_context
 def run(
+    ctx: click.Context,
     config: Path | None,
     body: str | None,
     overrides: tuple[str, ...],
     iterations: int | None,
     seed: int | None,
-    out: Path | None,
+    out: str | None,
+    overwrite: bool,
     quiet: bool,
     view: bool,
     keep_open: bool,
     view_overrides: tuple[str, ...],
 ) -> None:
     """Run an agent file (default: the embedded thesis agent) and write its learning curve.
+
+    Ctrl-C or SIGTERM stops the run after the current cycle; what exists is written
+    (summary.json says "completed": false and why).
+
+    \b
+    Exit status:
+      0    the run completed its iterations
+      1    an error (bad input, an output folder that cannot be written)
+      3    the run stopped at its cycle cap (run.max_cycles) before the last iteration
+      130  stopped by SIGINT (Ctrl-C); 143 by SIGTERM, 129 by SIGHUP
 
     \b
     Examples:
@@ -151,10 +168,9 @@ def run(
     from cogarch.session import run_session
 
     watchers: list[object] = []
+    outputs = None
     if out is not None:
-        from cogarch.viz.outputs import run_outputs
-
-        watchers += run_outputs(out)
+        from cogarch.viz.outputs import run_outputs as outputs
     with contextlib.ExitStack() as stack:
         if view:
             from cogarch.viz.live import live_viewer, serve_until_interrupted, viewer_params
@@ -164,9 +180,12 @@ def run(
             watchers.insert(0, viewer)
         summary = run_session(
             config, body=body, overrides=overrides, iterations=iterations, seed=seed,
-            out=out, progress=not quiet, observers=watchers,
+            out=out, overwrite=overwrite, outputs=outputs, progress=not quiet,
+            observers=watchers,
         )
         click.echo(summary.text())
+        if summary.exit_status:
+            ctx.exit(summary.exit_status)
         if view and keep_open:
             serve_until_interrupted(f"viewer still open at {viewer.url} (Ctrl-C to stop)")
 

@@ -46,6 +46,8 @@ class RunResult:
     cycles: int = 0
     completed: bool = False
     wall_s: float = 0.0
+    stopped: str | None = None
+    """Why an unfinished run ended: the cycle cap, or ``Runner.stop_reason``."""
 
     @property
     def unfinished_cycles(self) -> int:
@@ -57,6 +59,7 @@ class Runner:
     """Drive ``controller`` in ``arena`` with ``body``, telling ``observers`` what happens.
 
     Every random draw of the run (start heading, noise, baselines) comes from ``rng``.
+    Setting ``stop_reason`` (a signal handler does) ends the run at the next cycle boundary.
     """
 
     def __init__(
@@ -80,6 +83,7 @@ class Runner:
         self.cycle = 0
         self.sensor: tuple[float, ...] = ()
         self.motor: Sequence[float] = ()
+        self.stop_reason: str | None = None
 
     def run(self, iterations: int) -> RunResult:
         """Run until ``iterations`` explore+retreat pairs are done or ``max_cycles`` are spent."""
@@ -102,7 +106,7 @@ class Runner:
         phase: PhaseEnd | None = None
         cycle = 0
         done = False
-        while cycle < self.max_cycles and not done:
+        while cycle < self.max_cycles and not done and self.stop_reason is None:
             motor = controller.step(sensor, fb)
             body.apply(motor)
             cycle += 1
@@ -135,6 +139,9 @@ class Runner:
                 o.on_cycle(self)
         result.cycles = cycle
         result.completed = len(result.iterations) == iterations
+        if not result.completed:
+            cap = f"stopped at the cycle cap ({self.max_cycles:,} cycles)"
+            result.stopped = self.stop_reason or cap
         result.wall_s = time.perf_counter() - started
         for o in self.observers:
             o.on_end(self, result)

@@ -1,31 +1,43 @@
-"""One ``cogarch run``: load the agent file, run it, write the curve and summary atomically."""
+"""One ``cogarch run``: load the agent file, run it, write its files into ``--out`` together."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import os
-import statistics
 import tempfile
-from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from cogarch import metrics
 from cogarch.build import build_runner
 from cogarch.config import AgentConfig, load_config
 from cogarch.observers import Observer
 from cogarch.progress import ProgressBar
+from cogarch.rundir import OutputError, RunFolder
 from cogarch.runner import RunResult
+from cogarch.stopping import StopSignals
 
-__all__ = ["Summary", "prepare_config", "run_session", "write_atomic", "CURVE_FIELDS"]
+__all__ = [
+    "CURVE_FIELDS", "EXIT_CAPPED", "Summary", "prepare_config", "run_session", "write_atomic",
+]
+
+EXIT_CAPPED = 3
+"""Exit status of ``cogarch run`` when the run stopped at its cycle cap."""
 
 CURVE_FIELDS = ("iteration", "cycles", "optimal_cycles", "target", "target_value", "motor_nodes")
 
 
 @dataclass(frozen=True)
 class Summary:
-    """The end-of-run figures written to ``summary.json`` and printed."""
+    """The end-of-run figures written to ``summary.json`` and printed.
+
+    ``first10_*`` and ``last10_*`` cover the iterations ``first10_iterations`` and
+    ``last10_iterations`` name (cogarch.metrics); ``notes`` says why a figure is null.
+    """
 
     source: str
     body: str
@@ -33,29 +45,61 @@ class Summary:
     iterations_done: int
     iterations_asked: int
     completed: bool
+    stopped: str | None
     cycles: int
     wall_s: float
+    first10_iterations: str | None
+    last10_iterations: str | None
     first10_median: float | None
     last10_median: float | None
+    learning_ratio: float | None
     path_efficiency_last10: float | None
     motor_nodes: int
     out: str | None
+    signal: int | None = None
+    notes: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def exit_status(self) -> int:
+        """0 completed, 3 stopped at the cycle cap, 128 + N stopped by signal N."""
+        if self.signal is not None:
+            return 128 + self.signal
+        return 0 if self.completed else EXIT_CAPPED
 
     def text(self) -> str:
         """A short human summary."""
-        state = "completed" if self.completed else "stopped at the cycle cap"
+        state = "completed" if self.completed else str(self.stopped)
         lines = [
             f"{self.source}, body {self.body}, seed {self.seed}: {state}, "
             f"{self.iterations_done}/{self.iterations_asked} iterations in {self.cycles} cycles "
-            f"({self.wall_s:.1f} s, {self.cycles / max(self.wall_s, 1e-9):,.0f} cycles/s)",
-            f"median cycles per iteration: first 10 {self.first10_median}, "
-            f"last 10 {self.last10_median}",
-            f"path efficiency of the last 10: {self.path_efficiency_last10}; "
-            f"motor prototypes: {self.motor_nodes}",
+            f"({self.wall_s:.1f} s, {self.cycles / max(self.wall_s, 1e-9):,.0f} cycles/s)"
         ]
+        if not self.iterations_done:
+            lines.append(f"no iteration completed; motor prototypes: {self.motor_nodes}")
+        else:
+            first = f"iterations {self.first10_iterations}"
+            last = f"iterations {self.last10_iterations}"
+            medians = (
+                f"{first} {_num(self.first10_median)}"
+                if first == last
+                else f"{first} {_num(self.first10_median)}, {last} {_num(self.last10_median)}"
+            )
+            ratio = self.learning_ratio
+            lines += [
+                f"median cycles per iteration: {medians}; learning ratio "
+                + (f"{ratio}" if ratio is not None else f"none ({self.notes['learning_ratio']})"),
+                f"path efficiency of {last}: {self.path_efficiency_last10}; "
+                f"motor prototypes: {self.motor_nodes}",
+            ]
         if self.out:
             lines.append(f"written: {self.out}")
         return "\n".join(lines)
+
+
+def _num(value: float | None) -> str:
+    if value is None:
+        return "none"
+    return f"{value:,.0f}" if value == int(value) else f"{value:,.1f}"
 
 
 def prepare_config(
@@ -86,43 +130,77 @@ def run_session(
     iterations: int | None = None,
     seed: int | None = None,
     out: Path | None = None,
+    overwrite: bool = False,
+    outputs: Callable[[Path], Sequence[Observer]] | None = None,
     progress: bool = True,
     observers: Sequence[Observer] = (),
 ) -> Summary:
-    """Run an agent file; write ``curve.csv`` and ``summary.json`` to ``out`` if it ran cleanly."""
+    """Run an agent file; put its files into ``out`` together, even when a signal stops it.
+
+    ``out`` is checked and locked before the first cycle (cogarch.rundir); ``outputs``
+    makes the observers that write the other files into the folder being built. A
+    SIGINT/SIGTERM/SIGHUP ends the run at a cycle boundary with what exists.
+    """
     config = prepare_config(path, body=body, overrides=overrides, iterations=iterations, seed=seed)
-    watchers = list(observers)
-    if progress:
-        watchers.append(ProgressBar(config.run.iterations))
-    runner = build_runner(config, observers=watchers)
-    result = runner.run(config.run.iterations)
-    summary = summarise(config, result, out, int(getattr(runner.controller, "motor_nodes", 0)))
-    if out is not None:
-        write_outputs(out, result, summary)
+    with StopSignals() as stop, (
+        RunFolder(out, overwrite) if out is not None else contextlib.nullcontext()
+    ) as folder:
+        watchers = list(observers)
+        if folder is not None and outputs is not None:
+            watchers += outputs(folder.partial)
+        if progress:
+            watchers.append(ProgressBar(config.run.iterations))
+        runner = build_runner(config, observers=watchers)
+        stop.attach(runner)
+        try:
+            result = runner.run(config.run.iterations)
+            summary = summarise(
+                config, result, out, int(getattr(runner.controller, "motor_nodes", 0)),
+                stop.signum,
+            )
+            if folder is not None:
+                write_outputs(folder.partial, result, summary)
+                folder.commit()
+        except OutputError as exc:
+            raise OutputError(f"--out {out}: {exc} (nothing written)") from None
     return summary
 
 
 def summarise(
-    config: AgentConfig, result: RunResult, out: Path | None, motor_nodes: int
+    config: AgentConfig,
+    result: RunResult,
+    out: Path | None,
+    motor_nodes: int,
+    signum: int | None = None,
 ) -> Summary:
-    """Figures of one run."""
+    """Figures of one run, over the windows of cogarch.metrics for the iterations done."""
+    done = len(result.iterations)
     cycles = [r.cycles for r in result.iterations]
-    last = result.iterations[40:50] if len(result.iterations) >= 50 else result.iterations[-10:]
-    eff = sum(r.optimal_cycles for r in last) / sum(r.cycles for r in last) if last else None
+    first_w, last_w = metrics.first10(done), metrics.last10(done)
+    first = metrics.median(first_w.of(cycles)) if first_w else None
+    last = metrics.median(last_w.of(cycles)) if last_w else None
+    ratio, why = metrics.learning_ratio(first, last, done)
+    eff = metrics.path_efficiency(result.iterations, last_w)
     return Summary(
         source=config.source,
         body=config.body,
         seed=result.seed,
-        iterations_done=len(result.iterations),
+        iterations_done=done,
         iterations_asked=config.run.iterations,
         completed=result.completed,
+        stopped=result.stopped,
         cycles=result.cycles,
         wall_s=round(result.wall_s, 3),
-        first10_median=statistics.median(cycles[:10]) if cycles else None,
-        last10_median=statistics.median(r.cycles for r in last) if last else None,
+        first10_iterations=first_w.span if first_w else None,
+        last10_iterations=last_w.span if last_w else None,
+        first10_median=first,
+        last10_median=last,
+        learning_ratio=ratio,
         path_efficiency_last10=round(eff, 4) if eff is not None else None,
         motor_nodes=motor_nodes,
         out=str(out) if out else None,
+        signal=signum,
+        notes={"learning_ratio": why} if why else {},
     )
 
 
@@ -150,14 +228,19 @@ def _umask() -> int:
 
 def write_atomic(path: Path, text: str | bytes) -> None:
     """Write ``path`` so that it is either the old file or the complete new one, never half."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
     data = text.encode("utf-8") if isinstance(text, str) else text
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         os.fchmod(fd, 0o666 & ~_umask())  # the mode an ordinary open() would give
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise OutputError(f"cannot write {path.name}: {exc.strerror or exc}") from None
         raise

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from cogarch import metrics
 from cogarch.bench.baselines import OracleController, RandomController
 from cogarch.build import build_agent, build_body
 from cogarch.config import AgentConfig
@@ -49,14 +50,11 @@ def run_controller(kind: str, config: AgentConfig, seed: int, iterations: int) -
     )
 
 
-def _median(values: Sequence[float]) -> float | None:
-    return float(statistics.median(values)) if values else None
-
-
 def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
-    """The benchmark's figures over seeds (see docs/results.md for their definitions)."""
-    last = slice(max(0, iterations - 10), iterations)
-    late = slice(max(0, iterations - 25), iterations)
+    """The benchmark's figures over seeds (see docs/results.md; windows from cogarch.metrics)."""
+    first_w, last_w, late_w = metrics.first10(iterations), metrics.last10(iterations), \
+        metrics.late(iterations)
+    assert first_w is not None and last_w is not None and late_w is not None  # iterations >= 1
     runs, effs, totals, first, final, spikes, green = [], [], [], [], [], [], []
     for r in results:
         cycles = [it.cycles for it in r.iterations]
@@ -73,29 +71,30 @@ def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
                 "wall_s": round(r.wall_s, 3),
             }
         )
-        first += cycles[:10]
-        tail = r.iterations[last]
+        first += first_w.of(cycles)
+        tail = last_w.of(r.iterations)
         final += [it.cycles for it in tail]
-        spikes += cycles[late]
+        spikes += late_w.of(cycles)
         green += [it.target_value > 0 for it in tail]
-        done = len(tail) == last.stop - last.start
-        effs.append(sum(optimal[last]) / sum(it.cycles for it in tail) if done else 0.0)
+        effs.append(metrics.path_efficiency(r.iterations, last_w) or 0.0)
         totals.append(sum(optimal) / r.cycles if r.cycles else 0.0)
-    f10, l10 = _median(first), _median(final)
+    f10, l10 = metrics.median(first), metrics.median(final)
+    ratio, why = metrics.learning_ratio(f10, l10, iterations)
     wall = sum(r.wall_s for r in results)
     return {
         "runs": runs,
         "seeds_completed": sum(r.completed for r in results),
-        "iteration1_median": _median([run["cycles"][0] for run in runs if run["cycles"]]),
+        "iteration1_median": metrics.median([run["cycles"][0] for run in runs if run["cycles"]]),
         "first10_median": f10,
         "last10_median": l10,
-        "learning_ratio": round(f10 / l10, 3) if f10 and l10 else None,
+        "learning_ratio": ratio,
         "path_efficiency_last10": round(statistics.median(effs), 4),
         "spike_ratio": round(max(spikes) / statistics.median(spikes), 2) if spikes else None,
         "green_fraction_last10": round(sum(green) / len(green), 3) if green else 0.0,
         "total_efficiency": round(statistics.median(totals), 5),
-        "motor_nodes_median": _median([run["motor_nodes"] for run in runs]),
+        "motor_nodes_median": metrics.median([run["motor_nodes"] for run in runs]),
         "cycles_per_s": round(sum(r.cycles for r in results) / wall) if wall else None,
+        "notes": {"learning_ratio": why} if why else {},
     }
 
 
