@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import click
@@ -236,7 +235,10 @@ def bench() -> None:
               help="Comma-separated reference controllers to run beside the agent ('' for none).")
 @click.option("--max-cycles", type=click.IntRange(1), default=None,
               help="Cap on cycles per seed (default: the agent file's run.max_cycles).")
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--baseline-cycles", type=click.IntRange(1), default=None,
+              help="Cap on cycles per seed of the baselines (default: the same as the agent's).")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print one JSON object on stdout (progress stays on stderr).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Also draw the agent's learning curves into this PNG file.")
 def bench_learning(
@@ -248,10 +250,13 @@ def bench_learning(
     world: Path | None,
     baselines: str,
     max_cycles: int | None,
+    baseline_cycles: int | None,
     as_json: bool,
     plot: Path | None,
 ) -> None:
     """Learning benchmark: the agent beside random, frozen and oracle controllers.
+
+    One line per controller and seed goes to stderr as each finishes.
 
     \b
     Example:
@@ -262,7 +267,7 @@ def bench_learning(
     report = learning_benchmark(
         agent_file, body=body, overrides=overrides, seeds=seeds, iterations=iterations,
         world=world, baselines=[b for b in baselines.split(",") if b],
-        max_cycles=max_cycles, progress=not as_json and sys.stderr.isatty(),
+        max_cycles=max_cycles, baseline_cycles=baseline_cycles, progress=True,
     )
     if plot is not None:
         from cogarch.viz.plots import plot_learning_report

@@ -231,6 +231,8 @@ def write_atomic(path: Path, text: str | bytes) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except FileExistsError:
+        raise OutputError(f"cannot write {path}: {path.parent} is not a folder") from None
     except OSError as exc:
         raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
     data = text.encode("utf-8") if isinstance(text, str) else text

@@ -5,8 +5,10 @@ from __future__ import annotations
 import json
 import math
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -17,6 +19,7 @@ import cogarch.session
 from cogarch.bodies import KinematicBody
 from cogarch.cli import cli
 
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SHORT = ["--body", "kinematic", "--quiet", "--iterations", "1", "--seed", "1",
          "--set", "run.max_cycles=15000"]
 
@@ -56,12 +59,73 @@ def test_run_writes_curve_and_summary(tmp_path: Path):
     assert summary["cycles"] == int(rows[1].split(",")[1])
 
 
-def test_run_stopped_at_the_cap_says_so(tmp_path: Path):
-    args = ["run", "--body", "kinematic", "--quiet", "--iterations", "3"]
-    result = CliRunner().invoke(cli, [*args, "--set", "run.max_cycles=50"])
+def test_run_stopped_at_the_cap_says_so_and_exits_3(tmp_path: Path):
+    out = tmp_path / "run"
+    literal = str(EXAMPLES / "thesis-literal.toml")
+    args = ["run", literal, "--body", "kinematic", "--iterations", "2"]
+    result = CliRunner().invoke(cli, [*args, "--set", "run.max_cycles=2000", "--out", str(out)],
+                                catch_exceptions=False)
+    assert result.exit_code == 3, result.output
+    assert "stopped at the cycle cap (2,000 cycles)" in result.output
+    assert "0/2 iterations in 2000 cycles" in result.output
+    assert "no iteration completed" in result.output and "None" not in result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["completed"] is False and summary["stopped"].startswith("stopped at the cycle")
+    assert summary["learning_ratio"] is None and summary["notes"]["learning_ratio"]
+
+
+def test_short_run_labels_say_which_iterations(tmp_path: Path):
+    result = CliRunner().invoke(cli, ["run", "--body", "kinematic", "--quiet", "--iterations", "5"])
     assert result.exit_code == 0, result.output
-    assert "stopped at the cycle cap" in result.output
-    assert "0/3 iterations in 50 cycles" in result.output
+    assert "iterations 1-5 " in result.output and "10" not in result.output.split("\n")[1]
+    assert "learning ratio none (5 iterations, fewer than 20" in result.output
+    assert "None" not in result.output
+
+
+def test_run_help_names_the_files_and_the_exit_statuses():
+    text = CliRunner().invoke(cli, ["run", "--help"]).output
+    flat = " ".join(text.split())
+    assert "curve.csv, summary.json, curve.png, map.png and replay.html" in flat
+    assert "3 the run stopped at its cycle cap" in flat and "130 stopped by SIGINT" in flat
+
+
+@pytest.mark.parametrize(
+    ("out", "fragment"),
+    [("", "--out: empty folder name"),
+     ("/dev/null", "--out /dev/null: exists and is not a folder")],
+)
+def test_out_that_cannot_be_a_folder_is_refused_before_the_run(out, fragment):
+    result = CliRunner().invoke(cli, ["run", *SHORT, "--out", out])
+    assert result.exit_code == 1
+    assert result.output == f"Error: {fragment}" + result.output.split(fragment, 1)[1]
+    assert result.output.count("\n") == 1 and "cycles" not in result.output
+
+
+def test_out_under_a_file_is_refused_before_the_run(tmp_path: Path):
+    (tmp_path / "file").write_text("x")
+    result = CliRunner().invoke(cli, ["run", *SHORT, "--out", str(tmp_path / "file" / "run")])
+    assert result.exit_code == 1
+    assert result.output == f"Error: --out {tmp_path}/file/run: {tmp_path}/file is a file, " \
+        "not a folder\n"
+
+
+def test_second_run_into_a_folder_is_refused_unless_overwrite(tmp_path: Path):
+    out = tmp_path / "run"
+    assert CliRunner().invoke(cli, ["run", *SHORT, "--out", str(out)]).exit_code == 0
+    first = (out / "summary.json").read_text()
+    again = CliRunner().invoke(cli, ["run", *SHORT, "--seed", "2", "--out", str(out)])
+    assert again.exit_code == 1
+    assert again.output == f"Error: --out {out}: holds a run already (use --overwrite to " \
+        "replace it)\n"
+    assert (out / "summary.json").read_text() == first
+    forced = CliRunner().invoke(cli, ["run", *SHORT, "--seed", "2", "--out", str(out),
+                                      "--overwrite"])
+    assert forced.exit_code == 0, forced.output
+    assert json.loads((out / "summary.json").read_text())["seed"] == 2
+    assert sorted(p.name for p in out.iterdir()) == [
+        "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
+    ]
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
 
 
 @pytest.mark.parametrize(("override", "fragments"), BAD)
@@ -152,3 +216,64 @@ def test_console_script_invalid_parameter(tmp_path: Path):
     assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout
     assert "levels.motor.edges.weak" in proc.stderr and "-1" in proc.stderr
     assert _empty(out)
+
+
+def _start_long_run(out: Path, *extra: str) -> subprocess.Popen[str]:
+    """A run far too long to finish, once its partial folder (and so its handlers) exist."""
+    proc = subprocess.Popen(
+        [_script(), "run", "--body", "kinematic", "--quiet", "--iterations", "1000000",
+         "--out", str(out), *extra],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    partial = out.parent / f".{out.name}.partial-{proc.pid}"
+    while not partial.exists():
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.05)
+    time.sleep(1.0)  # let some iterations finish (the checks below hold for any number)
+    return proc
+
+
+@pytest.mark.parametrize(("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_writes_what_exists_and_leaves_no_temp_files(tmp_path: Path, sig, status):
+    out = tmp_path / "run"
+    proc = _start_long_run(out)
+    proc.send_signal(sig)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == status, stderr
+    assert "Traceback" not in stderr
+    name = signal.Signals(sig).name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["completed"] is False and summary["stopped"] == f"interrupted ({name})"
+    rows = (out / "curve.csv").read_text().splitlines()
+    assert len(rows) == summary["iterations_done"] + 1
+    assert f"interrupted ({name})" in stdout
+    assert sorted(p.name for p in out.iterdir()) == [
+        "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
+    ]
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no partial folder, lock or .tmp
+
+
+def test_a_second_live_run_into_the_same_folder_is_refused(tmp_path: Path):
+    out = tmp_path / "run"
+    first = _start_long_run(out)
+    try:
+        second = _cogarch("run", *SHORT, "--out", str(out), "--overwrite")
+        assert second.returncode == 1
+        assert second.stderr == f"Error: --out {out}: another run is writing into it " \
+            f"(lock {tmp_path}/.run.lock)\n"
+    finally:
+        first.send_signal(signal.SIGTERM)
+        first.communicate(timeout=120)
+    assert first.returncode == 143
+    assert json.loads((out / "summary.json").read_text())["seed"] == 0  # the first run's
+
+
+def test_a_signal_under_the_live_viewer_writes_the_run(tmp_path: Path):
+    out = tmp_path / "run"
+    proc = _start_long_run(out, "--view")
+    proc.send_signal(signal.SIGTERM)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 143, stderr
+    assert json.loads((out / "summary.json").read_text())["stopped"] == "interrupted (SIGTERM)"
+    assert "viewer: http://" in stdout and "Traceback" not in stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]

@@ -40,14 +40,15 @@ def _controller(kind: str, config: AgentConfig, rng: RandomStream, body: Any) ->
     )
 
 
-def run_controller(kind: str, config: AgentConfig, seed: int, iterations: int) -> RunResult:
-    """One seed of one controller on ``config``'s world and body."""
+def run_controller(
+    kind: str, config: AgentConfig, seed: int, iterations: int, max_cycles: int | None = None
+) -> RunResult:
+    """One seed of one controller on ``config``'s world and body (cap: the file's, or given)."""
     rng = RandomStream(seed)
     body = build_body(config.body, config.body_params, config.sensor_offset)
     controller = _controller(kind, config, rng, body)
-    return Runner(controller, body, config.world, rng, max_cycles=config.run.max_cycles).run(
-        iterations
-    )
+    cap = config.run.max_cycles if max_cycles is None else max_cycles
+    return Runner(controller, body, config.world, rng, max_cycles=cap).run(iterations)
 
 
 def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
@@ -108,9 +109,14 @@ def learning_benchmark(
     world: str | Path | None = None,
     baselines: Sequence[str] = BASELINES,
     max_cycles: int | None = None,
+    baseline_cycles: int | None = None,
     progress: bool = False,
 ) -> dict[str, Any]:
-    """Run the agent and each baseline on seeds ``0..seeds-1``; return one report dict."""
+    """Run the agent and each baseline on seeds ``0..seeds-1``; return one report dict.
+
+    Baselines are capped at ``baseline_cycles`` (default: the agent's cap). With
+    ``progress``, one line per controller and seed goes to stderr as each finishes.
+    """
     config = prepare_config(
         agent_file, body=body, overrides=overrides, world=world, max_cycles=max_cycles
     )
@@ -121,14 +127,18 @@ def learning_benchmark(
             )
     started = time.perf_counter()
 
+    capped = config.run.max_cycles if baseline_cycles is None else baseline_cycles
+
     def run_all(kind: str) -> dict[str, Any]:
         results = []
         for seed in range(seeds):
-            results.append(run_controller(kind, config, seed, iterations))
+            cap = None if kind == "agent" else capped
+            results.append(r := run_controller(kind, config, seed, iterations, cap))
+            end = "" if r.completed else f", {r.stopped}"
             _say(
                 progress,
-                f"{kind} seed {seed}: {len(results[-1].iterations)} iterations, "
-                f"{results[-1].cycles} cycles",
+                f"{kind} seed {seed}: {len(r.iterations)} iterations, {r.cycles:,} cycles, "
+                f"{r.wall_s:.1f} s{end}",
             )
         return figures(results, iterations)
 
@@ -138,12 +148,22 @@ def learning_benchmark(
         "seeds": seeds,
         "iterations": iterations,
         "max_cycles": config.run.max_cycles,
+        "baseline_max_cycles": capped,
+        "windows": _windows(iterations),
         **run_all("agent"),
         "baselines": {kind: run_all(kind) for kind in baselines},
         "thesis_table3": THESIS_TABLE3,
     }
     report["wall_s"] = round(time.perf_counter() - started, 1)
     return report
+
+
+def _windows(iterations: int) -> dict[str, str]:
+    """Which iterations the ``first10``, ``last10`` and spike figures cover."""
+    spans = (metrics.first10(iterations), metrics.last10(iterations), metrics.late(iterations))
+    return {
+        name: w.span for name, w in zip(("first10", "last10", "spike"), spans, strict=True) if w
+    }
 
 
 def _say(progress: bool, text: str) -> None:
@@ -174,6 +194,13 @@ def text_report(report: dict[str, Any]) -> str:
     lines.append(f"{'':24s}" + "".join(f"{name:>12s}" for name in columns))
     for key in keys:
         lines.append(f"{key:24s}" + "".join(f"{_fmt(c.get(key)):>12s}" for c in columns.values()))
+    w = report["windows"]
+    lines.append(
+        f"first10 = iterations {w['first10']}, last10 = iterations {w['last10']}, "
+        f"spike_ratio over {w['spike']}"
+    )
+    for name, column in columns.items():
+        lines += [f"{name} {key}: {why}" for key, why in column["notes"].items()]
     t = report["thesis_table3"]
     lines.append(
         f"thesis Table 3: first iteration mean {t['first_iteration_mean']}, "
