@@ -12,7 +12,7 @@ $(VENV)/.installed: pyproject.toml plugins/cogarch-gwr/pyproject.toml
 	touch $@
 
 run: $(VENV)/.installed
-	$(VENV)/bin/cogarch run --out runs/thesis
+	$(VENV)/bin/cogarch run --out runs/thesis --overwrite
 
 # headless Chromium (Debian's package) for the viewer's browser tests; skipped without it
 chromium:

@@ -283,3 +283,36 @@ def test_run_session_writes_the_curve_of_the_run(tmp_path: Path):
     assert summary.cycles == sum(r.cycles for r in rows)
     assert (out / "summary.json").exists()
     assert sorted(p.name for p in out.iterdir()) == ["curve.csv", "summary.json"]  # no temp files
+
+
+class _StopAt(Observer):
+    """Asks the runner to stop at a given cycle, as the signal handler does."""
+
+    def __init__(self, cycle: int) -> None:
+        self.cycle = cycle
+        self.ended = None
+
+    def on_cycle(self, runner):
+        if runner.cycle == self.cycle:
+            runner.stop_reason = "interrupted (SIGINT)"
+
+    def on_end(self, runner, result):
+        self.ended = result
+
+
+def test_a_stop_request_ends_the_run_at_that_cycle_with_what_exists():
+    _, rows, traj = _run(1, iterations=3)
+    stop_cycle = sum(r.cycles for r in rows[:2]) + 5  # 5 cycles into iteration 3
+    config = load_config(overrides=[*KINEMATIC, "run.max_cycles=15000"])
+    stopper, trail = _StopAt(stop_cycle), Trajectory()
+    result = build_runner(config, seed=1, observers=[stopper, trail]).run(3)
+    assert result.cycles == stop_cycle and stopper.ended is result
+    assert result.iterations == rows[:2] and not result.completed
+    assert result.stopped == "interrupted (SIGINT)"
+    assert trail.points == traj[:stop_cycle]  # the same run up to the stop
+
+
+def test_a_capped_run_says_so():
+    result, _, _ = _run(1, iterations=3, max_cycles=200)
+    assert result.stopped == "stopped at the cycle cap (200 cycles)"
+    assert _run(1, iterations=1)[0].stopped is None

@@ -1,0 +1,44 @@
+"""``cogarch bench learning``: progress on stderr, JSON alone on stdout, the baselines' cap."""
+
+from __future__ import annotations
+
+import json
+
+from click.testing import CliRunner
+
+from cogarch.cli import cli
+
+ARGS = ["bench", "learning", "--body", "kinematic", "--seeds", "2", "--iterations", "3",
+        "--max-cycles", "20000"]
+
+
+def test_json_goes_to_stdout_and_one_plain_progress_line_per_seed_to_stderr():
+    result = CliRunner().invoke(cli, [*ARGS, "--baselines", "oracle", "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    lines = result.stderr.splitlines()
+    assert [line.split(":")[0] for line in lines] == [
+        "agent seed 0", "agent seed 1", "oracle seed 0", "oracle seed 1"
+    ]
+    cycles = report["runs"][0]["total_cycles"]
+    assert lines[0].startswith(f"agent seed 0: 3 iterations, {cycles:,} cycles, ")
+    assert lines[0].endswith(" s") and "\r" not in result.stderr
+
+
+def test_baseline_cycles_caps_only_the_baselines():
+    result = CliRunner().invoke(cli, [*ARGS, "--baselines", "random", "--baseline-cycles", "700",
+                                      "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert report["baseline_max_cycles"] == 700 and report["max_cycles"] == 20000
+    assert [r["total_cycles"] for r in report["baselines"]["random"]["runs"]] == [700, 700]
+    assert all(r["completed"] for r in report["runs"])  # the agent kept its own cap
+    assert "random seed 1: 0 iterations, 700 cycles, " in result.stderr
+    assert "stopped at the cycle cap (700 cycles)" in result.stderr
+
+
+def test_short_benchmark_has_no_learning_ratio_and_says_why():
+    result = CliRunner().invoke(cli, [*ARGS, "--baselines", ""])
+    assert result.exit_code == 0, result.output
+    assert "agent learning_ratio: 3 iterations, fewer than 20" in result.stdout
+    assert "first10 = iterations 1-3, last10 = iterations 1-3" in result.stdout
