@@ -51,7 +51,7 @@ class RunFolder:
     removes the partial folder; the target is left as it was.
     """
 
-    def __init__(self, target: Path, overwrite: bool = False) -> None:
+    def __init__(self, target: str | Path, overwrite: bool = False) -> None:
         if str(target) == "":
             raise OutputError("--out: empty folder name (give a folder, e.g. --out runs/a)")
         self.target = Path(os.path.abspath(target))

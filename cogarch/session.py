@@ -129,7 +129,7 @@ def run_session(
     overrides: Sequence[str] = (),
     iterations: int | None = None,
     seed: int | None = None,
-    out: Path | None = None,
+    out: str | Path | None = None,
     overwrite: bool = False,
     outputs: Callable[[Path], Sequence[Observer]] | None = None,
     progress: bool = True,
@@ -162,14 +162,15 @@ def run_session(
                 write_outputs(folder.partial, result, summary)
                 folder.commit()
         except OutputError as exc:
-            raise OutputError(f"--out {out}: {exc} (nothing written)") from None
+            where = folder.target if folder is not None else out
+            raise OutputError(f"--out {where}: {exc} (nothing written)") from None
     return summary
 
 
 def summarise(
     config: AgentConfig,
     result: RunResult,
-    out: Path | None,
+    out: str | Path | None,
     motor_nodes: int,
     signum: int | None = None,
 ) -> Summary:

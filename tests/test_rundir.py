@@ -90,7 +90,7 @@ def test_a_path_under_a_file_and_an_empty_name_are_refused(tmp_path: Path):
     with pytest.raises(OutputError, match=r"file is a file, not a folder"):
         RunFolder(tmp_path / "file" / "a" / "run").__enter__()
     with pytest.raises(OutputError, match="empty folder name"):
-        RunFolder("")  # type: ignore[arg-type]
+        RunFolder("")
 
 
 def test_an_unwritable_parent_fails_before_anything_runs(tmp_path: Path, monkeypatch):
