@@ -183,10 +183,10 @@ def run(
             observers=watchers,
         )
         click.echo(summary.text())
+        if view and keep_open and summary.signal is None:
+            serve_until_interrupted(f"viewer still open at {viewer.url} (Ctrl-C to stop)")
         if summary.exit_status:
             ctx.exit(summary.exit_status)
-        if view and keep_open:
-            serve_until_interrupted(f"viewer still open at {viewer.url} (Ctrl-C to stop)")
 
 
 @cli.command()

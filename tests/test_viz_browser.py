@@ -190,7 +190,7 @@ def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
         live = screenshot(url, tmp_path / "live.png")
         assert cli.proc.poll() is None, "the run ended before the live screenshot"
         check_picture(live)
-        assert cli.finish() == 0, cli.err
+        assert cli.finish() == 3, cli.err  # the run's status: stopped at the cycle cap
         cli.assert_clean()
     finally:
         cli.kill()
@@ -237,7 +237,7 @@ def test_no_server_left_after_keep_open_and_ctrl_c() -> None:
             cli.out += os.read(cli.proc.stdout.fileno(), 4096)  # type: ignore[union-attr]
         assert cli.servers(), f"viewer not kept open: {cli.out!r}"
         cli.proc.send_signal(signal.SIGINT)
-        assert cli.finish() == 0
+        assert cli.finish() == 3  # the capped run's status, after the viewer was closed
         cli.assert_clean()
     finally:
         cli.kill()
