@@ -54,7 +54,9 @@ class RunFolder:
     def __init__(self, target: str | Path, overwrite: bool = False) -> None:
         if str(target) == "":
             raise OutputError("--out: empty folder name (give a folder, e.g. --out runs/a)")
-        self.target = Path(os.path.abspath(target))
+        if Path(target).is_symlink() and not Path(target).exists():
+            raise OutputError(f"--out {target}: a broken symbolic link")
+        self.target = Path(os.path.realpath(target))  # a link's folder is replaced, not the link
         self.overwrite = overwrite
         name, parent = self.target.name, self.target.parent
         self.partial = parent / f".{name}.partial-{os.getpid()}"
@@ -107,8 +109,6 @@ class RunFolder:
     def _check_target(self) -> None:
         t = self.target
         if not t.exists():
-            if t.is_symlink():
-                raise OutputError(f"--out {t}: a broken symbolic link")
             above = next(p for p in t.parents if p.exists())
             if not above.is_dir():
                 raise OutputError(f"--out {t}: {above} is a file, not a folder")
@@ -155,8 +155,14 @@ class RunFolder:
             os.close(fd)  # the holder removed the file as we opened it: take the new one
 
     def _remove_stale(self) -> None:
-        """Remove partial or set-aside folders of earlier runs (under the lock, none is live)."""
+        """Remove partial or set-aside folders of earlier runs (under the lock, none is live).
+
+        A run killed between its two renames left the old run aside: it is put back.
+        """
         parent, name = self.target.parent, self.target.name
+        aside = [p for p in parent.glob(f".{name}.old-*") if p.name.rsplit("-", 1)[1].isdigit()]
+        if aside and not self.target.exists():
+            os.rename(aside[0], self.target)
         for prefix in (f".{name}.partial-", f".{name}.old-"):
             for stale in parent.glob(f"{prefix}*"):
                 if stale.name[len(prefix):].isdigit():

@@ -55,5 +55,8 @@ class StopSignals:
             self.signum = signum
             print(f"\n{self.reason}: stopping after this cycle, writing what exists",
                   file=sys.stderr, flush=True)
+        else:
+            print(f"already stopping: writing the run's files ({signal.Signals(signum).name})",
+                  file=sys.stderr, flush=True)
         if self._runner is not None:
             self._runner.stop_reason = self.reason

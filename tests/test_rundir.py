@@ -154,3 +154,26 @@ def test_write_atomic_names_the_file_it_cannot_write(tmp_path: Path):
     (tmp_path / "file").write_text("x")
     with pytest.raises(OutputError, match=r"write .*/file/plot.png: .*/file is not a folder"):
         write_atomic(tmp_path / "file" / "plot.png", b"png")
+
+
+def test_a_run_killed_between_its_renames_gets_the_old_run_back(tmp_path: Path):
+    aside = tmp_path / ".run.old-999999"
+    aside.mkdir()
+    (aside / "summary.json").write_text("old")
+    (tmp_path / ".run.partial-999999").mkdir()
+    with pytest.raises(OutputError, match="holds a run already"):
+        RunFolder(tmp_path / "run").__enter__()
+    assert _names(tmp_path) == ["run"]
+    assert (tmp_path / "run" / "summary.json").read_text() == "old"
+
+
+def test_overwrite_through_a_link_replaces_the_linked_folder(tmp_path: Path):
+    real = tmp_path / "real"
+    real.mkdir()
+    (real / "summary.json").write_text("old")
+    (tmp_path / "link").symlink_to(real)
+    with RunFolder(tmp_path / "link", overwrite=True) as folder:
+        _write_run(folder, "new")
+        folder.commit()
+    assert (tmp_path / "link").is_symlink() and (real / "summary.json").read_text() == "new"
+    assert _names(tmp_path) == ["link", "real"]
