@@ -277,3 +277,35 @@ def test_a_signal_under_the_live_viewer_writes_the_run(tmp_path: Path):
     assert json.loads((out / "summary.json").read_text())["stopped"] == "interrupted (SIGTERM)"
     assert "viewer: http://" in stdout and "Traceback" not in stderr
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
+
+
+@pytest.fixture
+def unwritable(tmp_path: Path):
+    """A folder no one can create files in: mode 0555, or immutable (chattr +i) for root."""
+    folder = tmp_path / "locked"
+    folder.mkdir()
+    folder.chmod(0o555)
+    immutable = False
+    try:
+        (folder / "probe").touch()
+    except PermissionError:
+        pass
+    else:  # root writes through modes
+        (folder / "probe").unlink()
+        chattr = subprocess.run(["chattr", "+i", str(folder)], capture_output=True)
+        immutable = chattr.returncode == 0
+        if not immutable:
+            pytest.skip("cannot make a folder unwritable here (root without chattr)")
+    yield folder
+    if immutable:
+        subprocess.run(["chattr", "-i", str(folder)], check=True)
+    folder.chmod(0o755)
+
+
+def test_an_unwritable_folder_is_refused_before_the_first_cycle(unwritable: Path):
+    out = unwritable / "run"
+    result = CliRunner().invoke(cli, ["run", *SHORT, "--out", str(out)])
+    assert result.exit_code == 1
+    assert result.output.startswith(f"Error: --out {out}: cannot write: ")
+    assert result.output.count("\n") == 1 and "iterations" not in result.output
+    assert list(unwritable.iterdir()) == []
