@@ -25,7 +25,11 @@ class Agent:
     """Contexts above sensor prototypes above motor maps; ``step`` runs one cycle of all levels.
 
     The evaluation gradient is taken within one context (both cycles evaluated in
-    the context now active), so a change of task gives no spurious gradient.
+    the context now active), so a change of task gives no spurious gradient. With
+    ``handover = "progress"`` a motor level that hands over to another sensor
+    prototype's level is credited with the cycle's change plus ``horizon`` times the
+    difference of the two prototypes' mean progress: turning towards a sector where
+    the agent makes headway pays at once, not only later under another level.
     """
 
     def __init__(self, contexts: HandMadeContexts, rng: RandomStream) -> None:
@@ -34,6 +38,7 @@ class Agent:
         self._context: Context | None = None
         self._motor: MotorLevel | None = None
         self._prev_eval = 0.0
+        self._firing = -1  # the sensor prototype whose motor level ran the last cycle
 
     def step(self, sensor: Sequence[float], feedback: Feedback) -> list[float]:
         """One cycle: evaluate, pick the firing motor level, optimise it, return its command."""
@@ -41,17 +46,26 @@ class Agent:
             self.contexts.select(feedback.ended).feedback(sensor, feedback.value)
         context = self.contexts.select(feedback.task)
         evaluation = context.evaluate(sensor)
-        if context is not self._context:
-            self._context = context
-            delta = 0.0
-        else:
-            delta = evaluation - self._prev_eval
+        same_context = context is self._context
+        self._context = context
+        delta = evaluation - self._prev_eval if same_context else 0.0
         self._prev_eval = evaluation
         motor = context.motor(sensor)
+        if same_context and context.params.handover == "progress":
+            self._credit_handover(context, motor, delta)
+        self._firing = context.firing
         if motor is not self._motor:
             motor.resume()
             self._motor = motor
         return motor.step(delta, evaluation, self.rng)
+
+    def _credit_handover(self, context: Context, motor: MotorLevel, delta: float) -> None:
+        """Credit a level that hands over; fold the cycle into its prototype's progress."""
+        before, now = self._firing, context.firing
+        if motor is not self._motor and self._motor is not None and delta != 0.0:
+            worth = context.params.horizon * (context.progress(now) - context.progress(before))
+            self._motor.settle(delta + worth)
+        context.observe(before, delta)
 
     @property
     def active_context(self) -> Context | None:

@@ -36,12 +36,15 @@ def build_agent(
 ) -> Agent:
     """The agent of ``config``: hand-made contexts over motor levels (``motor`` overrides).
 
-    ``body`` lends its heading to a sensor level that senses it (bearing mode).
+    ``body`` lends its heading to a sensor level that senses it (bearing mode), and what
+    its actuators did to motor levels that optimise towards it (``toward = "actuated"``).
     """
     settings = motor or config.motor
 
+    actuated = (lambda: body.actuated) if hasattr(body, "actuated") else None
+
     def make_motor(name: str) -> MotorLevel:
-        return MotorLevel(settings, name=name)
+        return MotorLevel(settings, name=name, actuated=actuated)
 
     heading = (lambda: body.pose.heading) if body is not None else None
     contexts = HandMadeContexts(config.world.contexts(), config.sensor, make_motor, heading)

@@ -137,6 +137,7 @@ class DartBody:
         self._omega = p.max_step / CYCLE_SECONDS / p.wheel_radius
         self._dw = p.max_accel * p.time_step / p.wheel_radius
         self._wl = self._wr = 0.0
+        self._actuated = [0.0, 0.0]
         self._shapes: dict[str, VisualShape] = {}
         self._links: dict[str, dart.dynamics.BodyNode] = {}
         self.world = dart.simulation.World()
@@ -291,6 +292,7 @@ class DartBody:
         self.world.getConstraintSolver().setCollisionDetector(DETECTORS[self.params.detector]())
         self._x, self._y, self._h = x, y, math.remainder(h, math.tau)
         self._wl = self._wr = 0.0
+        self._actuated = [0.0, 0.0]
 
     def apply(self, motor: Sequence[float]) -> None:
         """Drive both wheels at ``motor * omega_max`` for one cycle, then check the state."""
@@ -299,6 +301,7 @@ class DartBody:
         wl, wr, dw = self._wl, self._wr, self._dw
         left, right = self.wheels
         world = self.world
+        sum_l = sum_r = 0.0
         for _ in range(self.params.substeps):
             if dw:
                 wl += min(max(target_l - wl, -dw), dw)
@@ -308,7 +311,11 @@ class DartBody:
             left.setCommand(0, wl)  # World.step clears every command after the step
             right.setCommand(0, wr)
             world.step()
+            sum_l += wl
+            sum_r += wr
         self._wl, self._wr = wl, wr
+        scale = self.params.substeps * self._omega
+        self._actuated = [sum_l / scale, sum_r / scale]
         q = self.robot.getPositions()
         v = self.robot.getVelocities()
         if not math.isfinite(q.sum() + v.sum()):
@@ -337,6 +344,11 @@ class DartBody:
 
     def sense(self) -> tuple[float, float]:
         return (self._x, self._y)
+
+    @property
+    def actuated(self) -> list[float]:
+        """The wheels' mean speed over the last cycle, in command units: the ramp makes it lag."""
+        return list(self._actuated)
 
     @property
     def pose(self) -> Pose:

@@ -42,13 +42,16 @@ class KinematicBody:
         self.params = params or KinematicParams()
         self.max_step = self.params.max_step
         self._x = self._y = self._h = self._t = 0.0
+        self._actuated = [0.0, 0.0]
 
     def reset(self, seed: int, pose: Pose) -> None:
         self._x, self._y, self._h = float(pose[0]), float(pose[1]), float(pose[2])
         self._t = 0.0
+        self._actuated = [0.0, 0.0]
 
     def apply(self, motor: Sequence[float]) -> None:
         left, right = motor[0], motor[1]
+        self._actuated = [float(left), float(right)]
         step = self.params.max_step
         v = (left + right) * 0.5 * step
         w = (right - left) * step / self.params.track
@@ -80,6 +83,11 @@ class KinematicBody:
 
     def sense(self) -> tuple[float, float]:
         return (self._x, self._y)
+
+    @property
+    def actuated(self) -> list[float]:
+        """The wheel commands of the last cycle: an ideal drive does exactly what it is told."""
+        return list(self._actuated)
 
     @property
     def pose(self) -> Pose:

@@ -42,6 +42,16 @@ class ContextParams(Params):
         choices=("supplied", "learned"),
         doc="evaluated points given beforehand (thesis) or memorised on unexpected feedback",
     )
+    handover: str = param(
+        "none",
+        choices=("none", "progress"),
+        doc="what a motor level earns when another sensor prototype takes over: nothing "
+        "(thesis), or horizon x the change in the prototypes' mean progress",
+    )
+    horizon: float = param(10.0, lo=0.0, hi=1e4,
+                           doc="progress mode: cycles of progress a handover is worth")
+    progress_rate: float = param(0.01, lo=0.0, lo_open=True, hi=1.0,
+                                 doc="progress mode: weight of each cycle in a prototype's mean")
     learn_tolerance: float = param(
         0.5, lo=0.0, doc="learned mode: feedback within this distance of a known point is expected"
     )
@@ -127,6 +137,17 @@ class Context:
             return (1.0, 0.0)
         angle = math.atan2(gy, gx) - self._heading()
         return (math.cos(angle), math.sin(angle))
+
+    def progress(self, node: int) -> float:
+        """Mean change of evaluation per cycle while sensor prototype ``node`` fired."""
+        return self.sensors.graph.nodes[node].get("progress", 0.0)
+
+    def observe(self, node: int, change: float) -> None:
+        """Fold one cycle's change of evaluation under ``node`` into its mean progress."""
+        mean = self.progress(node)
+        self.sensors.graph.nodes[node]["progress"] = mean + self.params.progress_rate * (
+            change - mean
+        )
 
     def feedback(self, vs: Sequence[float], value: float) -> None:
         """Learned mode: memorise ``vs`` with ``value`` unless a known point explains it."""

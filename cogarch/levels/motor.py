@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from cogarch.advantage import Advantage, AdvantageParams
 from cogarch.errors import ConfigError
 from cogarch.evaluation import GradientParams, GradientSmoother
 from cogarch.exploration import ExplorationParams, randomise
@@ -44,6 +45,22 @@ class MotorParams(Params):
         choices=("active", "producer"),
         doc="optimise the node active after the transition (pseudocode) or the one that acted",
     )
+    gain: str = param(
+        "thesis",
+        choices=("thesis", "advantage"),
+        doc="optimisation step: gradient_smooth * fac (thesis 3.4.4), or the cycle's advantage "
+        "over the level's running mean change of evaluation ([levels.motor.advantage])",
+    )
+    toward: str = param(
+        "executed",
+        choices=("executed", "actuated"),
+        doc="optimise towards the command sent, or what the body reports its actuators did "
+        "(a body that reports nothing: the command)",
+    )
+    settle: int = param(
+        1, lo=1, hi=1000,
+        doc="cycles a level runs after taking over before it credits its own probes (thesis 1)",
+    )
 
 
 @dataclass(frozen=True)
@@ -58,6 +75,7 @@ class MotorSettings:
     gradient: GradientParams = field(default_factory=GradientParams)
     exploration: ExplorationParams = field(default_factory=ExplorationParams)
     edges: EdgeParams = field(default_factory=EdgeParams)
+    advantage: AdvantageParams = field(default_factory=AdvantageParams)
     specialisation: Params = field(default_factory=SpecialisationParams)
     generalisation: Params = field(default_factory=GeneralisationParams)
     specialisation_rule: str = DEFAULT_RULE
@@ -71,7 +89,12 @@ class MotorSettings:
         that rule's own parameters, which are validated by the rule's parameter class.
         """
         data = dict(data or {})
-        parts = {"gradient": GradientParams, "exploration": ExplorationParams, "edges": EdgeParams}
+        parts = {
+            "gradient": GradientParams,
+            "exploration": ExplorationParams,
+            "edges": EdgeParams,
+            "advantage": AdvantageParams,
+        }
         built: dict[str, Any] = {
             name: kind.from_mapping(data.pop(name, None), f"{path}.{name}")
             for name, kind in parts.items()
@@ -111,7 +134,7 @@ class MotorSettings:
     def to_dict(self) -> dict[str, Any]:
         """Nested plain dict, the shape ``from_mapping`` reads."""
         out: dict[str, Any] = self.motor.to_dict()
-        for name in ("gradient", "exploration", "edges"):
+        for name in ("gradient", "exploration", "edges", "advantage"):
             out[name] = getattr(self, name).to_dict()
         out["specialisation"] = {"rule": self.specialisation_rule, **self.specialisation.to_dict()}
         out["generalisation"] = {"rule": self.generalisation_rule, **self.generalisation.to_dict()}
@@ -124,6 +147,7 @@ class MotorLevel:
     Each cycle: update the smoothed gradient; when evaluation declines, move to a
     successor node (or grow one) and learn the transition; optimise the active
     prototype towards or away from the probe just executed; return a new noisy probe.
+    ``actuated`` reads what the body's actuators did last cycle (``toward = "actuated"``).
     """
 
     def __init__(
@@ -133,6 +157,7 @@ class MotorLevel:
         specialisation: Specialisation | None = None,
         generalisation: Generalisation | None = None,
         name: str = "motor",
+        actuated: Callable[[], Sequence[float]] | None = None,
     ) -> None:
         self.settings = settings
         self.params = settings.motor
@@ -146,11 +171,29 @@ class MotorLevel:
         self.clock = 0
         self.created = 0
         self.transitions = 0
+        self.advantage = Advantage(settings.advantage) if self.params.gain == "advantage" else None
+        self._actuated = actuated if self.params.toward == "actuated" else None
+        self._change = 0.0  # the last change of evaluation credited to this level
         self._fresh = True
+        self._wait = self.params.settle
 
     def resume(self) -> None:
         """Mark that this level takes over from another: the last command was not its own."""
         self._fresh = True
+        self._wait = self.params.settle
+
+    def settle(self, change: float) -> None:
+        """Credit this level's last probe with ``change`` as another level takes over.
+
+        The change is the cycle's change of evaluation plus what the handover itself is
+        worth (see the sensor level's ``handover``); a level still settling in gets none.
+        """
+        if self._fresh:
+            return
+        self.smoother.update(change)
+        self._change = change
+        lo, hi = self.settings.exploration.lo, self.settings.exploration.hi
+        self._optimise(lo, hi)
 
     def step(self, delta_eval: float, evaluation: float, rng: RandomStream) -> list[float]:
         """One cycle of the pseudocode: returns the motor activation to execute next."""
@@ -159,10 +202,12 @@ class MotorLevel:
         self.clock += 1
         smoother = self.smoother
         pmap = self.map
-        if self._fresh:  # no credit for a command another level chose
-            self._fresh = False
+        if self._fresh:  # no credit for commands another level chose, until the body follows
+            self._wait -= 1
+            self._fresh = self._wait > 0
         else:
             gradient = smoother.update(delta_eval)
+            self._change = delta_eval
             if gradient < 0.0 and smoother.value < 0.0:
                 if p.credit == "producer":
                     self._optimise(lo, hi)
@@ -192,6 +237,10 @@ class MotorLevel:
     def _optimise(self, lo: float, hi: float) -> None:
         if not self.params.optimise:
             return
-        gain = self.smoother.value * self.params.fac
+        if self.advantage is not None:
+            gain = self.advantage.gain(self._change)
+        else:
+            gain = self.smoother.value * self.params.fac
+        toward = self._actuated() if self._actuated is not None else self.executed
         stored = self.map.vector_list(self.active)
-        self.map.set_vector(self.active, optimise(stored, self.executed, gain, lo, hi))
+        self.map.set_vector(self.active, optimise(stored, toward, gain, lo, hi))

@@ -1,0 +1,47 @@
+"""The advantage reading of the optimisation step: a probe's outcome against its level's norm.
+
+The thesis moves a prototype by ``gradient_smooth * fac`` towards (or away from) its
+probe, so the step grows with the evaluation's slope, which varies a hundredfold over
+the arena, and every probe of a rising stretch pulls alike. The advantage reading
+instead scores the probe by how much better than usual its cycle went: the change of
+evaluation minus its running mean, in units of its running standard deviation, times
+``scale``, and limited to [-1, 1] so a prototype never moves past its probe.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from cogarch.params import Params, param
+
+__all__ = ["AdvantageParams", "Advantage"]
+
+
+@dataclass(frozen=True)
+class AdvantageParams(Params):
+    """Constants of the advantage reading (``levels.motor.gain = "advantage"``)."""
+
+    prefix = "advantage"
+
+    scale: float = param(0.3, lo=0.0, lo_open=True, hi=10.0,
+                         doc="step, as a share of the probe's offset, per standard deviation")
+    rate: float = param(0.01, lo=0.0, lo_open=True, hi=1.0,
+                        doc="weight of each new cycle in the running mean and variance")
+
+
+class Advantage:
+    """Running mean and variance of a level's per-cycle evaluation change; ``gain`` scores one."""
+
+    def __init__(self, params: AdvantageParams) -> None:
+        self.params = params
+        self.mean = 0.0
+        self.var = 0.0
+
+    def gain(self, change: float) -> float:
+        """Update the running moments with ``change``; return its clipped, scaled advantage."""
+        p = self.params
+        self.mean += (change - self.mean) * p.rate
+        self.var += ((change - self.mean) ** 2 - self.var) * p.rate
+        score = p.scale * (change - self.mean) / math.sqrt(max(self.var, 1e-14))
+        return -1.0 if score < -1.0 else 1.0 if score > 1.0 else score
