@@ -8,7 +8,6 @@ applied to the raw document before validation, so they are checked like the file
 from __future__ import annotations
 
 import copy
-import math
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -16,10 +15,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from cogarch.errors import ConfigError
+from cogarch.errors import ConfigError, shown
 from cogarch.levels.context import ContextParams
 from cogarch.levels.motor import MotorSettings
-from cogarch.params import Params, param
+from cogarch.params import CYCLE_LIMIT, LENGTH_LIMIT, Params, param
 from cogarch.plugins import registry
 from cogarch.worlds.arena import Arena
 
@@ -46,9 +45,18 @@ class RunParams(Params):
 
     prefix = "run"
 
-    iterations: int = param(50, lo=1, doc="explore + retreat pairs to complete")
-    seed: int = param(0, lo=0, doc="seed of the run's one random generator")
-    max_cycles: int = param(500_000, lo=1, doc="cap on cycles; the run stops unfinished there")
+    iterations: int = param(
+        50, lo=1, hi=1_000_000,
+        doc="explore + retreat pairs to complete (sanity limit: each takes at least a few cycles)",
+    )
+    seed: int = param(
+        0, lo=0, hi=2**32 - 1,
+        doc="seed of the run's one random generator (sanity limit: 32 bits, exact in any JSON)",
+    )
+    max_cycles: int = param(
+        500_000, lo=1, hi=CYCLE_LIMIT,
+        doc="cap on cycles; the run stops unfinished there (sanity limit, see CYCLE_LIMIT)",
+    )
 
 
 @dataclass(frozen=True)
@@ -71,25 +79,37 @@ def default_text() -> str:
     return resources.files("cogarch").joinpath("data/thesis.toml").read_text(encoding="utf-8")
 
 
-def _read(path: str | Path | None) -> tuple[dict[str, Any], str]:
+def _read(path: str | Path | None, what: str = "agent file") -> tuple[dict[str, Any], str]:
     if path is None:
         return tomllib.loads(default_text()), DEFAULT_SOURCE
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        data = p.read_bytes()
     except OSError as exc:
-        raise ConfigError(f"{p}: cannot read agent file ({exc.strerror or exc})") from None
+        raise ConfigError(f"{p}: cannot read {what} ({exc.strerror or exc})") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ConfigError(
+            f"{p}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}, "
+            f"line {line}); TOML files are UTF-8"
+        ) from None
     try:
         return tomllib.loads(text), str(p)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+    except ValueError as exc:  # an integer too long to convert
+        raise ConfigError(f"{p}: not usable TOML ({exc})") from None
 
 
-def _parse_value(text: str) -> Any:
+def _parse_value(text: str, assignment: str) -> Any:
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text  # a bare word is a string: --set levels.sensor.prototypes=points
+    except ValueError as exc:  # an integer too long to convert
+        raise ConfigError(f"--set {shown(assignment)}: {exc}") from None
 
 
 def apply_override(raw: dict[str, Any], assignment: str) -> None:
@@ -97,21 +117,23 @@ def apply_override(raw: dict[str, Any], assignment: str) -> None:
     key, sep, text = assignment.partition("=")
     key = key.strip()
     if not sep or not key or any(not part for part in key.split(".")):
-        raise ConfigError(f"--set {assignment!r}: must look like key.path=value")
+        raise ConfigError(f"--set {shown(assignment)}: must look like key.path=value")
     *parents, leaf = key.split(".")
     node = raw
     for i, part in enumerate(parents):
         child = node.setdefault(part, {})
         if not isinstance(child, dict):
-            raise ConfigError(f"--set {assignment!r}: {'.'.join(parents[: i + 1])} is not a table")
+            raise ConfigError(
+                f"--set {shown(assignment)}: {'.'.join(parents[: i + 1])} is not a table"
+            )
         node = child
-    node[leaf] = _parse_value(text.strip())
+    node[leaf] = _parse_value(text.strip(), assignment)
 
 
 def _table(raw: Mapping[str, Any], key: str, path: str) -> dict[str, Any]:
     value = raw.get(key, {})
     if not isinstance(value, Mapping):
-        raise ConfigError(f"{path}: must be a table (got {value!r})")
+        raise ConfigError(f"{path}: must be a table (got {shown(value)})")
     return dict(value)
 
 
@@ -127,16 +149,19 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
     body = _table(raw, "body", "body")
     kind = body.pop("kind", "dart")
     if not isinstance(kind, str):
-        raise ConfigError(f"body.kind: must be a string (got {kind!r})")
+        raise ConfigError(f"body.kind: must be a string (got {shown(kind)})")
     offset = body.pop("sensor_offset", 0.0)
     if isinstance(offset, bool) or not isinstance(offset, (int, float)) or not (
-        math.isfinite(offset) and offset >= 0
+        0 <= offset <= LENGTH_LIMIT
     ):
-        raise ConfigError(f"body.sensor_offset: must be a finite number >= 0 (got {offset!r})")
+        raise ConfigError(
+            f"body.sensor_offset: must be a finite number from 0 to {LENGTH_LIMIT} "
+            f"(got {shown(offset)})"
+        )
     for key, value in body.items():
         if not isinstance(value, Mapping):
             raise ConfigError(
-                f"body.{key}: must be a table of {key} body parameters (got {value!r})"
+                f"body.{key}: must be a table of {key} body parameters (got {shown(value)})"
             )
     run = RunParams.from_mapping(_table(raw, "run", "run"), "run")
     world = build_world(_table(raw, "world", "world"), "world")
@@ -156,11 +181,32 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
 
 
 def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, Any]:
-    """The ``[body.<kind>]`` table; a bounded world walls the body in unless it says otherwise."""
+    """The ``[body.<kind>]`` table; a bounded world walls the body in unless it says otherwise.
+
+    Walls the body sets itself (``bound``) must hold the world's home and targets.
+    """
     params = dict(body.get(kind, {}))
+    bound = params.get("bound")
     if getattr(world, "bounded", False):
         params.setdefault("bound", world.size / 2.0)  # the square arena, centred on the origin
+    if _positive(bound):
+        points = [("world.home", world.home)]
+        points += [(f"world.targets[{i}].at", (t.x, t.y)) for i, t in enumerate(world.targets)]
+        for where, (x, y) in points:
+            if max(abs(x), abs(y)) > bound:
+                raise ConfigError(
+                    f"{where}: ({x:g}, {y:g}) lies outside the walls of body.{kind}.bound = {bound}"
+                )
     return params
+
+
+def _positive(value: Any) -> bool:
+    """A finite number above 0 (not a bool): a ``bound`` that puts walls up."""
+    return (
+        isinstance(value, (int, float))
+        and not isinstance(value, bool)
+        and 0 < value <= LENGTH_LIMIT
+    )
 
 
 def load_config(
@@ -181,7 +227,9 @@ def load_config(
 
 def load_world(path: str | Path) -> dict[str, Any]:
     """The ``[world]`` table of a TOML file (a world file or a whole agent file)."""
-    raw, source = _read(path)
+    raw, source = _read(path, "world file")
+    if "world" not in raw and set(raw) & (_TOP - {"world"}):
+        raise ConfigError(f"{source}: an agent file without a [world] table is no world file")
     table = raw.get("world", raw)
     build_world(table, f"{source}: world")
     return dict(table)
@@ -190,10 +238,10 @@ def load_world(path: str | Path) -> dict[str, Any]:
 def build_world(table: Mapping[str, Any], path: str = "world") -> Arena:
     """The world named by ``table["kind"]`` (default ``arena``) built from the rest of the table."""
     if not isinstance(table, Mapping):
-        raise ConfigError(f"{path}: must be a table (got {table!r})")
+        raise ConfigError(f"{path}: must be a table (got {shown(table)})")
     table = dict(table)
     kind = table.pop("kind", DEFAULT_WORLD)
     if not isinstance(kind, str):
-        raise ConfigError(f"{path}.kind: must be a string (got {kind!r})")
+        raise ConfigError(f"{path}.kind: must be a string (got {shown(kind)})")
     registry().spec("world", kind, where=f"{path}.kind")
     return registry().build("world", kind, table, where=path)

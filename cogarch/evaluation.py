@@ -59,13 +59,23 @@ class GradientParams(Params):
     prefix = "gradient"
 
     need: float = param(
-        5e-5, doc="subtracted from every per-cycle gradient (thesis 0.1; XII); see docs/model.md"
+        5e-5, lo=0.0, hi=10.0,
+        doc="subtracted from every per-cycle gradient (thesis 0.1; XII), a cost, so not negative; "
+        "see docs/model.md (sanity limit: 100 times the thesis's value, which already swamps it)",
     )
-    ssc: float = param(4.0, lo=1.0, doc="smoothing span in cycles (thesis 20; XIII)")
+    ssc: float = param(
+        4.0, lo=1.0, hi=1e6,
+        doc="smoothing span in cycles (thesis 20; XIII; sanity limit: over a million cycles the "
+        "smoothed gradient hardly moves)",
+    )
     smoothing: str = param(
         "average", choices=("average", "leaky"), doc="XIII read as running average or leaky sum"
     )
-    reset: float = param(1.0, doc="smoothed gradient set on a new motor prototype")
+    reset: float = param(
+        1.0, lo=-100.0, hi=100.0,
+        doc="smoothed gradient set on a new motor prototype (sanity limit: per-cycle gradients "
+        "are far smaller)",
+    )
 
 
 class GradientSmoother:

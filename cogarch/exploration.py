@@ -6,7 +6,6 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from cogarch.errors import ValidationError
 from cogarch.params import Params, param
 from cogarch.rng import RandomStream
 
@@ -20,21 +19,31 @@ class ExplorationParams(Params):
     prefix = "exploration"
 
     radius_max: float = param(
-        0.9, lo=0.0, doc="largest noise radius, at very negative evaluation (thesis 0.6)"
+        0.9, lo=0.0, hi=10.0,
+        doc="largest noise radius, at very negative evaluation (thesis 0.6; sanity limit: five "
+        "times the width of the motor range)",
     )
-    steep: float = param(2.0, lo=0.0, doc="steepness of the radius over evaluation (VIII)")
+    steep: float = param(
+        2.0, lo=0.0, hi=1000.0,
+        doc="steepness of the radius over evaluation (VIII; sanity limit: tanh is a step by then)",
+    )
     noise: str = param(
         "gaussian",
         choices=("gaussian", "squared"),
         doc="gaussian: N(0, radius) per dimension; squared: the thesis's rnd^2 reading of IV-VII",
     )
-    lo: float = param(-1.0, doc="lower bound of a motor dimension")
-    hi: float = param(1.0, doc="upper bound of a motor dimension")
+    lo: float = param(
+        -1.0, lo=-1.0, hi=1.0, doc="lower bound of a motor dimension (-1: full speed backwards)"
+    )
+    hi: float = param(
+        1.0, lo=-1.0, hi=1.0, doc="upper bound of a motor dimension (1: full speed forwards)"
+    )
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
+    def conflict(self) -> tuple[str, str] | None:
+        """The motor range must not be empty."""
         if self.lo >= self.hi:
-            raise ValidationError(f"exploration.lo: must be < hi (got lo={self.lo}, hi={self.hi})")
+            return "lo", f"must be < hi (got lo={self.lo}, hi={self.hi})"
+        return None
 
 
 def noise_radius(evaluation: float, p: ExplorationParams) -> float:

@@ -33,11 +33,25 @@ class EdgeParams(Params):
 
     prefix = "edges"
 
-    s0: float = param(10.0, doc="state of a new edge (reliability 0.5)")
-    conf: float = param(1.0, lo=0.0, doc="state added on confirmation (II)")
-    weak: float = param(0.05, lo=0.0, doc="state removed by local pressure (I)")
-    slope: float = param(0.5, lo=0.0, lo_open=True, doc="tanh slope of reliability (III)")
-    centre: float = param(10.0, doc="state at which reliability is 0.5 (III)")
+    s0: float = param(
+        10.0, lo=-1000.0, hi=1000.0,
+        doc="state of a new edge (reliability 0.5; sanity limit: states this far from centre "
+        "have reliability 0 or 1)",
+    )
+    conf: float = param(
+        1.0, lo=0.0, hi=1000.0, doc="state added on confirmation (II; sanity limit, as s0's)"
+    )
+    weak: float = param(
+        0.05, lo=0.0, hi=1000.0, doc="state removed by local pressure (I; sanity limit, as s0's)"
+    )
+    slope: float = param(
+        0.5, lo=0.0, lo_open=True, hi=100.0,
+        doc="tanh slope of reliability (III; sanity limit: reliability is a step by then)",
+    )
+    centre: float = param(
+        10.0, lo=-1000.0, hi=1000.0,
+        doc="state at which reliability is 0.5 (III; sanity limit, as s0's)",
+    )
     thresh: float = param(0.01, lo=0.0, hi=0.5, doc="edges below this reliability are removed")
 
 

@@ -3,20 +3,31 @@
 A parameter class is a frozen dataclass deriving from :class:`Params` whose fields
 are declared with :func:`param` (default, bounds, allowed choices, one-line doc).
 Values are checked on creation, so an invalid value fails before the first cycle
-with a message that names the parameter and the value.
+with a message that names the parameter and the value. Every number has both
+bounds: those its meaning implies, or sanity limits (said so in its doc) that keep
+a run finite and its numbers within what a float simulation and the viewer handle.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 import typing
 from collections.abc import Mapping
 from typing import Any, ClassVar, Self
 
-from cogarch.errors import ConfigError, ValidationError
+from cogarch.errors import ConfigError, ValidationError, shown
 
-__all__ = ["Params", "param", "describe_params"]
+__all__ = ["CYCLE_LIMIT", "LENGTH_LIMIT", "Params", "param", "describe_params"]
+
+LENGTH_LIMIT = 1e6
+"""Sanity limit of every length and |coordinate| in a world: at 1e6, steps of 0.1 keep ten
+significant digits in float64, and the viewer's float32 vertices still resolve 0.06."""
+
+CYCLE_LIMIT = 10**9
+"""Sanity limit of every count of cycles: hours of the kinematic loop (about 50,000 cycles/s),
+days of the DART one (about 7,000 cycles/s)."""
 
 
 def param(
@@ -44,32 +55,48 @@ def _check(owner: str, name: str, kind: type, meta: Mapping[str, Any], value: An
     where = f"{owner}.{name}" if owner else name
     if kind is bool:
         if not isinstance(value, bool):
-            raise ValidationError(f"{where}: must be {_type_name(bool)} (got {value!r})")
+            raise ValidationError(f"{where}: must be {_type_name(bool)} (got {shown(value)})")
         return value
     if kind is str:
         if not isinstance(value, str):
-            raise ValidationError(f"{where}: must be {_type_name(str)} (got {value!r})")
+            raise ValidationError(f"{where}: must be {_type_name(str)} (got {shown(value)})")
         choices = meta.get("choices")
         if choices and value not in choices:
-            raise ValidationError(f"{where}: must be one of {', '.join(choices)} (got {value!r})")
+            raise ValidationError(
+                f"{where}: must be one of {', '.join(choices)} (got {shown(value)})"
+            )
         return value
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValidationError(f"{where}: must be {_type_name(kind)} (got {value!r})")
+        raise ValidationError(f"{where}: must be {_type_name(kind)} (got {shown(value)})")
     if kind is int:
         if isinstance(value, float) and not value.is_integer():
-            raise ValidationError(f"{where}: must be an integer (got {value!r})")
+            raise ValidationError(f"{where}: must be an integer (got {shown(value)})")
         value = int(value)
+    elif isinstance(value, int) and abs(value) > _FLOAT_MAX:  # float() would overflow
+        raise ValidationError(f"{where}: must be a finite number (got {shown(value)})")
     else:
         value = float(value)
         if not math.isfinite(value):
-            raise ValidationError(f"{where}: must be a finite number (got {value!r})")
+            raise ValidationError(f"{where}: must be a finite number (got {shown(value)})")
     lo, hi = meta.get("lo"), meta.get("hi")
     if lo is not None and (value < lo or (meta.get("lo_open") and value == lo)):
         bound = f"> {lo}" if meta.get("lo_open") else f">= {lo}"
-        raise ValidationError(f"{where}: must be {bound} (got {value!r})")
+        raise ValidationError(f"{where}: must be {bound} (got {shown(value)})")
     if hi is not None and value > hi:
-        raise ValidationError(f"{where}: must be <= {hi} (got {value!r})")
+        raise ValidationError(f"{where}: must be <= {hi} (got {shown(value)})")
     return value
+
+
+_FLOAT_MAX = sys.float_info.max
+
+
+class _Conflict(ValidationError):
+    """Fields that are valid alone contradict each other; ``key`` is the field blamed."""
+
+    def __init__(self, owner: str, key: str, reason: str) -> None:
+        super().__init__(f"{owner}.{key}: {reason}")
+        self.key = key
+        self.reason = reason
 
 
 @dataclasses.dataclass(frozen=True)
@@ -84,13 +111,23 @@ class Params:
         for f in dataclasses.fields(self):
             value = _check(owner, f.name, hints[f.name], f.metadata, getattr(self, f.name))
             object.__setattr__(self, f.name, value)
+        clash = self.conflict()
+        if clash is not None:
+            raise _Conflict(owner, *clash)
+
+    def conflict(self) -> tuple[str, str] | None:
+        """Cross-field check: ``(field, why)`` when valid fields contradict each other, else None.
+
+        Subclasses override it; the field is named under the path the object was built from.
+        """
+        return None
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any] | None, path: str = "") -> Self:
         """Build from a mapping (a TOML table); unknown keys and bad values name their key path."""
         where = path or cls.prefix or cls.__name__
         if data is not None and not isinstance(data, Mapping):
-            raise ConfigError(f"{where}: must be a table of parameters (got {data!r})")
+            raise ConfigError(f"{where}: must be a table of parameters (got {shown(data)})")
         data = dict(data or {})
         names = {f.name for f in dataclasses.fields(cls)}
         for key in data:
@@ -105,8 +142,8 @@ class Params:
         }
         try:
             return cls(**values)
-        except ValidationError as exc:  # cross-field checks in subclasses
-            raise ConfigError(f"{where}: {exc}") from None
+        except _Conflict as exc:  # the fields contradict each other: name the one blamed
+            raise ConfigError(f"{where}.{exc.key}: {exc.reason}") from None
 
     def replace(self, **changes: Any) -> Self:
         """Return a copy with some fields changed (validated again)."""

@@ -316,19 +316,25 @@ class Registry:
         return sorted(name for k, name in self._specs if k == kind)
 
     def spec(self, kind: str, name: str, *, where: str = "") -> ComponentSpec:
-        """The spec of ``kind:name``; an unknown name answers with the closest known one."""
+        """The spec of ``kind:name``; an unknown name answers with the closest usable one.
+
+        ``where`` (the key that named it, such as ``body.kind``) starts the message.
+        """
         self._check_kind(kind)
         key = (kind, name)
         if key in self._specs:
             return self._specs[key]
+        at = f"{where}: " if where else ""
         refused = [s for s in self._extra if s.kind == kind and s.id == name]
         if refused:
-            raise PluginError(f"{where or kind}: {kind} {name!r} is unusable: {refused[0].error}")
-        known = self.names(kind)
-        raise PluginError(
-            f"{where or kind}: unknown {kind} {name!r}{suggest(name, known)} "
-            f"(known: {', '.join(known) or 'none'})"
-        )
+            raise PluginError(f"{at}{kind} {name!r} is unusable: {refused[0].error}")
+        specs = self.validate(kind)  # only now: to tell the usable names from the broken ones
+        usable = sorted({s.id for s in specs if s.status == "ok"})
+        broken = sorted({s.id for s in specs if s.status == "broken"} - set(usable))
+        listed = f"known: {', '.join(usable) or 'none'}"
+        if broken:
+            listed += f"; broken: {', '.join(broken)}"
+        raise PluginError(f"{at}unknown {kind} {name!r}{suggest(name, usable)} ({listed})")
 
     def find(self, ident: str) -> ComponentSpec:
         """The spec of ``kind:name`` or of a bare ``name`` that only one kind uses."""
@@ -360,9 +366,8 @@ class Registry:
         if key not in self._objects and spec.status == "ok":
             self._specs[key] = spec = self._load(spec)
         if spec.status != "ok":
-            raise PluginError(
-                f"{where or kind}: {kind} {name!r} from {spec.origin} is broken: {spec.error}"
-            )
+            at = f"{where}: " if where else ""
+            raise PluginError(f"{at}{kind} {name!r} from {spec.origin} is broken: {spec.error}")
         return self._objects[key]
 
     def _load(self, spec: ComponentSpec) -> ComponentSpec:
@@ -415,20 +420,22 @@ class Registry:
             if isinstance(params, Params):
                 params = params.to_dict()
             table = dict(params or {})
-            return self._make(spec, getattr(obj, k.table_factory), table, where or kind)
+            factory = getattr(obj, k.table_factory)
+            return self._make(spec, factory, table, where or kind, where=where)
         cls = spec.params or NoParams
         if isinstance(params, Params):
             if not isinstance(params, cls):
+                at = f"{where}: " if where else ""
                 raise PluginError(
-                    f"{where or kind}: {kind} {name!r} takes {cls.__name__}, "
-                    f"not {type(params).__name__}"
+                    f"{at}{kind} {name!r} takes {cls.__name__}, not {type(params).__name__}"
                 )
             value = params
         else:
             value = cls.from_mapping(params, where or f"{kind}.{name}")
-        return self._make(spec, obj, value) if spec.params is not None else self._make(spec, obj)
+        args = (value,) if spec.params is not None else ()
+        return self._make(spec, obj, *args, where=where)
 
-    def _make(self, spec: ComponentSpec, factory: Any, *args: Any) -> Any:
+    def _make(self, spec: ComponentSpec, factory: Any, *args: Any, where: str = "") -> Any:
         """Call the factory; an exception or a result lacking the protocol is a PluginError."""
         k = self.kinds[spec.kind]
         try:
@@ -436,14 +443,15 @@ class Registry:
         except CogarchError:
             raise
         except Exception as exc:
-            raise _Failure(spec, f"factory raised {type(exc).__name__}: {exc}") from exc
+            cause = f"factory raised {type(exc).__name__}: {exc}"
+            raise _Failure(spec, cause, where) from exc
         missing = [m for m in (*k.members, *k.built_members) if not hasattr(built, m)]
         if missing:
-            raise _Failure(
-                spec,
+            cause = (
                 f"built a {type(built).__name__}, which lacks {', '.join(missing)} "
-                f"of the {spec.kind} protocol",
+                f"of the {spec.kind} protocol"
             )
+            raise _Failure(spec, cause, where)
         return built
 
     def validate(self, kind: str | None = None) -> list[ComponentSpec]:
@@ -468,8 +476,9 @@ class Registry:
 class _Failure(PluginError):
     """A component's factory failed; ``cause`` is the reason without the component's name."""
 
-    def __init__(self, spec: ComponentSpec, cause: str) -> None:
-        super().__init__(f"{spec.kind} {spec.id!r} from {spec.origin}: {cause}")
+    def __init__(self, spec: ComponentSpec, cause: str, where: str = "") -> None:
+        at = f"{where}: " if where else ""
+        super().__init__(f"{at}{spec.kind} {spec.id!r} from {spec.origin}: {cause}")
         self.cause = cause
 
 

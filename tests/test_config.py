@@ -162,10 +162,10 @@ def test_motor_settings_round_trip():
 
 @pytest.mark.parametrize("kind", ["kinematic", "dart"])
 def test_a_bounded_world_walls_the_body_in(kind):
-    config = load_config(None, [f'body.kind="{kind}"', "world.bounded=true", "world.size=12"])
-    assert config.body_params["bound"] == 6.0  # half the square's side, centred on the origin
+    config = load_config(None, [f'body.kind="{kind}"', "world.bounded=true", "world.size=16"])
+    assert config.body_params["bound"] == 8.0  # half the square's side, centred on the origin
     explicit = load_config(
-        None, [f'body.kind="{kind}"', "world.bounded=true", f"body.{kind}.bound=3.5"]
+        None, [f'body.kind="{kind}"', "world.bounded=true", f"body.{kind}.bound=8.5"]
     )
-    assert explicit.body_params["bound"] == 3.5
+    assert explicit.body_params["bound"] == 8.5
     assert "bound" not in load_config(None, [f'body.kind="{kind}"']).body_params

@@ -141,11 +141,12 @@ def test_invalid_geometry_is_refused(kwargs, name):
 
 
 def test_a_blow_up_names_what_and_when():
-    body = KinematicBody(KinematicParams(max_step=1e308))
-    body.reset(0, Pose(0.0, 0.0, 0.0))
-    body.apply([1.0, 1.0])  # v = 1e308: still finite, position 1e308
+    # max_step is bounded, so the blow-ups come from commands far outside [-1, 1]
+    body = KinematicBody(KinematicParams(max_step=1e6))
+    body.reset(0, Pose(1.7e308, 0.0, 0.0))
+    body.apply([0.0, 0.0])  # standing still: still finite
     with pytest.raises(NonFiniteError, match=r"position became non-finite .* 0\.10 s"):
-        body.apply([1.0, 1.0])  # 2e308 overflows
+        body.apply([1e302, 1e302])  # v = 1e308: 1.7e308 + 1e308 overflows
     body.reset(0, Pose(0.0, 0.0, 0.0))
     with pytest.raises(NonFiniteError, match=r"wheel speeds .* 0\.00 s"):
-        body.apply([-1.0, 1.0])  # w = 2e308 / 0.5 overflows before any cos
+        body.apply([-1e303, 1e303])  # w = 2e309 / 0.5 overflows before any cos

@@ -106,8 +106,10 @@ def test_from_mapping_none_and_empty_give_defaults():
 def test_cross_field_check_of_exploration_bounds():
     with pytest.raises(ValidationError, match=r"exploration\.lo.*lo=1\.0, hi=0\.0"):
         ExplorationParams(lo=1.0, hi=0.0)
-    with pytest.raises(ConfigError, match=r"levels\.motor\.exploration"):
-        ExplorationParams.from_mapping({"lo": 2.0}, "levels.motor.exploration")
+    # under its key path, once: not "levels.motor.exploration: exploration.lo: ..."
+    message = r"^levels\.motor\.exploration\.lo: must be < hi \(got lo=0\.5, hi=0\.5\)$"
+    with pytest.raises(ConfigError, match=message):
+        ExplorationParams.from_mapping({"lo": 0.5, "hi": 0.5}, "levels.motor.exploration")
 
 
 def test_to_dict_round_trips():

@@ -23,7 +23,7 @@ import dartpy as dart
 import numpy as np
 
 from cogarch.bodies.base import CYCLE_SECONDS, Pose
-from cogarch.errors import NonFiniteError, ValidationError
+from cogarch.errors import NonFiniteError
 from cogarch.params import Params, param
 
 __all__ = ["DETECTORS", "DartBody", "DartParams", "VisualShape"]
@@ -51,24 +51,44 @@ class DartParams(Params):
     prefix = "body"
 
     max_step: float = param(
-        0.1, lo=0.0, lo_open=True,
-        doc="distance per 0.05 s cycle at full forward command (m); sets the wheel speed scale",
+        0.1, lo=0.0, lo_open=True, hi=10.0,
+        doc="distance per 0.05 s cycle at full forward command (m); sets the wheel speed scale "
+        "(sanity limit: 10 m a cycle is 200 m/s)",
     )
-    track: float = param(0.5, lo=0.0, lo_open=True, doc="distance between the wheel centres (m)")
-    wheel_radius: float = param(0.1, lo=0.0, lo_open=True, doc="radius of the driven wheels (m)")
-    chassis_mass: float = param(2.0, lo=0.0, lo_open=True, doc="mass of the chassis (kg)")
-    wheel_mass: float = param(0.3, lo=0.0, lo_open=True, doc="mass of each driven wheel (kg)")
-    caster_mass: float = param(0.1, lo=0.0, lo_open=True, doc="mass of the caster ball (kg)")
+    track: float = param(
+        0.5, lo=0.0, lo_open=True, hi=100.0,
+        doc="distance between the wheel centres (m; sanity limit: a robot, not a building)",
+    )
+    wheel_radius: float = param(
+        0.1, lo=0.0, lo_open=True, hi=10.0, doc="radius of the driven wheels (m; sanity limit)"
+    )
+    chassis_mass: float = param(
+        2.0, lo=0.0, lo_open=True, hi=10_000.0, doc="mass of the chassis (kg; sanity limit)"
+    )
+    wheel_mass: float = param(
+        0.3, lo=0.0, lo_open=True, hi=10_000.0, doc="mass of each driven wheel (kg; sanity limit)"
+    )
+    caster_mass: float = param(
+        0.1, lo=0.0, lo_open=True, hi=10_000.0, doc="mass of the caster ball (kg; sanity limit)"
+    )
     friction: float = param(
-        2.0, lo=0.0, doc="friction coefficient of wheels and ground (DART takes the lower of two)"
+        2.0, lo=0.0, hi=100.0,
+        doc="friction coefficient of wheels and ground (DART takes the lower of two; sanity "
+        "limit: real coefficients stay below 2)",
     )
-    caster_friction: float = param(0.0, lo=0.0, doc="friction coefficient of the caster ball")
+    caster_friction: float = param(
+        0.0, lo=0.0, hi=100.0, doc="friction coefficient of the caster ball (sanity limit)"
+    )
     max_accel: float = param(
-        8.0, lo=0.0,
+        8.0, lo=0.0, hi=10_000.0,
         doc="limit of the wheel rim acceleration (m/s^2), kept within the grip so the wheels "
-        "hardly slip (0: wheel speeds jump to the command and the wheels skid)",
+        "hardly slip (0: wheel speeds jump to the command and the wheels skid; sanity limit: "
+        "1,000 g)",
     )
-    substeps: int = param(5, lo=1, doc="physics steps per control cycle")
+    substeps: int = param(
+        5, lo=1, hi=1000,
+        doc="physics steps per control cycle (sanity limit: a 50 microsecond step)",
+    )
     time_step: float = param(
         0.01, lo=0.0, lo_open=True, hi=CYCLE_SECONDS,
         doc="physics step (s); substeps * time_step must equal the 0.05 s cycle",
@@ -77,18 +97,20 @@ class DartParams(Params):
         "dart", choices=tuple(DETECTORS), doc="collision detector: dart, fcl, bullet or ode"
     )
     bound: float = param(
-        0.0, lo=0.0,
+        0.0, lo=0.0, hi=GROUND_HALF_SIZE,
         doc="half-size of a square arena of walls around the origin (0: unbounded); "
-        "walls stop the robot, they do not reflect it like the kinematic body's bound",
+        "walls stop the robot, they do not reflect it like the kinematic body's bound "
+        "(at most the ground's half-size)",
     )
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
+    def conflict(self) -> tuple[str, str] | None:
+        """The physics steps must fill one control cycle exactly."""
         if not math.isclose(self.substeps * self.time_step, CYCLE_SECONDS, rel_tol=1e-9):
-            raise ValidationError(
-                f"body.substeps * body.time_step: must equal the cycle of {CYCLE_SECONDS} s "
+            return "time_step", (
+                f"substeps * time_step must equal the cycle of {CYCLE_SECONDS} s "
                 f"(got {self.substeps} * {self.time_step} = {self.substeps * self.time_step:g})"
             )
+        return None
 
 
 class VisualShape(NamedTuple):

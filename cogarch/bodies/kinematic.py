@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 from cogarch.bodies.base import CYCLE_SECONDS, Pose
 from cogarch.errors import NonFiniteError
-from cogarch.params import Params, param
+from cogarch.params import LENGTH_LIMIT, Params, param
 
 __all__ = ["KinematicParams", "KinematicBody"]
 
@@ -20,11 +20,18 @@ class KinematicParams(Params):
     prefix = "body"
 
     max_step: float = param(
-        0.1, lo=0.0, lo_open=True, doc="distance per cycle at full forward command (units)"
+        0.1, lo=0.0, lo_open=True, hi=LENGTH_LIMIT,
+        doc="distance per cycle at full forward command (units; sanity limit: the largest "
+        "world coordinate)",
     )
-    track: float = param(0.5, lo=0.0, lo_open=True, doc="distance between the wheels (units)")
+    track: float = param(
+        0.5, lo=0.0, lo_open=True, hi=LENGTH_LIMIT,
+        doc="distance between the wheels (units; sanity limit: the largest world coordinate)",
+    )
     bound: float = param(
-        0.0, lo=0.0, doc="half-size of a reflecting square arena around the origin (0: unbounded)"
+        0.0, lo=0.0, hi=LENGTH_LIMIT,
+        doc="half-size of a reflecting square arena around the origin (0: unbounded; "
+        "sanity limit: the largest world coordinate)",
     )
 
 

@@ -16,7 +16,7 @@ from cogarch.errors import ValidationError
 from cogarch.evaluation import evaluation_gradient, extrapolated_evaluation
 from cogarch.levels.motor import MotorLevel
 from cogarch.maps import PrototypeMap
-from cogarch.params import Params, param
+from cogarch.params import LENGTH_LIMIT, Params, param
 
 __all__ = ["ContextParams", "Context", "HandMadeContexts"]
 
@@ -33,9 +33,15 @@ class ContextParams(Params):
         doc="one motor map per context, one per evaluated point (nearest fires), or one per "
         "bearing sector of the rising evaluation in the body's frame",
     )
-    sectors: int = param(8, lo=1, doc="bearing mode: sensor prototypes evenly spaced in bearing")
+    sectors: int = param(
+        8, lo=1, hi=360,
+        doc="bearing mode: sensor prototypes evenly spaced in bearing, each owning a motor map "
+        "built up front (sanity limit: one per degree; a map must see a sector often to learn)",
+    )
     hysteresis: float = param(
-        0.2, lo=0.0, doc="a new sensor prototype fires only when nearer than the firing one by this"
+        0.2, lo=0.0, hi=LENGTH_LIMIT,
+        doc="a new sensor prototype fires only when nearer than the firing one by this "
+        "(bearing mode: < 2, the widest gap between unit bearings)",
     )
     evaluation: str = param(
         "supplied",
@@ -43,8 +49,18 @@ class ContextParams(Params):
         doc="evaluated points given beforehand (thesis) or memorised on unexpected feedback",
     )
     learn_tolerance: float = param(
-        0.5, lo=0.0, doc="learned mode: feedback within this distance of a known point is expected"
+        0.5, lo=0.0, hi=LENGTH_LIMIT,
+        doc="learned mode: feedback within this distance of a known point is expected",
     )
+
+    def conflict(self) -> tuple[str, str] | None:
+        """In bearing mode a hysteresis of 2 or more would never let the first sector go."""
+        if self.prototypes == "bearing" and self.hysteresis >= 2.0:
+            return "hysteresis", (
+                f"must be < 2 with prototypes = 'bearing': bearings are unit vectors, never "
+                f"further apart than 2 (got {self.hysteresis})"
+            )
+        return None
 
 
 class Context:

@@ -31,8 +31,15 @@ class MotorParams(Params):
 
     prefix = "motor"
 
-    dim: int = param(2, lo=1, doc="motor dimensions (two wheels)")
-    fac: float = param(10.0, doc="step factor of the random optimisation (thesis 10)")
+    dim: int = param(
+        2, lo=2, hi=64,
+        doc="motor dimensions: at least the two wheel commands a body reads (sanity limit 64)",
+    )
+    fac: float = param(
+        10.0, lo=0.0, hi=1000.0,
+        doc="step factor of the random optimisation (thesis 10; 0: no step; sanity limit: "
+        "the step is clipped to the motor range long before 1000)",
+    )
     optimise: bool = param(True, doc="optimise prototypes (false: the frozen baseline)")
     probe: str = param(
         "executed",

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from cogarch.maps import PrototypeMap
-from cogarch.params import Params, param
+from cogarch.params import CYCLE_LIMIT, Params, param
 
 __all__ = ["GeneralisationParams", "ThesisGeneralisation"]
 
@@ -20,7 +20,9 @@ class GeneralisationParams(Params):
         True, doc="drop parts of the map disconnected from the active node (motor maps)"
     )
     prune_after: int = param(
-        0, lo=0, doc="drop nodes not fired for this many cycles of their map (0: never)"
+        0, lo=0, hi=CYCLE_LIMIT,
+        doc="drop nodes not fired for this many cycles of their map (0: never; sanity limit, "
+        "as run.max_cycles)",
     )
 
 

@@ -7,9 +7,18 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.errors import ConfigError
+from cogarch.errors import ConfigError, shown
+from cogarch.params import LENGTH_LIMIT
 
-__all__ = ["Target", "Arena"]
+__all__ = ["MAX_TARGETS", "MAX_VALUE", "Target", "Arena"]
+
+MAX_TARGETS = 1000
+"""Sanity limit of targets in a world: each is evaluated every cycle (and owns a motor map in
+``points`` mode)."""
+
+MAX_VALUE = 1e6
+"""Sanity limit of a target's |value|: evaluations sum values, and gradients are compared
+with a fixed ``need``."""
 
 
 @dataclass(frozen=True)
@@ -33,30 +42,49 @@ class Arena:
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], path: str = "world") -> Arena:
-        """Build from a ``[world]`` table; every bad value names its key path."""
+        """Build from a ``[world]`` table; every bad value names its key path and bound.
+
+        Coordinates and lengths stay within :data:`~cogarch.params.LENGTH_LIMIT`; in a
+        bounded world home and every target must lie inside the walls.
+        """
         data = dict(data)
         known = {"home", "targets", "radius", "size", "bounded"}
         for key in data:
             if key not in known:
                 raise ConfigError(f"{path}.{key}: unknown key (known: {', '.join(sorted(known))})")
         home = _point(data.get("home", [0.0, 0.0]), f"{path}.home")
-        raw = data.get("targets")
-        if not isinstance(raw, list) or not raw:
-            raise ConfigError(f"{path}.targets: must be a non-empty list of tables (got {raw!r})")
+        if "targets" not in data:
+            raise ConfigError(
+                f"{path}.targets: missing (a list of tables like {{ at = [x, y], value = 1.0 }})"
+            )
+        raw = data["targets"]
+        if not isinstance(raw, list) or not raw or len(raw) > MAX_TARGETS:
+            raise ConfigError(
+                f"{path}.targets: must be a non-empty list of at most {MAX_TARGETS} tables "
+                f"(got {_listed(raw)})"
+            )
         targets = []
         for i, t in enumerate(raw):
             where = f"{path}.targets[{i}]"
             if not isinstance(t, Mapping) or set(t) - {"at", "value"} or "at" not in t:
-                raise ConfigError(f"{where}: must be a table with 'at' and 'value' (got {t!r})")
+                raise ConfigError(
+                    f"{where}: must be a table with 'at' and 'value' (got {shown(t)})"
+                )
             x, y = _point(t["at"], f"{where}.at")
-            targets.append(Target(x, y, _number(t.get("value", 1.0), f"{where}.value")))
-        radius = _number(data.get("radius", 1.0), f"{path}.radius", positive=True)
-        size = _number(data.get("size", 20.0), f"{path}.size", positive=True)
+            value = _number(t.get("value", 1.0), f"{where}.value", -MAX_VALUE, MAX_VALUE)
+            targets.append(Target(x, y, value))
+        radius = _number(data.get("radius", 1.0), f"{path}.radius", 0.0, LENGTH_LIMIT, open_lo=True)
+        size = _number(data.get("size", 20.0), f"{path}.size", 0.0, 2 * LENGTH_LIMIT, open_lo=True)
         bounded = data.get("bounded", False)
         if not isinstance(bounded, bool):
-            raise ConfigError(f"{path}.bounded: must be true or false (got {bounded!r})")
+            raise ConfigError(f"{path}.bounded: must be true or false (got {shown(bounded)})")
         if not any(t.value > 0 for t in targets):
             raise ConfigError(f"{path}.targets: at least one target needs a positive value")
+        if bounded:
+            points = [(f"{path}.home", home)]
+            points += [(f"{path}.targets[{i}].at", (t.x, t.y)) for i, t in enumerate(targets)]
+            for where, point in points:
+                _inside(point, size, where)
         return cls(home, tuple(targets), radius, size, bounded)
 
     def to_dict(self) -> dict[str, Any]:
@@ -104,15 +132,41 @@ def _edge_point(
     return centre[0] + dx * r / d, centre[1] + dy * r / d
 
 
-def _number(value: Any, where: str, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(f"{where}: must be a finite number (got {value!r})")
-    if positive and value <= 0:
-        raise ConfigError(f"{where}: must be > 0 (got {value!r})")
+def _number(
+    value: Any, where: str, lo: float, hi: float, *, open_lo: bool = False
+) -> float:
+    """``value`` as a float in ``[lo, hi]`` (``(lo, hi]`` with ``open_lo``), or a ConfigError."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{where}: must be a finite number (got {shown(value)})")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{where}: must be a finite number (got {shown(value)})")
+    if value < lo or (open_lo and value == lo):
+        bound = f"> {lo}" if open_lo else f">= {lo}"
+        raise ConfigError(f"{where}: must be {bound} (got {shown(value)})")
+    if value > hi:
+        raise ConfigError(f"{where}: must be <= {hi} (got {shown(value)})")
     return float(value)
 
 
 def _point(value: Any, where: str) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ConfigError(f"{where}: must be a pair [x, y] (got {value!r})")
-    return (_number(value[0], f"{where}[0]"), _number(value[1], f"{where}[1]"))
+        raise ConfigError(f"{where}: must be a pair [x, y] (got {shown(value)})")
+    return (
+        _number(value[0], f"{where}[0]", -LENGTH_LIMIT, LENGTH_LIMIT),
+        _number(value[1], f"{where}[1]", -LENGTH_LIMIT, LENGTH_LIMIT),
+    )
+
+
+def _inside(point: tuple[float, float], size: float, where: str) -> None:
+    """Refuse a point outside the walls of a bounded ``size`` x ``size`` arena on the origin."""
+    half = size / 2.0
+    if abs(point[0]) > half or abs(point[1]) > half:
+        raise ConfigError(
+            f"{where}: ({point[0]:g}, {point[1]:g}) lies outside the bounded {size:g} x {size:g} "
+            f"arena (walls at +-{half:g}; move it or set a larger size)"
+        )
+
+
+def _listed(value: Any) -> str:
+    """A list by its length (it may be long), anything else as it is."""
+    return f"a list of {len(value)} items" if isinstance(value, list) else shown(value)
