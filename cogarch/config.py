@@ -8,6 +8,7 @@ applied to the raw document before validation, so they are checked like the file
 from __future__ import annotations
 
 import copy
+import sys
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -37,6 +38,7 @@ DEFAULT_SOURCE = "<embedded thesis default>"
 DEFAULT_WORLD = "arena"
 _TOP = {"run", "body", "world", "levels"}
 _LEVELS = {"sensor", "motor"}
+_TOO_LONG = f"an integer of more than {sys.get_int_max_str_digits()} digits"
 
 
 @dataclass(frozen=True)
@@ -88,7 +90,7 @@ def _read(path: str | Path | None, what: str = "agent file") -> tuple[dict[str, 
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read {what} ({exc.strerror or exc})") from None
     try:
-        text = data.decode("utf-8")
+        text = data.decode("utf-8-sig")  # a leading byte-order mark is allowed
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         raise ConfigError(
@@ -99,8 +101,8 @@ def _read(path: str | Path | None, what: str = "agent file") -> tuple[dict[str, 
         return tomllib.loads(text), str(p)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: not valid TOML ({exc})") from None
-    except ValueError as exc:  # an integer too long to convert
-        raise ConfigError(f"{p}: not usable TOML ({exc})") from None
+    except ValueError:  # tomllib refuses to convert an integer that long
+        raise ConfigError(f"{p}: not usable TOML ({_TOO_LONG})") from None
 
 
 def _parse_value(text: str, assignment: str) -> Any:
@@ -108,8 +110,8 @@ def _parse_value(text: str, assignment: str) -> Any:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text  # a bare word is a string: --set levels.sensor.prototypes=points
-    except ValueError as exc:  # an integer too long to convert
-        raise ConfigError(f"--set {shown(assignment)}: {exc}") from None
+    except ValueError:  # tomllib refuses to convert an integer that long
+        raise ConfigError(f"--set {shown(assignment)}: {_TOO_LONG}") from None
 
 
 def apply_override(raw: dict[str, Any], assignment: str) -> None:

@@ -3,15 +3,25 @@
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import math
+import pkgutil
 
 import pytest
+from cogarch_gwr.rule import GWRParams
 
+import cogarch
+from cogarch.bodies.dart import DartParams
+from cogarch.bodies.kinematic import KinematicParams
+from cogarch.build import build_body
+from cogarch.config import RunParams, load_config
 from cogarch.errors import ConfigError, ValidationError
 from cogarch.evaluation import GradientParams
 from cogarch.exploration import ExplorationParams
+from cogarch.levels.context import ContextParams
+from cogarch.levels.motor import MotorParams
 from cogarch.maps import EdgeParams
-from cogarch.params import describe_params
+from cogarch.params import Params, describe_params
 from cogarch.rules.generalisation import GeneralisationParams
 
 
@@ -126,3 +136,207 @@ def test_describe_params_rows():
     assert rows["weak"]["doc"]
     smoothing = {r["name"]: r for r in describe_params(GradientParams)}["smoothing"]
     assert smoothing["choices"] == ["average", "leaky"]
+
+
+# -- every parameter is bounded -------------------------------------------------------
+
+_VIZ_PENDING = {"ViewerParams", "ReplayParams"}
+"""Parameter classes of cogarch/viz whose bounds are set with the viewer's and replay's code."""
+
+
+def _params_classes() -> list[type[Params]]:
+    """Every Params class of cogarch and of the bundled GWR plugin (their modules imported)."""
+    import cogarch_gwr
+
+    for package in (cogarch, cogarch_gwr):
+        for info in pkgutil.walk_packages(package.__path__, f"{package.__name__}."):
+            importlib.import_module(info.name)
+    found, todo = [], list(Params.__subclasses__())
+    while todo:
+        cls = todo.pop()
+        todo += cls.__subclasses__()
+        if cls.__module__.split(".")[0] in {"cogarch", "cogarch_gwr"}:
+            found.append(cls)
+    return sorted(found, key=lambda c: f"{c.__module__}.{c.__qualname__}")
+
+
+def _marked(cls: type[Params]) -> object:
+    """``cls`` as a pytest param; the viz classes are expected to fail until they get bounds."""
+    if cls.__name__ in _VIZ_PENDING:
+        mark = pytest.mark.xfail(strict=True, reason="bounds are listed for the viz owner")
+        return pytest.param(cls, marks=mark, id=cls.__name__)
+    return pytest.param(cls, id=cls.__name__)
+
+
+def test_the_walk_finds_the_known_parameter_classes():
+    names = {c.__name__ for c in _params_classes()}
+    assert {"RunParams", "MotorParams", "EdgeParams", "DartParams", "GWRParams"} <= names
+    assert len(names) >= 15
+
+
+@pytest.mark.parametrize("cls", [_marked(c) for c in _params_classes()])
+def test_every_parameter_declares_bounds_or_choices(cls: type[Params]):
+    for row in describe_params(cls):
+        where = f"{cls.__name__}.{row['name']}"
+        if row["type"] == "bool":
+            continue  # true or false: its own choices
+        if row["type"] == "str":
+            assert row["choices"], f"{where}: a string parameter needs its choices"
+            assert row["default"] in row["choices"], where
+            continue
+        assert row["type"] in {"int", "float"}, where
+        lo, hi = row["lo"], row["hi"]
+        assert lo is not None and hi is not None, f"{where}: needs both bounds (got {lo}, {hi})"
+        assert math.isfinite(lo) and math.isfinite(hi) and lo < hi, where
+        assert lo <= row["default"] <= hi, f"{where}: default {row['default']} out of bounds"
+        if row["lo_open"]:
+            assert row["default"] > lo, where
+
+
+# (class, field, --set overrides, the whole one-line message), by hand from each bound's meaning
+_BOUNDS = [
+    (RunParams, "iterations", ["run.iterations=1000001"],
+     "run.iterations: must be <= 1000000 (got 1000001)"),
+    (RunParams, "seed", ["run.seed=4294967296"],
+     "run.seed: must be <= 4294967295 (got 4294967296)"),
+    (RunParams, "max_cycles", ["run.max_cycles=1e12"],
+     "run.max_cycles: must be <= 1000000000 (got 1000000000000)"),
+    (MotorParams, "dim", ["levels.motor.dim=1"], "levels.motor.dim: must be >= 2 (got 1)"),
+    (MotorParams, "fac", ["levels.motor.fac=-1e6"],
+     "levels.motor.fac: must be >= 0.0 (got -1000000.0)"),
+    (MotorParams, "fac", ["levels.motor.fac=1001"],
+     "levels.motor.fac: must be <= 1000.0 (got 1001.0)"),
+    (GradientParams, "need", ["levels.motor.gradient.need=-0.1"],
+     "levels.motor.gradient.need: must be >= 0.0 (got -0.1)"),
+    (GradientParams, "ssc", ["levels.motor.gradient.ssc=2e6"],
+     "levels.motor.gradient.ssc: must be <= 1000000.0 (got 2000000.0)"),
+    (GradientParams, "reset", ["levels.motor.gradient.reset=-1e3"],
+     "levels.motor.gradient.reset: must be >= -100.0 (got -1000.0)"),
+    (ExplorationParams, "radius_max", ["levels.motor.exploration.radius_max=11"],
+     "levels.motor.exploration.radius_max: must be <= 10.0 (got 11.0)"),
+    (ExplorationParams, "steep", ["levels.motor.exploration.steep=1e4"],
+     "levels.motor.exploration.steep: must be <= 1000.0 (got 10000.0)"),
+    (ExplorationParams, "lo", ["levels.motor.exploration.lo=-2"],
+     "levels.motor.exploration.lo: must be >= -1.0 (got -2.0)"),
+    (ExplorationParams, "hi", ["levels.motor.exploration.hi=1.5"],
+     "levels.motor.exploration.hi: must be <= 1.0 (got 1.5)"),
+    (EdgeParams, "s0", ["levels.motor.edges.s0=-1e308"],
+     "levels.motor.edges.s0: must be >= -1000.0 (got -1e+308)"),
+    (EdgeParams, "conf", ["levels.motor.edges.conf=1e4"],
+     "levels.motor.edges.conf: must be <= 1000.0 (got 10000.0)"),
+    (EdgeParams, "weak", ["levels.motor.edges.weak=1e4"],
+     "levels.motor.edges.weak: must be <= 1000.0 (got 10000.0)"),
+    (EdgeParams, "slope", ["levels.motor.edges.slope=101"],
+     "levels.motor.edges.slope: must be <= 100.0 (got 101.0)"),
+    (EdgeParams, "centre", ["levels.motor.edges.centre=1e300"],
+     "levels.motor.edges.centre: must be <= 1000.0 (got 1e+300)"),
+    (EdgeParams, "thresh", ["levels.motor.edges.thresh=0.6"],
+     "levels.motor.edges.thresh: must be <= 0.5 (got 0.6)"),
+    (ContextParams, "sectors", ["levels.sensor.sectors=100000000"],
+     "levels.sensor.sectors: must be <= 360 (got 100000000)"),
+    (ContextParams, "hysteresis", ['levels.sensor.prototypes="points"',
+                                   "levels.sensor.hysteresis=2e6"],
+     "levels.sensor.hysteresis: must be <= 1000000.0 (got 2000000.0)"),
+    (ContextParams, "learn_tolerance", ["levels.sensor.learn_tolerance=-1"],
+     "levels.sensor.learn_tolerance: must be >= 0.0 (got -1.0)"),
+    (GeneralisationParams, "prune_after", ["levels.motor.generalisation.prune_after=1e10"],
+     "levels.motor.generalisation.prune_after: must be <= 1000000000 (got 10000000000)"),
+    (KinematicParams, "max_step", ["body.kinematic.max_step=1e308"],
+     "body.kinematic.max_step: must be <= 1000000.0 (got 1e+308)"),
+    (KinematicParams, "track", ["body.kinematic.track=0"],
+     "body.kinematic.track: must be > 0.0 (got 0.0)"),
+    (KinematicParams, "bound", ["body.kinematic.bound=2e6"],
+     "body.kinematic.bound: must be <= 1000000.0 (got 2000000.0)"),
+    (DartParams, "max_step", ["body.dart.max_step=11"],
+     "body.dart.max_step: must be <= 10.0 (got 11.0)"),
+    (DartParams, "track", ["body.dart.track=101"], "body.dart.track: must be <= 100.0 (got 101.0)"),
+    (DartParams, "wheel_radius", ["body.dart.wheel_radius=11"],
+     "body.dart.wheel_radius: must be <= 10.0 (got 11.0)"),
+    (DartParams, "chassis_mass", ["body.dart.chassis_mass=0"],
+     "body.dart.chassis_mass: must be > 0.0 (got 0.0)"),
+    (DartParams, "wheel_mass", ["body.dart.wheel_mass=1e5"],
+     "body.dart.wheel_mass: must be <= 10000.0 (got 100000.0)"),
+    (DartParams, "caster_mass", ["body.dart.caster_mass=1e5"],
+     "body.dart.caster_mass: must be <= 10000.0 (got 100000.0)"),
+    (DartParams, "friction", ["body.dart.friction=101"],
+     "body.dart.friction: must be <= 100.0 (got 101.0)"),
+    (DartParams, "caster_friction", ["body.dart.caster_friction=-1"],
+     "body.dart.caster_friction: must be >= 0.0 (got -1.0)"),
+    (DartParams, "max_accel", ["body.dart.max_accel=1e5"],
+     "body.dart.max_accel: must be <= 10000.0 (got 100000.0)"),
+    (DartParams, "substeps", ["body.dart.substeps=1001"],
+     "body.dart.substeps: must be <= 1000 (got 1001)"),
+    (DartParams, "time_step", ["body.dart.time_step=0.06"],
+     "body.dart.time_step: must be <= 0.05 (got 0.06)"),
+    (DartParams, "bound", ["body.dart.bound=1e6"],
+     "body.dart.bound: must be <= 100000.0 (got 1000000.0)"),
+    (GWRParams, "activity", ['levels.motor.specialisation={rule="gwr", activity=2}'],
+     "levels.motor.specialisation.activity: must be <= 1.0 (got 2.0)"),
+    (GWRParams, "habituation", ['levels.motor.specialisation={rule="gwr", habituation=-1}'],
+     "levels.motor.specialisation.habituation: must be >= 0.0 (got -1.0)"),
+    (GWRParams, "rate", ['levels.motor.specialisation={rule="gwr", rate=0}'],
+     "levels.motor.specialisation.rate: must be > 0.0 (got 0.0)"),
+    (GWRParams, "winner_rate", ['levels.motor.specialisation={rule="gwr", winner_rate=1.5}'],
+     "levels.motor.specialisation.winner_rate: must be <= 1.0 (got 1.5)"),
+    (GWRParams, "adapt", ['levels.motor.specialisation={rule="gwr", adapt=1.5}'],
+     "levels.motor.specialisation.adapt: must be <= 1.0 (got 1.5)"),
+    (GWRParams, "blend", ['levels.motor.specialisation={rule="gwr", blend=-0.5}'],
+     "levels.motor.specialisation.blend: must be >= 0.0 (got -0.5)"),
+]
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"), [pytest.param(o, m, id=f"{c.__name__}.{f}") for c, f, o, m in _BOUNDS]
+)
+def test_an_out_of_bound_value_is_refused_in_one_line_naming_key_and_bound(overrides, message):
+    kind = "dart" if overrides[0].startswith("body.dart") else "kinematic"
+    with pytest.raises(ValidationError) as info:
+        config = load_config(None, [f'body.kind="{kind}"', *overrides])
+        build_body(config.body, config.body_params)  # bodies validate theirs when built
+    assert str(info.value) == message
+
+
+def test_the_bounds_table_covers_every_number_of_an_agent_file():
+    covered = {(c, f) for c, f, _, _ in _BOUNDS}
+    numbers = {
+        (c, row["name"])
+        for c in _params_classes()
+        if c.__name__ not in _VIZ_PENDING
+        for row in describe_params(c)
+        if row["type"] in {"int", "float"}
+    }
+    assert numbers - covered == set()
+
+
+def test_a_huge_integer_is_refused_without_converting_it():
+    with pytest.raises(ValidationError) as info:
+        EdgeParams.from_mapping({"s0": 10**400}, "levels.motor.edges")
+    assert str(info.value) == (
+        "levels.motor.edges.s0: must be a finite number (got an integer of about 401 digits)"
+    )
+    with pytest.raises(ValidationError) as info:
+        RunParams.from_mapping({"seed": -(10**5000)}, "run")  # too long even to print
+    assert str(info.value) == "run.seed: must be >= 0 (got a negative integer of about 5001 digits)"
+
+
+@pytest.mark.parametrize(
+    ("cls", "bad", "fitting", "path", "message"),
+    [
+        (DartParams, {"substeps": 4, "time_step": 0.01}, {"substeps": 4, "time_step": 0.0125},
+         "body.dart",
+         "body.dart.time_step: substeps * time_step must equal the cycle of 0.05 s "
+         "(got 4 * 0.01 = 0.04)"),
+        (ContextParams, {"hysteresis": 2.0}, {"hysteresis": 1.9}, "levels.sensor",
+         "levels.sensor.hysteresis: must be < 2 with prototypes = 'bearing': bearings are unit "
+         "vectors, never further apart than 2 (got 2.0)"),
+        (ContextParams, {"hysteresis": 2.0}, {"hysteresis": 2.0, "prototypes": "points"},
+         "levels.sensor", None),
+    ],
+)
+def test_a_cross_field_conflict_names_its_key_once(cls, bad, fitting, path, message):
+    if message is not None:
+        with pytest.raises(ConfigError) as info:
+            cls.from_mapping(bad, path)
+        assert str(info.value) == message
+    fitted = cls.from_mapping(fitting, path)  # a pair that fits passes
+    assert fitted.to_dict() == {**cls().to_dict(), **fitting}

@@ -73,6 +73,48 @@ def test_invalid_world_names_the_key(data, fragments):
         assert fragment in str(info.value)
 
 
+_ONE = [{"at": [1, 1], "value": 1}]
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({"targets": _ONE, "size": 1e300}, "world.size: must be <= 2000000.0 (got 1e+300)"),
+        ({"targets": _ONE, "radius": 2e6}, "world.radius: must be <= 1000000.0 (got 2000000.0)"),
+        ({"targets": _ONE, "home": [0, -1e7]},
+         "world.home[1]: must be >= -1000000.0 (got -10000000.0)"),
+        ({"targets": [{"at": [10**400, 0]}]},
+         "world.targets[0].at[0]: must be <= 1000000.0 (got an integer of about 401 digits)"),
+        ({"targets": [{"at": [1, 1], "value": -1e300}]},
+         "world.targets[0].value: must be >= -1000000.0 (got -1e+300)"),
+        ({"targets": _ONE * 1001},
+         "world.targets: must be a non-empty list of at most 1000 tables "
+         "(got a list of 1001 items)"),
+        ({}, "world.targets: missing (a list of tables like { at = [x, y], value = 1.0 })"),
+    ],
+)
+def test_sizes_and_coordinates_stay_within_what_floats_and_the_viewer_handle(data, message):
+    with pytest.raises(ConfigError) as info:
+        Arena.from_mapping(data)
+    assert str(info.value) == message
+
+
+def test_a_bounded_world_refuses_a_point_outside_its_walls():
+    targets = [{"at": [3, 4], "value": 1}, {"at": [-6, 6], "value": 1}, {"at": [15.0, 0.0]}]
+    with pytest.raises(ConfigError) as info:
+        Arena.from_mapping({"targets": targets, "bounded": True})
+    assert str(info.value) == (
+        "world.targets[2].at: (15, 0) lies outside the bounded 20 x 20 arena "
+        "(walls at +-10; move it or set a larger size)"
+    )
+    with pytest.raises(ConfigError, match=r"^world\.home: \(0, -10\.5\) lies outside the bounded"):
+        Arena.from_mapping({"targets": targets[:2], "home": [0, -10.5], "bounded": True})
+    # on the wall is inside; the same points on the unbounded plane are anyone's
+    edge = Arena.from_mapping({"targets": [{"at": [10, -10]}], "home": [-10, 0], "bounded": True})
+    assert edge.targets[0] == Target(10.0, -10.0, 1.0)
+    assert Arena.from_mapping({"targets": targets, "home": [0, -10.5]}).home == (0.0, -10.5)
+
+
 def test_target_value_defaults_to_plus_one():
     assert Arena.from_mapping({"targets": [{"at": [2, 2]}]}).targets[0].value == 1.0
 
