@@ -40,7 +40,8 @@ def test_is_a_body_built_by_name_with_documented_defaults() -> None:
 
 
 def test_substeps_must_fill_one_cycle() -> None:
-    with pytest.raises(ConfigError, match=r"^body\.dart\.time_step: substeps \* time_step must equal"):
+    message = r"^body\.dart\.time_step: substeps \* time_step must equal"
+    with pytest.raises(ConfigError, match=message):
         DartParams.from_mapping({"substeps": 4, "time_step": 0.01}, "body.dart")
 
 
