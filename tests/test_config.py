@@ -169,3 +169,59 @@ def test_a_bounded_world_walls_the_body_in(kind):
     )
     assert explicit.body_params["bound"] == 8.5
     assert "bound" not in load_config(None, [f'body.kind="{kind}"']).body_params
+
+
+def test_walls_the_body_sets_itself_must_hold_the_targets():
+    with pytest.raises(ConfigError) as info:
+        load_config(None, [KINEMATIC, "body.kinematic.bound=5"])  # targets at (6, 6) and beyond
+    assert str(info.value) == (
+        "world.targets[0].at: (6, 6) lies outside the walls of body.kinematic.bound = 5"
+    )
+    with pytest.raises(ConfigError, match=r"^world\.home: \(0, 7\) lies outside the walls"):
+        load_config(None, [KINEMATIC, "world.home=[0, 7]", "body.kinematic.bound=6.5",
+                           "world.targets=[{at=[1, 1]}]"])
+    assert load_config(None, [KINEMATIC, "body.kinematic.bound=8"]).body_params["bound"] == 8
+
+
+@pytest.mark.parametrize("as_world", [False, True])
+def test_a_file_that_is_not_utf8_names_the_byte_and_its_place(tmp_path: Path, as_world: bool):
+    bad = tmp_path / "latin1.toml"
+    bad.write_bytes(b"[world]\ntargets = [{ at = [1.0, 1.0] }]\n# caf\xe9\n")  # Latin-1 e-acute
+    with pytest.raises(ConfigError) as info:
+        load_config(None, [KINEMATIC], world=bad) if as_world else load_config(bad)
+    # two lines of 8 and 32 bytes, then "# caf": the byte at offset 45, on line 3
+    assert str(info.value) == (
+        f"{bad}: not UTF-8 text (byte 0xe9 at offset 45, line 3); TOML files are UTF-8"
+    )
+
+
+def test_a_byte_order_mark_is_read_past(tmp_path: Path):
+    marked = tmp_path / "bom.toml"
+    marked.write_bytes(b"\xef\xbb\xbf[run]\nseed = 7\n[world]\ntargets = [{ at = [1.0, 1.0] }]\n")
+    assert load_config(marked, [KINEMATIC]).run.seed == 7
+
+
+def test_an_integer_too_long_for_python_is_one_line(tmp_path: Path):
+    digits = "1" + "0" * 5000
+    with pytest.raises(ConfigError) as info:
+        load_config(None, [KINEMATIC, f"run.seed={digits}"])
+    assert str(info.value).endswith(": an integer of more than 4300 digits")
+    assert str(info.value).startswith("--set 'run.seed=1000")
+    assert len(str(info.value)) < 150
+    long = tmp_path / "long.toml"
+    long.write_text(f"[run]\nseed = {digits}\n")
+    with pytest.raises(ConfigError) as info:
+        load_config(long)
+    assert str(info.value) == f"{long}: not usable TOML (an integer of more than 4300 digits)"
+
+
+def test_a_folder_or_an_agent_file_without_world_is_no_world_file(tmp_path: Path):
+    with pytest.raises(ConfigError, match=r"cannot read agent file \(Is a directory\)"):
+        load_config(tmp_path)
+    with pytest.raises(ConfigError, match=r"cannot read world file \(Is a directory\)"):
+        load_config(None, [KINEMATIC], world=tmp_path)
+    agent = tmp_path / "agent.toml"
+    agent.write_text("[run]\nseed = 1\n")
+    with pytest.raises(ConfigError) as info:
+        load_config(None, [KINEMATIC], world=agent)
+    assert str(info.value) == f"{agent}: an agent file without a [world] table is no world file"

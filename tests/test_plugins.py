@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.metadata as metadata
+import re
 import sys
 from pathlib import Path
 
@@ -105,6 +106,51 @@ def test_unknown_names_suggest_the_closest(reg: Registry) -> None:
         reg.find("kinematik")
     with pytest.raises(PluginError, match="names several components"):
         reg.find("thesis")
+
+
+def test_known_names_leave_the_broken_ones_out(reg: Registry) -> None:
+    # nothing loaded yet: the error loads the kind's components to tell which work
+    with pytest.raises(PluginError) as info:
+        reg.spec("specialisation", "ghost")
+    assert str(info.value) == (
+        "unknown specialisation 'ghost' "
+        "(known: good, gwr, thesis; broken: badimport, boom, module, twin, wrongtype)"
+    )
+    with pytest.raises(PluginError) as info:
+        reg.spec("body", "ghost")
+    assert str(info.value) == "unknown body 'ghost' (known: dart, kinematic)"  # its twin refused
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda r: r.spec("body", "ghost", where="body.kind"),
+         re.escape("body.kind: unknown body 'ghost' (known: dart, kinematic)")),
+        (lambda r: r.build("specialisation", "boom", where="levels.motor.specialisation"),
+         re.escape("levels.motor.specialisation: specialisation 'boom' from fixture-bad 2.0 "
+                   "(fixture_misc:BoomRule): factory raised RuntimeError: boom in factory")),
+        (lambda r: r.load("specialisation", "badimport", where="levels.motor.specialisation.rule"),
+         re.escape("levels.motor.specialisation.rule: specialisation 'badimport' from "
+                   "fixture-badimport 1.0 (fixture_badimport:Rule) is broken: import failed: "
+                   "RuntimeError: this plugin cannot be imported")),
+        (lambda r: r.spec("specialisation", "twin", where="levels.motor.specialisation.rule"),
+         r"levels\.motor\.specialisation\.rule: specialisation 'twin' is unusable: duplicate "
+         r"name: specialisation 'twin' is also provided by fixture-(good|dup) 1\.0 [^;]*; "
+         r"refused \(set COGARCH_PREFER=specialisation:twin=<distribution> to choose\)"),
+    ],
+)
+def test_each_message_says_its_key_once(reg: Registry, call, message: str) -> None:
+    with pytest.raises(PluginError) as info:
+        call(reg)
+    assert re.fullmatch(message, str(info.value)), str(info.value)
+
+
+def test_without_a_key_a_message_starts_with_what_is_wrong(reg: Registry) -> None:
+    # not "body: unknown body 'ghost'" (the kind said twice)
+    with pytest.raises(PluginError, match=r"^unknown body 'ghost'"):
+        reg.spec("body", "ghost")
+    with pytest.raises(PluginError, match=r"^specialisation 'badimport' from fixture-badimport"):
+        reg.build("specialisation", "badimport")
 
 
 def test_prefer_overrides_a_duplicate(fixture_dir: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -75,6 +75,15 @@ def test_broken_plugins_fail_cleanly(env: dict[str, str], args: list[str], messa
     assert message in res.stderr and "Traceback" not in res.stderr, res.stderr
 
 
+def test_an_unknown_name_is_one_line_of_usable_and_broken_names(env: dict[str, str]) -> None:
+    res = _run(env, "describe", "specialisation:ghost")
+    assert res.returncode == 1
+    assert res.stderr == (
+        "Error: unknown specialisation 'ghost' "
+        "(known: good, gwr, thesis; broken: badimport, boom, module, twin, wrongtype)\n"
+    )
+
+
 def test_describe_prints_doc_and_parameters(env: dict[str, str]) -> None:
     res = _run(env, "describe", "good")
     assert res.returncode == 0, res.stderr
