@@ -54,6 +54,16 @@ class EdgeParams(Params):
     )
     thresh: float = param(0.01, lo=0.0, hi=0.5, doc="edges below this reliability are removed")
 
+    def conflict(self) -> tuple[str, str] | None:
+        """A new edge must not start below the removal state: it would go at the next transition."""
+        floor = _state_at(self.thresh, self)
+        if self.s0 < floor:
+            return "s0", (
+                f"must be >= {floor:.6g}, the state of reliability thresh = {self.thresh}, "
+                f"or every new edge goes at the next transition (got {self.s0})"
+            )
+        return None
+
 
 def reliability(s: float, p: EdgeParams) -> float:
     """``0.5 tanh((s - centre) slope) + 0.5``, in [0, 1] (III)."""

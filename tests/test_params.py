@@ -331,6 +331,14 @@ def test_a_huge_integer_is_refused_without_converting_it():
          "vectors, never further apart than 2 (got 2.0)"),
         (ContextParams, {"hysteresis": 2.0}, {"hysteresis": 2.0, "prototypes": "points"},
          "levels.sensor", None),
+        # thresh 0.01 is the state 10 + atanh(2 * 0.01 - 1) / 0.5 = 10 - ln(99) = 5.40488
+        (EdgeParams, {"s0": 5.4}, {"s0": 5.41}, "levels.motor.edges",
+         "levels.motor.edges.s0: must be >= 5.40488, the state of reliability thresh = 0.01, "
+         "or every new edge goes at the next transition (got 5.4)"),
+        (EdgeParams, {"s0": -1000}, {"s0": -1000, "thresh": 0.0}, "levels.motor.edges", None),
+        (KinematicParams, {"bound": 0.04}, {"bound": 0.05}, "body.kinematic",
+         "body.kinematic.bound: must be 0 or at least max_step / 2 = 0.05, or one step could "
+         "leave the arena (got 0.04)"),
     ],
 )
 def test_a_cross_field_conflict_names_its_key_once(cls, bad, fitting, path, message):

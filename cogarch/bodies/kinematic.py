@@ -34,6 +34,15 @@ class KinematicParams(Params):
         "sanity limit: the largest world coordinate)",
     )
 
+    def conflict(self) -> tuple[str, str] | None:
+        """One reflection brings back any step of at most twice the bound; a longer one escapes."""
+        if self.bound and self.max_step > 2.0 * self.bound:
+            return "bound", (
+                f"must be 0 or at least max_step / 2 = {self.max_step / 2:g}, or one step "
+                f"could leave the arena (got {self.bound})"
+            )
+        return None
+
 
 class KinematicBody:
     """Unicycle integration of wheel speeds: ``v = (l + r)/2``, ``w = (r - l)/track`` per cycle.
