@@ -57,7 +57,8 @@ class RunParams(Params):
     )
     max_cycles: int = param(
         500_000, lo=1, hi=CYCLE_LIMIT,
-        doc="cap on cycles; the run stops unfinished there (sanity limit, see CYCLE_LIMIT)",
+        doc="cap on cycles; the run stops unfinished there (sanity limit: hours of the fastest "
+        "loop)",
     )
 
 
@@ -203,7 +204,10 @@ def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, An
 
 
 def _positive(value: Any) -> bool:
-    """A finite number above 0 (not a bool): a ``bound`` that puts walls up."""
+    """A number in (0, LENGTH_LIMIT], not a bool: a valid ``bound`` that puts walls up.
+
+    Any other value is left to the body's own parameter check, which names it.
+    """
     return (
         isinstance(value, (int, float))
         and not isinstance(value, bool)

@@ -218,11 +218,11 @@ def test_no_server_left_after_a_signal(sig: signal.Signals) -> None:
 
 
 def test_no_server_left_after_an_error() -> None:
-    cli = Cli("--set", "body.kinematic.max_step=1e308")
+    cli = Cli("--set", "body.kinematic.max_step=1e308")  # refused when the body is built
     try:
         cli.wait_url()
         assert cli.finish() == 1
-        assert "non-finite" in cli.err
+        assert "body.kinematic.max_step: must be <= 1000000.0" in cli.err
         cli.assert_clean()
     finally:
         cli.kill()
