@@ -140,8 +140,11 @@ def test_describe_params_rows():
 
 # -- every parameter is bounded -------------------------------------------------------
 
-_VIZ_PENDING = {"ViewerParams", "ReplayParams"}
-"""Parameter classes of cogarch/viz whose bounds are set with the viewer's and replay's code."""
+_BOUNDS_PENDING = {"ViewerParams", "ReplayParams"}
+"""Classes of cogarch/viz still lacking upper bounds: drop each once its module declares them."""
+
+_NOT_IN_AGENT_FILES = {"ViewerParams", "ReplayParams"}
+"""Classes set by --view-set or by code, not by an agent file: the viewer's tests check them."""
 
 
 def _params_classes() -> list[type[Params]]:
@@ -162,7 +165,7 @@ def _params_classes() -> list[type[Params]]:
 
 def _marked(cls: type[Params]) -> object:
     """``cls`` as a pytest param; the viz classes are expected to fail until they get bounds."""
-    if cls.__name__ in _VIZ_PENDING:
+    if cls.__name__ in _BOUNDS_PENDING:
         mark = pytest.mark.xfail(strict=True, reason="bounds are listed for the viz owner")
         return pytest.param(cls, marks=mark, id=cls.__name__)
     return pytest.param(cls, id=cls.__name__)
@@ -301,7 +304,7 @@ def test_the_bounds_table_covers_every_number_of_an_agent_file():
     numbers = {
         (c, row["name"])
         for c in _params_classes()
-        if c.__name__ not in _VIZ_PENDING
+        if c.__name__ not in _NOT_IN_AGENT_FILES
         for row in describe_params(c)
         if row["type"] in {"int", "float"}
     }
