@@ -11,6 +11,7 @@ import pytest
 from cogarch_gwr.rule import GWRParams
 
 import cogarch
+from cogarch.advantage import AdvantageParams
 from cogarch.bodies.dart import DartParams
 from cogarch.bodies.kinematic import KinematicParams
 from cogarch.build import build_body
@@ -277,6 +278,26 @@ _BOUNDS = [
      "levels.motor.specialisation.activity: must be <= 1.0 (got 2.0)"),
     (GWRParams, "habituation", ['levels.motor.specialisation={rule="gwr", habituation=-1}'],
      "levels.motor.specialisation.habituation: must be >= 0.0 (got -1.0)"),
+    (MotorParams, "settle", ["levels.motor.settle=0"],
+     "levels.motor.settle: must be >= 1 (got 0)"),
+    (MotorParams, "settle", ["levels.motor.settle=1001"],
+     "levels.motor.settle: must be <= 1000 (got 1001)"),
+    (AdvantageParams, "scale", ["levels.motor.advantage.scale=0"],
+     "levels.motor.advantage.scale: must be > 0.0 (got 0.0)"),
+    (AdvantageParams, "scale", ["levels.motor.advantage.scale=11"],
+     "levels.motor.advantage.scale: must be <= 10.0 (got 11.0)"),
+    (AdvantageParams, "rate", ["levels.motor.advantage.rate=0"],
+     "levels.motor.advantage.rate: must be > 0.0 (got 0.0)"),
+    (AdvantageParams, "rate", ["levels.motor.advantage.rate=1.5"],
+     "levels.motor.advantage.rate: must be <= 1.0 (got 1.5)"),
+    (ContextParams, "horizon", ["levels.sensor.horizon=-1"],
+     "levels.sensor.horizon: must be >= 0.0 (got -1.0)"),
+    (ContextParams, "horizon", ["levels.sensor.horizon=1e5"],
+     "levels.sensor.horizon: must be <= 10000.0 (got 100000.0)"),
+    (ContextParams, "progress_rate", ["levels.sensor.progress_rate=0"],
+     "levels.sensor.progress_rate: must be > 0.0 (got 0.0)"),
+    (ContextParams, "progress_rate", ["levels.sensor.progress_rate=2"],
+     "levels.sensor.progress_rate: must be <= 1.0 (got 2.0)"),
     (GWRParams, "rate", ['levels.motor.specialisation={rule="gwr", rate=0}'],
      "levels.motor.specialisation.rate: must be > 0.0 (got 0.0)"),
     (GWRParams, "winner_rate", ['levels.motor.specialisation={rule="gwr", winner_rate=1.5}'],

@@ -1,0 +1,128 @@
+"""Credit readings beyond the thesis: advantage gain, actuated probes, settling in, handovers."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from cogarch.advantage import Advantage, AdvantageParams
+from cogarch.agent import Agent, Feedback
+from cogarch.bodies.base import Pose
+from cogarch.bodies.dart import DartBody
+from cogarch.bodies.kinematic import KinematicBody
+from cogarch.levels.context import ContextParams, HandMadeContexts
+from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.rng import RandomStream
+
+
+def test_advantage_by_hand():
+    adv = Advantage(AdvantageParams(scale=1.0, rate=0.5))
+    # change 1: mean 0.5, var 0.5 * 0.5^2 = 0.125; (1 - 0.5) / 0.35355 = 1.414 -> limited to 1
+    assert adv.gain(1.0) == 1.0
+    # change 0: mean 0.25, var 0.125 + 0.5 (0.0625 - 0.125) = 0.09375; -0.25 / 0.30619 = -0.8165
+    assert adv.gain(0.0) == pytest.approx(-0.81650, abs=1e-5)
+    assert (adv.mean, adv.var) == pytest.approx((0.25, 0.09375))
+
+
+def test_advantage_scale_multiplies_the_score():
+    adv = Advantage(AdvantageParams(scale=0.3, rate=0.5))
+    adv.gain(1.0)
+    assert adv.gain(0.0) == pytest.approx(0.3 * -0.81650, abs=1e-5)
+
+
+def _level(**motor) -> MotorLevel:
+    settings = MotorSettings.from_mapping(
+        {"fac": 0.1, "gradient": {"need": 0.0, "ssc": 1.0}, **motor}
+    )
+    return MotorLevel(settings, actuated=lambda: [1.0, 1.0])
+
+
+def test_actuated_probe_pulls_towards_what_the_body_did():
+    level = _level(toward="actuated")
+    rng = RandomStream(0)
+    level.step(0.0, 0.0, rng)  # first cycle: the command was not the level's own
+    level.step(0.2, 0.0, rng)  # smoothed gradient 0.2 / 2 = 0.1, gain 0.1 * fac 0.1 = 0.01
+    assert level.map.vector(level.active).tolist() == pytest.approx([0.01, 0.01])
+
+
+def test_executed_probe_ignores_the_body():
+    level = _level(toward="executed")
+    rng = RandomStream(0)
+    level.step(0.0, 0.0, rng)
+    probe = list(level.executed)
+    level.step(0.2, 0.0, rng)
+    assert level.map.vector(level.active).tolist() == pytest.approx([0.01 * p for p in probe])
+
+
+@pytest.mark.parametrize("settle", [1, 3])
+def test_a_level_credits_its_probes_only_once_it_has_settled_in(settle):
+    level = _level(settle=settle)
+    rng = RandomStream(1)
+    level.resume()
+    for _ in range(settle):
+        level.step(0.2, 0.0, rng)
+        assert level.map.vector(level.active).tolist() == [0.0, 0.0]
+    level.step(0.2, 0.0, rng)
+    assert level.map.vector(level.active).tolist() != [0.0, 0.0]
+
+
+def test_a_settling_level_earns_nothing_from_a_handover():
+    level = _level(settle=3)
+    level.resume()
+    level.settle(5.0)
+    assert level.map.vector(level.active).tolist() == [0.0, 0.0]
+
+
+def test_progress_is_a_running_mean_per_sensor_prototype():
+    contexts = HandMadeContexts(
+        {"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])},
+        ContextParams(prototypes="points", handover="progress", progress_rate=0.5),
+        lambda name: MotorLevel(MotorSettings(), name=name),
+    )
+    context = contexts.select("explore")
+    context.observe(0, 0.2)
+    context.observe(0, 0.2)
+    assert context.progress(0) == pytest.approx(0.15)  # 0.1, then 0.1 + 0.5 (0.2 - 0.1)
+    assert context.progress(1) == 0.0
+
+
+def test_a_handover_credits_the_old_level_with_the_progress_it_leads_to(monkeypatch):
+    params = ContextParams(
+        prototypes="points", hysteresis=0.0, handover="progress", horizon=10.0, progress_rate=1.0
+    )
+    contexts = HandMadeContexts(
+        {"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])},
+        params,
+        lambda name: MotorLevel(MotorSettings(), name=name),
+    )
+    context = contexts.select("explore")
+    first = context._motors[0]
+    credited: list[float] = []
+    monkeypatch.setattr(first, "settle", credited.append)
+    agent = Agent(contexts, RandomStream(0))
+    fb = Feedback("explore")
+    path = [(1.0, 0.0), (2.0, 0.0), (8.5, 0.0)]  # nearest point 0, 0, then 1
+    for xy in path:
+        agent.step(xy, fb)
+    e = [context.evaluate(xy) for xy in path]
+    # progress of point 0 after cycle 2: its last change e1 - e0 (rate 1); point 1 never fired
+    assert credited == [pytest.approx((e[2] - e[1]) + 10.0 * (0.0 - (e[1] - e[0])))]
+
+
+def test_kinematic_body_actuates_exactly_its_command():
+    body = KinematicBody()
+    body.reset(0, Pose(0.0, 0.0, 0.0))
+    assert body.actuated == [0.0, 0.0]
+    body.apply([0.3, -0.7])
+    assert body.actuated == [0.3, -0.7]
+
+
+def test_dart_wheels_ramp_up_and_report_their_mean_speed():
+    body = DartBody()
+    body.reset(0, Pose(0.0, 0.0, 0.0))
+    body.apply([1.0, 1.0])
+    # max_accel 8 m/s^2 * 0.01 s / radius 0.1 = 0.8 rad/s per substep, of 20 rad/s at full
+    # command: 0.04, 0.08, 0.12, 0.16, 0.20 over the five substeps, mean 0.12
+    assert body.actuated == pytest.approx([0.12, 0.12])
+    assert math.isclose(body.actuated[0], body.actuated[1])
