@@ -42,3 +42,7 @@ class Body(Protocol):
     def pose(self) -> Pose:
         """The current planar pose."""
         ...
+
+
+# Optional: ``actuated`` (a property), the motor vector the actuators executed during the
+# last cycle, in command units; motor levels with ``toward = "actuated"`` optimise towards it.
