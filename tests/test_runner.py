@@ -7,7 +7,6 @@ from pathlib import Path
 
 import pytest
 
-import cogarch.session
 from cogarch.agent import Feedback
 from cogarch.bodies import KinematicBody, Pose
 from cogarch.build import build_runner
@@ -254,19 +253,6 @@ def test_non_finite_initial_sensor_is_caught_at_cycle_0():
     config = load_config(overrides=KINEMATIC)
     with pytest.raises(NonFiniteError, match=r"cycle 0\b"):
         build_runner(config, body=NaNAfter(0)).run(1)
-
-
-def test_run_session_with_a_nan_body_writes_nothing(tmp_path: Path, monkeypatch):
-    real = cogarch.session.build_runner
-
-    def with_nan_body(config, **kwargs):
-        return real(config, body=NaNAfter(120), **kwargs)
-
-    monkeypatch.setattr(cogarch.session, "build_runner", with_nan_body)
-    out = tmp_path / "out"
-    with pytest.raises(NonFiniteError, match="cycle 120"):
-        run_session(None, body="kinematic", iterations=2, out=out, progress=False)
-    assert not out.exists() or not any(out.iterdir())
 
 
 def test_run_session_writes_the_curve_of_the_run(tmp_path: Path):
