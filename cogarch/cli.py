@@ -227,8 +227,10 @@ def bench() -> None:
               default=None, help="Agent file to benchmark (default: the embedded thesis agent).")
 @body_option
 @set_option
-@click.option("--seeds", type=click.IntRange(1), default=5, help="Number of seeds (0..N-1).")
-@click.option("--iterations", type=click.IntRange(1), default=50, help="Iterations per seed.")
+@click.option("--seeds", type=click.IntRange(1, 10_000), default=5,
+              help="Number of seeds (0..N-1), at most 10,000.")
+@click.option("--iterations", type=click.IntRange(1, 1_000_000), default=50,
+              help="Iterations per seed (at most 1,000,000, as run.iterations).")
 @click.option("--world", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="TOML file whose [world] table replaces the agent file's.")
 @click.option("--baselines", default="random,frozen,oracle", show_default=True,

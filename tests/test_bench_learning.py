@@ -42,3 +42,12 @@ def test_short_benchmark_has_no_learning_ratio_and_says_why():
     assert result.exit_code == 0, result.output
     assert "agent learning_ratio: 3 iterations, fewer than 20" in result.stdout
     assert "first10 = iterations 1-3, last10 = iterations 1-3" in result.stdout
+
+
+def test_seeds_and_iterations_beyond_their_caps_are_refused_before_running():
+    for option, value, cap in (("--seeds", "100000000000", "10000"),
+                               ("--iterations", "1000001", "1000000")):
+        args = ["bench", "learning", option, value, "--body", "kinematic"]
+        result = CliRunner().invoke(cli, args)
+        assert result.exit_code == 2
+        assert option in result.output and cap in result.output.replace(",", "")
