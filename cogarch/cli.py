@@ -124,6 +124,9 @@ body_option = click.option(
               help="Watch the run live in a browser (meshcat; prints the URL).")
 @click.option("--keep-open", is_flag=True,
               help="With --view: keep the viewer up after the run, until Ctrl-C.")
+@click.option("--host", default=None, metavar="ADDRESS",
+              help="With --view: serve the viewer on ADDRESS (default 127.0.0.1, this machine "
+                   "only; 0.0.0.0 lets any machine that reaches this one watch).")
 @click.option("--view-set", "view_overrides", multiple=True, metavar="KEY=VALUE",
               help="Viewer parameter, e.g. period=0.1 or max_cps=2000 (repeatable).")
 def run(
@@ -136,6 +139,7 @@ def run(
     quiet: bool,
     view: bool,
     keep_open: bool,
+    host: str | None,
     view_overrides: tuple[str, ...],
 ) -> None:
     """Run an agent file (default: the embedded thesis agent) and write its learning curve.
@@ -157,11 +161,20 @@ def run(
         watchers += run_outputs(out)
     with contextlib.ExitStack() as stack:
         if view:
-            from cogarch.viz.live import live_viewer, serve_until_interrupted, viewer_params
+            from cogarch.viz.live import (
+                exposure_warning,
+                live_viewer,
+                serve_until_interrupted,
+                viewer_params,
+            )
 
-            viewer = stack.enter_context(live_viewer(viewer_params(view_overrides)))
+            viewer = stack.enter_context(live_viewer(viewer_params(view_overrides), host))
+            if warning := exposure_warning(host):
+                click.echo(warning, err=True)
             click.echo(f"viewer: {viewer.url}")
             watchers.insert(0, viewer)
+        elif host is not None:
+            raise click.UsageError("--host needs --view")
         summary = run_session(
             config, body=body, overrides=overrides, iterations=iterations, seed=seed,
             out=out, progress=not quiet, observers=watchers,
@@ -178,14 +191,12 @@ def run(
 def replay(folder: Path, port: int) -> None:
     """Serve the replay.html of a run's --out FOLDER on localhost until Ctrl-C.
 
+    Only that page is served (no other file, no listing, no link out of FOLDER).
+
     \b
     Example:
       cogarch run --out runs/thesis && cogarch replay runs/thesis
     """
-    if not (folder / "replay.html").is_file():
-        raise click.ClickException(
-            f"{folder}: no replay.html (cogarch run --out {folder} writes one)"
-        )
     from cogarch.viz.live import serve_until_interrupted
     from cogarch.viz.replay import serve_replay
 

@@ -13,8 +13,8 @@ import contextlib
 import os
 import selectors
 import signal
+import socket
 import statistics
-import struct
 import subprocess
 import sys
 import time
@@ -26,25 +26,28 @@ from types import FrameType
 from typing import Any
 
 import meshcat
-import numpy as np
 import umsgpack
 import zmq
-from meshcat.commands import SetTransform
 
 from cogarch.errors import CogarchError, ConfigError
 from cogarch.observers import Observer
 from cogarch.params import Params, param
-from cogarch.viz.scene import ROOT, Placement, Scene, placement_matrix
+from cogarch.viz.scene import ROOT, Placement, Scene, anonymise_ids, placement_matrix
 
 __all__ = [
     "ViewerParams",
     "MeshcatServer",
     "MeshcatViewer",
     "live_viewer",
+    "exposure_warning",
     "viewer_params",
     "serve_until_interrupted",
     "viewer_speed",
 ]
+
+
+LOOPBACK = "127.0.0.1"
+"""Where the viewer listens unless ``--host`` says otherwise (cogarch.viz.meshcat_server)."""
 
 
 @dataclass(frozen=True)
@@ -84,26 +87,6 @@ def _die_with_parent() -> None:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
 
 
-_MATRIX = struct.Struct(">" + "Bd" * 16)
-
-
-def _msgpack_str(text: str) -> bytes:
-    raw = text.encode()
-    if len(raw) < 32:
-        return bytes([0xA0 | len(raw)]) + raw
-    if len(raw) < 256:
-        return bytes([0xD9, len(raw)]) + raw
-    return b"\xda" + struct.pack(">H", len(raw)) + raw
-
-
-def _pack_transform(path: str, matrix: Any) -> bytes:
-    """``umsgpack.packb(SetTransform(matrix, path).lower())``, about 20 times faster."""
-    values = [float(v) for v in np.asarray(matrix, dtype=float).T.ravel()]
-    body = _MATRIX.pack(*(x for v in values for x in (0xCB, v)))
-    return (b"\x83" + _msgpack_str("type") + _msgpack_str("set_transform") + _msgpack_str("path")
-            + _msgpack_str(path) + _msgpack_str("matrix") + b"\xdc\x00\x10" + body)
-
-
 class PipelinedWindow:
     """A meshcat window that does not wait for each reply: commands go out back to back.
 
@@ -122,13 +105,11 @@ class PipelinedWindow:
         self.pending = 0
 
     def send(self, command: Any) -> None:
-        """Send one meshcat command without waiting for its answer."""
-        if isinstance(command, SetTransform):  # the frequent one, packed without umsgpack
-            path = command.path.lower()
-            frames = [b"", b"set_transform", path.encode(), _pack_transform(path, command.matrix)]
-        else:
-            data = command.lower()
-            frames = [b"", data["type"].encode(), data["path"].encode(), umsgpack.packb(data)]
+        """Send one meshcat command without waiting for its answer (object ids anonymised)."""
+        data = command.lower()
+        if data["type"] == "set_object":
+            anonymise_ids(data)
+        frames = [b"", data["type"].encode(), data["path"].encode(), umsgpack.packb(data)]
         self.socket.send_multipart(frames)
         self.pending += 1
         if self.pending >= self.max_pending:
@@ -149,11 +130,27 @@ class PipelinedWindow:
         self.socket.close(linger=0)
 
 
-class MeshcatServer:
-    """A meshcat ZeroMQ + web server subprocess, started by ``start`` and stopped by pid."""
+def _check_host(host: str) -> None:
+    """Refuse an address this machine cannot listen on, in one line, before starting the server."""
+    try:
+        infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+        family, kind, proto, _, address = infos[0]
+        with socket.socket(family, kind, proto) as probe:
+            probe.bind(address)
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise CogarchError(f"--host {host!r}: cannot listen there ({reason})") from None
 
-    def __init__(self, timeout: float = 10.0) -> None:
+
+class MeshcatServer:
+    """A meshcat ZeroMQ + web server subprocess, started by ``start`` and stopped by pid.
+
+    Its web server listens on ``host`` only (127.0.0.1 unless asked otherwise).
+    """
+
+    def __init__(self, timeout: float = 10.0, host: str = LOOPBACK) -> None:
         self.timeout = timeout
+        self.host = host
         self.proc: subprocess.Popen[bytes] | None = None
         self.url = ""
         self.zmq_url = ""
@@ -166,8 +163,9 @@ class MeshcatServer:
 
     def start(self) -> meshcat.Visualizer:
         """Start the server and return a visualizer connected to it."""
+        _check_host(self.host)
         self.proc = subprocess.Popen(
-            [sys.executable, "-u", "-m", "meshcat.servers.zmqserver"],
+            [sys.executable, "-u", "-m", "cogarch.viz.meshcat_server", "--host", self.host],
             stdin=subprocess.DEVNULL,
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
@@ -344,16 +342,28 @@ class MeshcatViewer(Observer):
                   file=sys.stderr)
 
 
+def exposure_warning(host: str | None) -> str | None:
+    """The warning line for a viewer served beyond this machine (None on loopback)."""
+    if host is None or host in ("localhost", "::1") or host.startswith("127."):
+        return None
+    return (f"warning: --host {host}: the viewer is served beyond this machine; "
+            "anyone who can reach this address can watch the run")
+
+
 def _exit_on_signal(signum: int, frame: FrameType | None) -> None:
     """Turn SIGTERM/SIGHUP into SystemExit so that ``finally`` blocks stop the server."""
     raise SystemExit(128 + signum)
 
 
 @contextlib.contextmanager
-def live_viewer(params: ViewerParams | None = None) -> Iterator[MeshcatViewer]:
-    """A running meshcat server and its viewer observer; the server stops however the block ends."""
+def live_viewer(params: ViewerParams | None = None, host: str | None = None
+                ) -> Iterator[MeshcatViewer]:
+    """A running meshcat server (web page on ``host``, default 127.0.0.1) and its viewer observer.
+
+    The server stops however the block ends.
+    """
     params = params or ViewerParams()
-    server = MeshcatServer(params.timeout)
+    server = MeshcatServer(params.timeout, host or LOOPBACK)
     handlers: dict[int, Any] = {}
     for sig in (signal.SIGTERM, signal.SIGHUP):
         with contextlib.suppress(ValueError):  # not the main thread: leave signals alone

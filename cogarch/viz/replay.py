@@ -13,7 +13,7 @@ from __future__ import annotations
 import bisect
 import contextlib
 import dataclasses
-import functools
+import errno
 import http.server
 import threading
 from collections.abc import Callable, Iterator, Sequence
@@ -24,11 +24,12 @@ from typing import Any
 import meshcat
 import numpy as np
 
+from cogarch.errors import CogarchError
 from cogarch.observers import Observer
 from cogarch.params import Params, param
 from cogarch.viz.scene import ROOT, OfflineWindow, Placement, Scene, Snapshot, placement_matrix
 
-__all__ = ["ReplayParams", "ReplayRecorder", "replay_html", "serve_replay"]
+__all__ = ["ReplayParams", "ReplayRecorder", "replay_html", "serve_replay", "check_replay_folder"]
 
 
 @dataclass(frozen=True)
@@ -249,24 +250,75 @@ def _trail(scene: Scene, vis: meshcat.Visualizer, samples: Sequence[Snapshot],
             t.add(end + params.trail_frames, False)
 
 
-class _Handler(http.server.SimpleHTTPRequestHandler):
-    """Serves one folder quietly; ``/`` is the replay page."""
+class _Handler(http.server.BaseHTTPRequestHandler):
+    """Serves one page, ``replay.html`` of ``folder``, at ``/`` and ``/replay.html``; nothing else.
+
+    The page is self-contained, so every other path is 404: no listing, no other
+    file. The page is read only if its real path (symlinks resolved) is in the folder.
+    """
+
+    folder: Path
 
     def do_GET(self) -> None:
-        if self.path in ("/", ""):
-            self.path = "/replay.html"
-        super().do_GET()
+        self._answer(body=True)
+
+    def do_HEAD(self) -> None:
+        self._answer(body=False)
+
+    def _answer(self, body: bool) -> None:
+        data = _page_of(self.folder) if self.path.split("?", 1)[0] in _PAGE_PATHS else None
+        if data is None:
+            self.send_error(404, "only the replay page is served here")
+            return
+        self.send_response(200)
+        self.send_header("Content-Type", "text/html; charset=utf-8")
+        self.send_header("Content-Length", str(len(data)))
+        self.send_header("Cache-Control", "no-store")
+        self.end_headers()
+        if body:
+            self.wfile.write(data)
 
     def log_message(self, format: str, *args: Any) -> None:
         """No request log on stderr."""
 
 
+_PAGE_PATHS = ("/", "/replay.html")
+
+
+def _page_of(folder: Path) -> bytes | None:
+    """``folder/replay.html``'s bytes if it is a file whose real path lies inside ``folder``."""
+    root = folder.resolve()
+    page = (folder / "replay.html").resolve()
+    if not page.is_relative_to(root) or not page.is_file():
+        return None
+    try:
+        return page.read_bytes()
+    except OSError:
+        return None
+
+
+def check_replay_folder(folder: Path) -> None:
+    """Refuse, in one line, a folder without a servable replay page."""
+    page = folder / "replay.html"
+    if not page.is_file():
+        raise CogarchError(f"{folder}: no replay.html (cogarch run --out {folder} writes one)")
+    if _page_of(folder) is None:
+        raise CogarchError(f"{page}: links to {page.resolve()}, outside the folder; not served")
+
+
 @contextlib.contextmanager
 def serve_replay(folder: Path, port: int = 0, host: str = "127.0.0.1"
                  ) -> Iterator[tuple[str, http.server.ThreadingHTTPServer]]:
-    """Serve ``folder`` (holding ``replay.html``) on localhost; yield the URL, then shut down."""
-    handler = functools.partial(_Handler, directory=str(folder))
-    server = http.server.ThreadingHTTPServer((host, port), handler)
+    """Serve ``folder``'s replay page on ``host``; yield the URL, then shut down."""
+    check_replay_folder(folder)
+    handler = type("Handler", (_Handler,), {"folder": Path(folder)})
+    try:
+        server = http.server.ThreadingHTTPServer((host, port), handler)
+    except OSError as exc:
+        if exc.errno == errno.EADDRINUSE:
+            raise CogarchError(f"port {port} on {host} is in use (--port 0 picks a free one)"
+                               ) from None
+        raise CogarchError(f"cannot listen on {host} port {port}: {exc.strerror or exc}") from None
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
     try:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import base64
 import io
 import math
+import uuid
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +35,7 @@ __all__ = [
     "OfflineWindow",
     "placement_matrix",
     "placement_of_matrix",
+    "anonymise_ids",
 ]
 
 COLORS = {
@@ -499,6 +501,8 @@ class OfflineWindow:
         """Apply one meshcat command to the tree (the server's semantics)."""
         data = command.lower()
         kind = data["type"]
+        if kind == "set_object":
+            anonymise_ids(data)
         precision = "single" if kind == "set_animation" else "double"  # halves the page's tracks
         packed = umsgpack.packb(data, force_float_precision=precision)
         if kind == "set_animation":
@@ -534,6 +538,38 @@ class OfflineWindow:
         main_js = _MAIN_JS.read_text(encoding="utf-8")
         commands = ",\n".join(f'"{base64.b64encode(b).decode("ascii")}"' for b in blobs)
         return _PAGE.replace("{main}", main_js).replace("{commands}", commands)
+
+
+def anonymise_ids(command: dict[str, Any]) -> dict[str, Any]:
+    """Replace a lowered set_object command's object ids (meshcat's uuid1: MAC and time).
+
+    Each id becomes a name-based uuid5 of the command's path and the id's rank in
+    the command, so the ids reveal nothing and one scene always gets the same ids.
+    The command is changed in place and returned.
+    """
+    ids: dict[str, str] = {}
+
+    def collect(value: Any) -> None:
+        if isinstance(value, dict):
+            if isinstance(value.get("uuid"), str) and value["uuid"] not in ids:
+                ids[value["uuid"]] = str(uuid.uuid5(uuid.NAMESPACE_URL,
+                                                    f"cogarch:{command['path']}#{len(ids)}"))
+            for v in value.values():
+                collect(v)
+        elif isinstance(value, list):
+            for v in value:
+                collect(v)
+
+    def rename(value: Any) -> Any:
+        if isinstance(value, dict):
+            return {k: rename(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [rename(v) for v in value]
+        return ids.get(value, value) if isinstance(value, str) else value
+
+    collect(command["object"])
+    command["object"] = rename(command["object"])
+    return command
 
 
 def _find(tree: Any, path: Sequence[str]) -> Any:
