@@ -1,0 +1,142 @@
+"""``cogarch replay`` serves one page and nothing else; replay.html is the same for one seed."""
+
+from __future__ import annotations
+
+import base64
+import re
+import socket
+import subprocess
+import sys
+import uuid
+from pathlib import Path
+from urllib.error import HTTPError
+from urllib.request import urlopen
+
+import pytest
+import umsgpack
+
+from cogarch.errors import CogarchError
+from cogarch.viz.replay import serve_replay
+
+CLI = [str(Path(sys.executable).with_name("cogarch"))]
+PAGE = b"<!DOCTYPE html><title>the replay</title>"
+
+
+@pytest.fixture
+def folder(tmp_path: Path) -> Path:
+    """A run folder with its page, another file, a subfolder and a link out of it."""
+    run = tmp_path / "run"
+    (run / "sub").mkdir(parents=True)
+    (run / "replay.html").write_bytes(PAGE)
+    (run / "summary.json").write_text("{}")
+    (run / "sub" / "other.html").write_text("other")
+    (tmp_path / "secret.txt").write_text("secret")
+    (run / "link.txt").symlink_to(tmp_path / "secret.txt")
+    (run / "sub" / "up").symlink_to(tmp_path)
+    return run
+
+
+def status(url: str) -> tuple[int, bytes]:
+    try:
+        with urlopen(url, timeout=10) as answer:
+            return answer.status, answer.read()
+    except HTTPError as exc:
+        return exc.code, b""
+
+
+def test_only_the_replay_page_is_served(folder: Path) -> None:
+    with serve_replay(folder) as (url, _):
+        base = url.rsplit("/", 1)[0]
+        assert status(url) == (200, PAGE)
+        assert status(base + "/") == (200, PAGE)
+        assert status(url + "?frame=3") == (200, PAGE)
+        for path in ("/summary.json", "/sub/", "/sub", "/sub/other.html", "/link.txt",
+                     "/sub/up/secret.txt", "/../secret.txt", "/%2e%2e/secret.txt",
+                     "/replay.html/", "//etc/hostname", "/favicon.ico"):
+            code, body = status(base + path)
+            assert code == 404 and b"secret" not in body and b"other" not in body, path
+
+
+def test_a_replay_page_linking_out_of_its_folder_is_refused(folder: Path, tmp_path: Path) -> None:
+    (folder / "replay.html").unlink()
+    (folder / "replay.html").symlink_to(tmp_path / "secret.txt")
+    with pytest.raises(CogarchError, match="outside the folder; not served"), serve_replay(folder):
+        pass
+    done = subprocess.run([*CLI, "replay", str(folder)], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 1 and "Traceback" not in done.stderr
+    assert done.stderr.startswith("Error: ") and len(done.stderr.strip().splitlines()) == 1
+
+
+def test_a_page_swapped_for_a_link_while_serving_is_not_served(folder: Path,
+                                                                tmp_path: Path) -> None:
+    with serve_replay(folder) as (url, _):
+        (folder / "replay.html").unlink()
+        (folder / "replay.html").symlink_to(tmp_path / "secret.txt")
+        assert status(url)[0] == 404
+
+
+def test_a_link_to_a_page_inside_the_folder_is_served(folder: Path) -> None:
+    (folder / "sub" / "real.html").write_bytes(PAGE)
+    (folder / "replay.html").unlink()
+    (folder / "replay.html").symlink_to(folder / "sub" / "real.html")
+    with serve_replay(folder) as (url, _):
+        assert status(url) == (200, PAGE)
+
+
+def test_a_busy_port_is_one_line_and_exit_1(folder: Path) -> None:
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        done = subprocess.run([*CLI, "replay", str(folder), "--port", str(port)],
+                              capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1
+    assert done.stderr == f"Error: port {port} on 127.0.0.1 is in use (--port 0 picks a free one)\n"
+
+
+def test_a_folder_without_a_page_is_one_line(tmp_path: Path) -> None:
+    done = subprocess.run([*CLI, "replay", str(tmp_path)], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 1 and "no replay.html" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+
+
+UUID = re.compile(r"^[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}$")
+
+
+def page_strings(html: str) -> list[str]:
+    """Every string inside the page's msgpack commands."""
+    blobs = re.findall(r'^"([A-Za-z0-9+/=]+)",?$', html, flags=re.M)
+    assert blobs, "no commands found in the page"
+    found: list[str] = []
+
+    def walk(value: object) -> None:
+        if isinstance(value, dict):
+            for k, v in value.items():
+                walk(k)
+                walk(v)
+        elif isinstance(value, list):
+            for v in value:
+                walk(v)
+        elif isinstance(value, str):
+            found.append(value)
+
+    for blob in blobs:
+        walk(umsgpack.unpackb(base64.b64decode(blob)))
+    return found
+
+
+def test_replays_of_one_seed_are_byte_identical_and_carry_no_uuid1(tmp_path: Path) -> None:
+    pages = []
+    for name in ("a", "b"):
+        done = subprocess.run(
+            [*CLI, "run", "--body", "kinematic", "--quiet", "--iterations", "3", "--seed", "4",
+             "--out", str(tmp_path / name)], capture_output=True, text=True, timeout=240,
+        )
+        assert done.returncode == 0, done.stderr
+        pages.append((tmp_path / name / "replay.html").read_bytes())
+    assert pages[0] == pages[1]
+    ids = [s for s in page_strings(pages[0].decode()) if UUID.match(s)]
+    assert len(ids) > 20, "the page's objects carry no ids at all?"
+    assert {uuid.UUID(s).version for s in ids} == {5}
