@@ -6,7 +6,9 @@ import asyncio
 import base64
 import contextlib
 import json
+import math
 import os
+import re
 import selectors
 import shutil
 import signal
@@ -16,11 +18,15 @@ import sys
 import tempfile
 import time
 import uuid
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 from urllib.parse import urlparse
 from urllib.request import urlopen
 
+import numpy as np
 import pytest
+import umsgpack
 from PIL import Image
 from tornado.websocket import websocket_connect
 
@@ -31,55 +37,120 @@ CLI = [str(Path(sys.executable).with_name("cogarch"))]
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium")
 
 
-def screenshot(url: str, out: Path, wait_s: float = 3.0) -> Image.Image:
-    """An 800x600 headless Chromium screenshot of ``url`` taken ``wait_s`` after it loads.
+class Page:
+    """One headless Chromium tab driven over the DevTools protocol; every wait has a deadline.
 
-    Driven over the DevTools protocol: ``--virtual-time-budget`` never ends on a page
-    that keeps a websocket open, such as the live viewer.
+    ``--virtual-time-budget`` never ends on a page that keeps a websocket open (the
+    live viewer), and its timing gave different frames of one replay on a busy
+    machine; so the tests wait on conditions the page reports instead.
     """
-    with tempfile.TemporaryDirectory() as profile:
-        browser = subprocess.Popen(
+
+    def __init__(self, size: tuple[int, int] = (1024, 768)) -> None:
+        self.profile = tempfile.TemporaryDirectory()
+        self.browser = subprocess.Popen(
             [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
              "--disable-quic", "--no-first-run", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", f"--user-data-dir={profile}",
-             "--window-size=800,600", "--remote-debugging-port=0", "about:blank"],
+             "--disable-component-update", "--disable-sync", f"--user-data-dir={self.profile.name}",
+             f"--window-size={size[0]},{size[1]}", "--remote-debugging-port=0", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
         )
+        self.loop = asyncio.new_event_loop()
+        self.ident = 0
         try:
-            active = Path(profile) / "DevToolsActivePort"
-            deadline = time.monotonic() + 20
+            active = Path(self.profile.name) / "DevToolsActivePort"
+            deadline = time.monotonic() + 30
             while not (active.is_file() and active.read_text().strip()):
-                assert time.monotonic() < deadline, "chromium did not start"
+                assert time.monotonic() < deadline, "chromium did not start in 30 s"
                 time.sleep(0.05)
             port = int(active.read_text().split()[0])
             pages = json.loads(urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10).read())
             ws = next(p["webSocketDebuggerUrl"] for p in pages if p["type"] == "page")
-            png = asyncio.run(asyncio.wait_for(_capture(ws, url, wait_s), timeout=40))
-        finally:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(browser.pid, signal.SIGKILL)
-            browser.wait(timeout=10)
-    out.write_bytes(png)
-    return Image.open(out).convert("RGB")
+
+            async def connect() -> Any:
+                return await websocket_connect(ws, max_message_size=64 * 2**20)
+
+            self.conn = self._run(connect(), 20)
+            self.call("Page.enable")
+        except BaseException:
+            self.close()
+            raise
+
+    def _run(self, coro: Any, timeout: float) -> Any:
+        return self.loop.run_until_complete(asyncio.wait_for(coro, timeout))
+
+    def call(self, method: str, timeout: float = 60, **params: object) -> dict:
+        """One DevTools command's result (events arriving meanwhile are skipped)."""
+        self.ident += 1
+        ident = self.ident
+
+        async def exchange() -> dict:
+            self.conn.write_message(json.dumps({"id": ident, "method": method, "params": params}))
+            while True:
+                text = await self.conn.read_message()
+                assert text is not None, "DevTools connection closed"
+                msg = json.loads(text)
+                if msg.get("id") == ident:
+                    assert "error" not in msg, f"{method}: {msg['error']}"
+                    return msg.get("result", {})
+
+        return self._run(exchange(), timeout)
+
+    def evaluate(self, expression: str) -> Any:
+        """The value of a JavaScript expression in the page."""
+        result = self.call("Runtime.evaluate", expression=expression, returnByValue=True)
+        assert "exceptionDetails" not in result, result["result"].get("description")
+        return result["result"].get("value")
+
+    def goto(self, url: str) -> None:
+        self.call("Page.navigate", url=url)
+
+    def wait_for(self, expression: str, what: str, timeout: float = 60.0) -> None:
+        """Poll ``expression`` until it is true; fail naming ``what`` after ``timeout`` s."""
+        deadline = time.monotonic() + timeout
+        while not self.evaluate(f"(() => {{ try {{ return !!({expression}); }} "
+                                f"catch (e) {{ return false; }} }})()"):
+            assert time.monotonic() < deadline, f"{what}: not within {timeout:.0f} s"
+            time.sleep(0.1)
+
+    def frame(self, page_url: str, frame: int) -> None:
+        """Open a replay paused at ``frame`` and wait until the page says it drew it."""
+        self.goto(f"{page_url}?frame={frame}")
+        self.wait_for(f"document.documentElement.dataset.frame === '{frame}'",
+                      f"replay frame {frame} drawn")
+
+    def redraw(self) -> None:
+        """Draw the scene again after a change made by ``evaluate``, and wait for it."""
+        self.evaluate("window.redrawn = false; (() => { const render = viewer.render.bind(viewer);"
+                      " viewer.render = () => { render(); viewer.render = render;"
+                      " window.redrawn = true; }; viewer.set_dirty(); })()")
+        self.wait_for("window.redrawn", "the page drew again")
+
+    def screenshot(self, out: Path) -> Image.Image:
+        data = self.call("Page.captureScreenshot", format="png")["data"]
+        out.write_bytes(base64.b64decode(data))
+        return Image.open(out).convert("RGB")
+
+    def close(self) -> None:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.browser.pid, signal.SIGKILL)
+        self.browser.wait(timeout=10)
+        self.loop.close()
+        self.profile.cleanup()
+
+    def __enter__(self) -> Page:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
-async def _capture(ws_url: str, url: str, wait_s: float) -> bytes:
-    """Navigate the page to ``url``, wait, and return a PNG screenshot (DevTools protocol)."""
-    conn = await websocket_connect(ws_url, max_message_size=64 * 2**20)
-
-    async def call(ident: int, method: str, **params: object) -> dict:
-        conn.write_message(json.dumps({"id": ident, "method": method, "params": params}))
-        while True:
-            msg = json.loads(await conn.read_message())
-            if msg.get("id") == ident:
-                return msg.get("result", {})
-
-    await call(1, "Page.enable")
-    await call(2, "Page.navigate", url=url)
-    await asyncio.sleep(wait_s)
-    result = await call(3, "Page.captureScreenshot", format="png")
-    conn.close()
-    return base64.b64decode(result["data"])
+LIVE_READY = """(() => {
+  const world = viewer.scene_tree.children.meshcat.children.cogarch.children.world.children;
+  const mesh = node => node.children["<object>"].object.isMesh;
+  return mesh(world.robot.children.body) && mesh(world.targets.children["0"])
+    && mesh(world.targets.children["1"]);
+})()"""
+"""The live page holds the robot and two targets."""
 
 
 def pixels_like(img: Image.Image, color: int, hue_tol: float = 14.0) -> int:
@@ -115,19 +186,23 @@ class Cli:
         self.out = b""
         self.url = ""
 
-    def wait_url(self, timeout: float = 20.0) -> str:
-        """The viewer URL the CLI prints (fails if it does not within ``timeout``)."""
+    def wait_for(self, marker: bytes, timeout: float = 30.0) -> None:
+        """Read the CLI's stdout until ``marker`` and the end of its line have come."""
         assert self.proc.stdout is not None
         fd = self.proc.stdout.fileno()
         deadline = time.monotonic() + timeout
         with selectors.DefaultSelector() as sel:
             sel.register(fd, selectors.EVENT_READ)
-            while b"\n" not in self.out.partition(b"viewer: ")[2]:
+            while b"\n" not in self.out.partition(marker)[2]:
                 left = deadline - time.monotonic()
-                assert left > 0 and sel.select(left), f"no viewer URL; got {self.out!r}"
+                assert left > 0 and sel.select(left), f"no {marker!r} in {timeout} s: {self.out!r}"
                 chunk = os.read(fd, 4096)
-                assert chunk, f"CLI ended before printing a URL: {self.out!r}"
+                assert chunk, f"CLI ended before printing {marker!r}: {self.out!r}"
                 self.out += chunk
+
+    def wait_url(self, timeout: float = 30.0) -> str:
+        """The viewer URL the CLI prints (fails if it does not within ``timeout``)."""
+        self.wait_for(b"viewer: ", timeout)
         self.url = self.out.partition(b"viewer: ")[2].split(b"\n")[0].decode().strip()
         return self.url
 
@@ -179,6 +254,12 @@ class Cli:
             os.kill(pid, signal.SIGKILL)
 
 
+def run_cli(*args: str, timeout: float = 240) -> None:
+    done = subprocess.run([*CLI, "run", "--quiet", *args], capture_output=True, text=True,
+                          timeout=timeout)
+    assert done.returncode == 0, done.stderr
+
+
 def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
     out = tmp_path / "run"
     # capped, not finished: about 7 s at 12,000 cycles/s, longer than the screenshot takes
@@ -187,7 +268,11 @@ def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
     try:
         url = cli.wait_url()
         assert cli.servers(), "no meshcat server while the run goes on"
-        live = screenshot(url, tmp_path / "live.png")
+        with Page((800, 600)) as page:
+            page.goto(url)
+            page.wait_for(LIVE_READY, "live page holding the robot and the targets")
+            page.redraw()
+            live = page.screenshot(tmp_path / "live.png")
         assert cli.proc.poll() is None, "the run ended before the live screenshot"
         check_picture(live)
         assert cli.finish() == 0, cli.err
@@ -196,9 +281,11 @@ def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
         cli.kill()
     for name in ("replay.html", "curve.png", "map.png", "curve.csv", "summary.json"):
         assert (out / name).is_file(), name
-    page = (out / "replay.html").read_text()
-    assert "<script src=" not in page and len(page) < 10_000_000  # self-contained, sensible size
-    check_picture(virtual_time_screenshot((out / "replay.html").as_uri(), tmp_path / "replay.png"))
+    text = (out / "replay.html").read_text()
+    assert "<script src=" not in text and len(text) < 10_000_000  # self-contained, sensible size
+    with Page() as page:
+        page.frame((out / "replay.html").as_uri(), 15)
+        check_picture(page.screenshot(tmp_path / "replay.png"))
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
@@ -232,9 +319,7 @@ def test_no_server_left_after_keep_open_and_ctrl_c() -> None:
     cli = Cli("--keep-open", "--set", "run.max_cycles=2000")
     try:
         cli.wait_url()
-        deadline = time.monotonic() + 20
-        while b"still open" not in cli.out and time.monotonic() < deadline:
-            cli.out += os.read(cli.proc.stdout.fileno(), 4096)  # type: ignore[union-attr]
+        cli.wait_for(b"still open")
         assert cli.servers(), f"viewer not kept open: {cli.out!r}"
         cli.proc.send_signal(signal.SIGINT)
         assert cli.finish() == 0
@@ -245,26 +330,107 @@ def test_no_server_left_after_keep_open_and_ctrl_c() -> None:
 
 def test_replay_of_a_dart_run_draws_its_links(tmp_path: Path) -> None:
     out = tmp_path / "dart"
-    done = subprocess.run(
-        [*CLI, "run", "--body", "dart", "--quiet", "--iterations", "2", "--out", str(out)],
-        capture_output=True, text=True, timeout=240,
-    )
-    assert done.returncode == 0, done.stderr
-    img = virtual_time_screenshot((out / "replay.html").as_uri(), tmp_path / "dart.png")
-    assert len(set(img.get_flattened_data())) > 200, "blank page (the ground box hides all?)"
-    assert pixels_like(img, COLORS["good"]) > 40, "no good (green) target"
-    assert pixels_like(img, COLORS["bad"]) > 40, "no bad (red) target"
-    assert pixels_like(img, COLORS["robot"]) > 15, "no DART chassis"
+    run_cli("--body", "dart", "--iterations", "2", "--out", str(out))
+    page_url = (out / "replay.html").as_uri()
+    with Page() as page:
+        for frame in (15, frame_count(out / "replay.html") - 1):
+            page.frame(page_url, frame)
+            img = page.screenshot(tmp_path / f"dart{frame}.png")
+            assert len(set(img.get_flattened_data())) > 200, f"frame {frame}: blank page"
+            assert pixels_like(img, COLORS["good"]) > 40, f"frame {frame}: no good (green) target"
+            assert pixels_like(img, COLORS["bad"]) > 40, f"frame {frame}: no bad (red) target"
+            assert pixels_like(img, COLORS["robot"]) > 15, f"frame {frame}: no DART chassis"
 
 
-def virtual_time_screenshot(url: str, out: Path, budget_ms: int = 500) -> Image.Image:
-    """A screenshot after ``budget_ms`` of virtual time: the same animation frame every run."""
-    subprocess.run(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-         "--disable-quic", "--no-first-run", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", f"--user-data-dir={out.parent / 'ud'}",
-         "--window-size=1024,768", f"--virtual-time-budget={budget_ms}", f"--screenshot={out}",
-         url],
-        capture_output=True, timeout=120, check=True,
-    )
-    return Image.open(out).convert("RGB")
+def animation(page: Path) -> dict[str, dict[str, tuple[list[int], list[Any]]]]:
+    """The replay's animation as the page holds it: path -> track name -> (frames, values)."""
+    blobs = re.findall(r'^"([A-Za-z0-9+/=]+)",?$', page.read_text(), flags=re.M)
+    commands = [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+    (anim,) = [c for c in commands if c.get("type") == "set_animation"]
+    return {
+        a["path"].removeprefix("/meshcat/cogarch/"): {
+            t["name"]: (t["times"], t["values"]) for t in a["clip"]["tracks"]
+        } for a in anim["animations"]
+    }
+
+
+def frame_count(page: Path) -> int:
+    return max(times[-1] for tracks in animation(page).values() for times, _ in tracks.values()) + 1
+
+
+def test_replay_camera_keeps_the_robot_in_view_far_from_home(tmp_path: Path) -> None:
+    out = tmp_path / "far"
+    # one good target 30 units out on the unbounded plane: the robot must drive there
+    run_cli("--body", "kinematic", "--iterations", "1", "--out", str(out), "--set",
+            "world.targets=[{at=[30.0,0.0],value=1.0},{at=[-6.0,6.0],value=-1.0}]")
+    times, values = animation(out / "replay.html")["world/robot"][".position"]
+    far, frame = max((math.hypot(values[3 * i], values[3 * i + 1]), t) for i, t in enumerate(times))
+    assert far > 25, f"the robot got only {far:.1f} from home"
+    with Page() as page:
+        page.frame((out / "replay.html").as_uri(), frame)
+        img = page.screenshot(tmp_path / "far.png")
+    assert pixels_like(img, COLORS["robot"]) > 40, f"robot out of view at frame {frame}"
+
+
+RECOLOUR = """(() => {
+  // Every motor map drawn in a flat colour of its own, every context label a flat block
+  // of its own colour, the arena hidden: the inset's pixels then say which maps show.
+  const root = viewer.scene_tree.find(["meshcat", "cogarch"]);
+  root.children.world.object.visible = false;
+  const flat = (node, hex) => node.object.traverse(o => {
+    if (!o.material) return;
+    o.material.map = null;
+    o.material.transparent = false;
+    o.material.opacity = 1;
+    if (o.material.emissive) { o.material.color.setHex(0); o.material.emissive.setHex(hex); }
+    else o.material.color.setHex(hex);
+    o.material.needsUpdate = true;
+  });
+  const maps = Object.keys(root.children.motor.children.maps.children).sort();
+  maps.forEach((name, i) => flat(root.children.motor.children.maps.children[name], PALETTE[i]));
+  const labels = Object.keys(root.children.labels.children.context.children).sort();
+  labels.forEach((name, i) => flat(root.children.labels.children.context.children[name],
+                                   LABELS[i]));
+  root.children.motor.children.firing.object.visible = false;
+  return [maps, labels];
+})()"""
+
+PALETTE = [(255, x, 0) for x in (0, 120)] + [(x, 255, 0) for x in (0, 120)] + [
+    (0, 255, x) for x in (120, 255)] + [(0, x, 255) for x in (0, 120)] + [
+    (x, 0, 255) for x in (120, 255)] + [(255, 0, x) for x in (60, 180)] + [
+    (255, x, 0) for x in (60, 180)] + [(x, 255, 0) for x in (60, 180)] + [(0, 60, 255)]
+"""Flat colours, far from each other and from any blend with the grey background."""
+LABELS = [(255, 255, 0), (128, 0, 0), (0, 128, 0), (0, 0, 128)]
+
+
+def count_exact(img: Image.Image, colors: Sequence[tuple[int, int, int]]) -> list[int]:
+    """Pixels of each colour (within 6 per channel)."""
+    pixels = np.asarray(img, dtype=np.int16)
+    return [int((np.abs(pixels - np.array(c)).max(axis=2) <= 6).sum()) for c in colors]
+
+
+def test_replay_inset_shows_exactly_the_map_the_context_label_names(tmp_path: Path) -> None:
+    out = tmp_path / "maps"
+    run_cli("--body", "kinematic", "--iterations", "2", "--seed", "1", "--out", str(out))
+    page_url = (out / "replay.html").as_uri()
+    last = frame_count(out / "replay.html") - 1
+    hexes = json.dumps([(r << 16) | (g << 8) | b for r, g, b in PALETTE])
+    labels_hex = json.dumps([(r << 16) | (g << 8) | b for r, g, b in LABELS])
+    script = RECOLOUR.replace("PALETTE", hexes).replace("LABELS", labels_hex)
+    seen = set()
+    with Page() as page:
+        for frame in sorted({1 + (last - 1) * k // 9 for k in range(10)}):
+            page.frame(page_url, frame)
+            maps, contexts = page.evaluate(script)
+            assert len(maps) <= len(PALETTE) and len(contexts) <= len(LABELS)
+            page.redraw()
+            img = page.screenshot(tmp_path / f"maps{frame}.png")
+            map_pixels = count_exact(img, PALETTE[:len(maps)])
+            label_pixels = count_exact(img, LABELS[:len(contexts)])
+            drawn = [m for m, n in zip(maps, map_pixels, strict=True) if n > 30]
+            named = [c for c, n in zip(contexts, label_pixels, strict=True) if n > 300]
+            assert len(named) == 1, f"frame {frame}: context labels drawn: {named}"
+            assert len(drawn) == 1, f"frame {frame}: motor maps drawn: {drawn}"
+            assert drawn[0].split(".")[0] == named[0], f"frame {frame}: {drawn} under {named}"
+            seen.add(named[0])
+    assert seen == {"explore", "retreat"}, f"only {seen} seen: frames chosen badly"

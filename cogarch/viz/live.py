@@ -329,7 +329,7 @@ class MeshcatViewer(Observer):
         self._piece_key += 1
         while self._piece_points > limit and len(self._pieces) > 1:
             key, n = self._pieces.popleft()
-            self.vis[ROOT][f"trail/{key}"].delete()
+            self.vis[ROOT][f"world/trail/{key}"].delete()
             self._piece_points -= n
 
     def _guard(self, fn: Any, *args: Any) -> None:

@@ -196,24 +196,25 @@ def replay_html(scene: Scene, samples: Sequence[Snapshot], maps: dict[str, list[
             props[prop] = _Track(kind)
         return props[prop]
 
-    first: tuple[dict[str, Placement], dict[str, bool]] | None = None
     for f, snap in enumerate(frames):
         scene.require(vis, snap)  # slots follow the map frame by frame, as live
         places, visible = scene.state(snap)
-        if first is None:
-            first = (places, visible)
         for path, p in places.items():
             track(path, ".position", "vector3").add(f, p.position)
             track(path, ".quaternion", "quaternion").add(f, p.quaternion)
             track(path, ".scale", "vector3").add(f, p.scale)
         for path, on in visible.items():
-            track(path, ".visible", "bool").add(f, on)
-    if first is not None:
-        root = vis[ROOT]
-        for path, p in first[0].items():
-            root[path].set_transform(placement_matrix(p))
-        for path, on in first[1].items():
-            root[path].set_property("visible", on)
+            shown = track(path, ".visible", "bool")
+            if not shown.times and f > 0:  # built after the first frame: hidden until then
+                shown.add(0, False)
+            shown.add(f, on)
+    root = vis[ROOT]
+    for path, props in tracks.items():  # the scene as at the first frame, animated or not
+        if ".position" in props:
+            first = Placement(*(props[k].values[0] for k in (".position", ".quaternion", ".scale")))
+            root[path].set_transform(placement_matrix(first))
+        if ".visible" in props:
+            root[path].set_property("visible", props[".visible"].values[0])
     if params.trail_frames:
         _trail(scene, vis, samples, frames, params, track)
     last = len(frames) - 1
@@ -224,7 +225,7 @@ def replay_html(scene: Scene, samples: Sequence[Snapshot], maps: dict[str, list[
             if any(len(t.times) > 1 for t in props.values())
         }
         window.send(_SetAnimation(clips, params.fps))
-    return window.html()
+    return window.html(params.fps)
 
 
 def _trail(scene: Scene, vis: meshcat.Visualizer, samples: Sequence[Snapshot],
@@ -241,7 +242,7 @@ def _trail(scene: Scene, vis: meshcat.Visualizer, samples: Sequence[Snapshot],
         if len(points) < 2:
             continue
         scene.trail_piece(vis, k, points)
-        path = f"trail/{k}"
+        path = f"world/trail/{k}"
         vis[ROOT][path].set_property("visible", False)
         t = track(path, ".visible", "bool")
         t.add(0, False)

@@ -4,7 +4,10 @@ A :class:`Scene` sends the geometry once (``build``, then ``require`` for pool
 slots that a growing map needs) and turns a :class:`Snapshot` of the run into a
 *state*: a placement (position, quaternion, scale) or a visibility per scene path.
 The live viewer sends the paths whose state changed; the replay turns the same
-states into animation tracks. Paths are relative to the scene's root node.
+states into animation tracks. Paths are relative to the scene's root node: the
+arena's contents (ground, targets, home, robot, fields, pins, trail) under ``world``,
+which on the unbounded plane moves to keep the robot in view; the labels and the
+motor-map inset stay put.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ COLORS = {
     "nose": 0xFFFFFF,
     "trail": 0xB8A8D8,
     "rim": 0x55595F,
+    "floor": 0xE2E4E8,
     "plate": 0x2B2F38,
     "node": 0xF0F0F0,
     "firing": 0xFFD400,
@@ -57,6 +61,9 @@ COLORS = {
 
 _RING = 1.2
 """Radius (world units) of the ring of bearing cells drawn around the robot."""
+
+_FOLLOW = 0.35
+"""On the unbounded plane the view follows the robot once it is this many arena sizes off centre."""
 
 _CONTEXT_COLORS = (0xFF9F1C, 0x17BECF, 0xE377C2, 0x8C564B)
 _FIELD_LOW = np.array([0.36, 0.45, 0.60])
@@ -195,6 +202,7 @@ class Scene:
             name: _CONTEXT_COLORS[i % len(_CONTEXT_COLORS)] for i, name in enumerate(self.contexts)
         }
         self.maps: dict[str, Slots] = {}
+        self.view = (0.0, 0.0)
         self._map_cache: tuple[Any, ...] | None = None
         self.built_fields: set[tuple[str, int]] = set()
 
@@ -251,24 +259,32 @@ class Scene:
         root.delete()
         root.set_transform(_tf(-self.centre[0], -self.centre[1]))
         a, half = self.arena, self.half
-        root["ground"].set_object(g.Box([a.size + 0.6, a.size + 0.6, 0.1]), _lambert(COLORS["rim"]))
-        root["ground"].set_transform(_tf(z=-0.06))
+        world = root["world"]
+        if a.bounded:  # a plate with a dark rim: the walls
+            world["ground"].set_object(g.Box([a.size + 0.6, a.size + 0.6, 0.1]),
+                                       _lambert(COLORS["rim"]))
+            world["ground"].set_transform(_tf(z=-0.06))
+        else:  # a light floor under the whole view, without edges: the plane goes on
+            root["floor"].set_object(g.Box([4 * a.size, 4 * a.size, 0.1]),
+                                     g.MeshBasicMaterial(color=COLORS["floor"]))
+            root["floor"].set_transform(_tf(self.centre[0], self.centre[1], -0.07))
         for i, t in enumerate(a.targets):
             color = COLORS["good" if t.value > 0 else "bad" if t.value < 0 else "neutral"]
-            node = root[f"targets/{i}"]
+            node = world[f"targets/{i}"]
             node.set_object(g.Cylinder(0.3, a.radius), _lambert(color))
             node.set_transform(_tf(t.x, t.y, 0.15, _Z_UP))
-        root["home"].set_object(g.Cylinder(0.2, a.radius), _lambert(COLORS["home"]))
-        root["home"].set_transform(_tf(a.home[0], a.home[1], 0.1, _Z_UP))
+        world["home"].set_object(g.Cylinder(0.2, a.radius), _lambert(COLORS["home"]))
+        world["home"].set_transform(_tf(a.home[0], a.home[1], 0.1, _Z_UP))
         self._label(root["labels/title"], "arena", -half, half + 0.9, 1.0, anchor="left")
         for name, context in self.contexts.items():
             self._label(root[f"labels/context/{name}"], f"context: {name}", -half + 4.5,
                         half + 0.9, 1.0, anchor="left", color=self.context_colors[name])
             for node in context.sensors:
-                self._sensor_pin(root[f"sensors/{name}/{node}"], self.context_colors[name])
-        self._robot(root)
+                self._sensor_pin(world[f"sensors/{name}/{node}"], self.context_colors[name])
+        self._robot(world)
         self._panel(root)
         self.maps, self.built_fields, self._map_cache = {}, set(), None
+        self.view = (0.0, 0.0)
 
     def require(self, vis: meshcat.Visualizer, snap: Snapshot) -> None:
         """Create what ``snap`` needs and is not built yet: a motor map's slots, a field."""
@@ -314,15 +330,15 @@ class Scene:
         a, b = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel()
         c, d = idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
         faces = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
-        vis[ROOT][f"fields/{_safe(key[0])}/{key[1]}"].set_object(
+        vis[ROOT][f"world/fields/{_safe(key[0])}/{key[1]}"].set_object(
             g.TriangularMeshGeometry(verts, faces, color=colors),
             g.MeshBasicMaterial(vertexColors=True),
         )
         self.built_fields.add(key)
 
-    def _robot(self, root: meshcat.Visualizer) -> None:
+    def _robot(self, world: meshcat.Visualizer) -> None:
         """The kinematic robot (a disc with a nose), or a marker ring under a DART body's links."""
-        robot = root["robot"]
+        robot = world["robot"]
         if not self.shapes:
             robot["body"].set_object(g.Cylinder(0.3, 0.45), _lambert(COLORS["robot"]))
             robot["body"].set_transform(_tf(z=0.2, base=_Z_UP))
@@ -334,7 +350,7 @@ class Scene:
         )
         robot["marker"].set_transform(_tf(z=0.02, base=_Z_UP))
         for name, shape in self.shapes.items():
-            self._link(root[f"links/{_safe(name)}/shape"], shape)
+            self._link(world[f"links/{_safe(name)}/shape"], shape)
 
     @staticmethod
     def _link(node: meshcat.Visualizer, shape: Any) -> None:
@@ -398,10 +414,13 @@ class Scene:
         places: dict[str, Placement] = {}
         visible: dict[str, bool] = {}
         x, y, h = snap.pose
-        places["robot"] = _place(x, y, 0.0, h)
+        if not self.arena.bounded:
+            cx, cy = self._follow(x, y)
+            places["world"] = _place(-cx, -cy, 0.0)
+        places["world/robot"] = _place(x, y, 0.0, h)
         if snap.links is not None:
             for name, p in snap.links.items():
-                places[f"links/{_safe(name)}"] = p
+                places[f"world/links/{_safe(name)}"] = p
         for name, context in self.contexts.items():
             visible[f"labels/context/{name}"] = name == snap.context
             bearing = getattr(context.params, "prototypes", "") == "bearing"
@@ -411,10 +430,10 @@ class Scene:
                     vx, vy = (x + _RING * (vx * math.cos(h) - vy * math.sin(h)),
                               y + _RING * (vx * math.sin(h) + vy * math.cos(h)))
                 on = name == snap.context and node == snap.sensor
-                places[f"sensors/{name}/{node}"] = _place(vx, vy, 0.0, scale=(1.0, 1.0, 1.0) if on
-                                                          else (0.6, 0.6, 0.6))
-        for key in self.built_fields:
-            visible[f"fields/{_safe(key[0])}/{key[1]}"] = key == snap.field
+                size = 1.0 if on else 0.6
+                places[f"world/sensors/{name}/{node}"] = _place(vx, vy, 0.0, scale=(size,) * 3)
+        for key in sorted(self.built_fields):
+            visible[f"world/fields/{_safe(key[0])}/{key[1]}"] = key == snap.field
         for name in self.maps:
             visible[f"motor/maps/{_safe(name)}"] = name == snap.motor
         if snap.has_map and snap.motor in self.maps:
@@ -432,6 +451,19 @@ class Scene:
                 places["motor/firing"] = at
             visible["motor/firing"] = at is not None
         return places, visible
+
+    def _follow(self, x: float, y: float) -> tuple[float, float]:
+        """The view's centre after the robot moved to (x, y): moved only as far as keeps it near.
+
+        The centre stays where it is while the robot is within ``_FOLLOW`` arena sizes
+        of it on each axis, so the view is still while the robot is near home.
+        """
+        reach = _FOLLOW * self.arena.size
+        cx, cy = self.view
+        cx = min(max(cx, x - reach), x + reach)
+        cy = min(max(cy, y - reach), y + reach)
+        self.view = (round(cx, 2), round(cy, 2))
+        return self.view
 
     def _map_state(self, snap: Snapshot, slots: Slots, places: dict[str, Placement],
                    visible: dict[str, bool]) -> None:
@@ -472,7 +504,7 @@ class Scene:
                     points: Sequence[tuple[float, float]]) -> None:
         """One piece of the robot's trail, a polyline sent once."""
         pos = np.array([[px, py, 0.04] for px, py in points], dtype=np.float32).T
-        vis[ROOT][f"trail/{key}"].set_object(
+        vis[ROOT][f"world/trail/{key}"].set_object(
             g.Line(g.PointsGeometry(pos), g.LineBasicMaterial(color=COLORS["trail"]))
         )
 
@@ -524,8 +556,11 @@ class OfflineWindow:
         elif kind == "set_property":
             node.properties.append(packed)
 
-    def html(self) -> str:
-        """The scene as a page that renders from ``file://`` with no server."""
+    def html(self, fps: int = 30) -> str:
+        """The scene as a page that renders from ``file://`` with no server.
+
+        ``replay.html?frame=N`` pauses the animation (``fps`` frames a second) at frame N.
+        """
         blobs: list[bytes] = []
         for node in walk(self.tree):
             if node.object is not None:
@@ -537,7 +572,8 @@ class OfflineWindow:
             blobs.append(self.animation)
         main_js = _MAIN_JS.read_text(encoding="utf-8")
         commands = ",\n".join(f'"{base64.b64encode(b).decode("ascii")}"' for b in blobs)
-        return _PAGE.replace("{main}", main_js).replace("{commands}", commands)
+        page = _PAGE.replace("{fps}", str(fps)).replace("{commands}", commands)
+        return page.replace("{main}", main_js)
 
 
 def anonymise_ids(command: dict[str, Any]) -> dict[str, Any]:
@@ -589,12 +625,40 @@ _PAGE = """<!DOCTYPE html>
 <script>{main}</script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var fps = {fps};
+var loading = 0;  // objects still being parsed (textures load asynchronously)
+const setObjectFromJson = viewer.set_object_from_json.bind(viewer);
+const setObject = viewer.set_object.bind(viewer);
+viewer.set_object_from_json = (path, json) => { loading += 1; setObjectFromJson(path, json); };
+viewer.set_object = (path, object) => { setObject(path, object); loading -= 1; };
 var commands = [
 {commands}
 ];
 for (const text of commands) {
   const bytes = Uint8Array.from(atob(text), c => c.charCodeAt(0));
   viewer.handle_command_bytearray(bytes);
+}
+// replay.html?frame=N: once every object is loaded, pause at frame N, draw it, and
+// mark the page (title "frame N drawn", <html data-frame="N">) for whoever waits on it.
+const wanted = parseInt(new URLSearchParams(location.search).get("frame"), 10);
+function seekWhenLoaded() {
+  if (loading > 0) {
+    requestAnimationFrame(seekWhenLoaded);
+    return;
+  }
+  viewer.animator.pause();
+  viewer.animator.seek(wanted / fps + 1e-6);  // just past the key: a step track shows it
+  const render = viewer.render.bind(viewer);
+  viewer.render = () => {
+    render();
+    viewer.render = render;
+    document.title = "frame " + wanted + " drawn";
+    document.documentElement.dataset.frame = String(wanted);
+  };
+  viewer.set_dirty();
+}
+if (Number.isInteger(wanted) && wanted >= 0) {
+  seekWhenLoaded();
 }
 </script>
 </body>
