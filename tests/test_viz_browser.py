@@ -221,7 +221,7 @@ class Cli:
                 found.append(int(entry.name))
         return found
 
-    def finish(self, timeout: float = 30.0) -> int:
+    def finish(self, timeout: float = 60.0) -> int:
         """Wait for the CLI to end; return its exit status."""
         try:
             out, err = self.proc.communicate(timeout=timeout)
@@ -262,9 +262,10 @@ def run_cli(*args: str, timeout: float = 240) -> None:
 
 def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    # capped, not finished: about 7 s at 12,000 cycles/s, longer than the screenshot takes
-    cli = Cli("--out", str(out), "--iterations", "1000", "--set", "run.max_cycles=80000",
-              "--view-set", "max_cps=12000")
+    # at most 3,000 cycles/s: the page connects while the run is publishing; kept open
+    # afterwards, so the page's end is the run's end, however busy the machine
+    cli = Cli("--out", str(out), "--iterations", "1000", "--set", "run.max_cycles=60000",
+              "--view-set", "max_cps=3000", "--keep-open")
     try:
         url = cli.wait_url()
         assert cli.servers(), "no meshcat server while the run goes on"
@@ -272,9 +273,11 @@ def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
             page.goto(url)
             page.wait_for(LIVE_READY, "live page holding the robot and the targets")
             page.redraw()
-            live = page.screenshot(tmp_path / "live.png")
-        assert cli.proc.poll() is None, "the run ended before the live screenshot"
-        check_picture(live)
+            check_picture(page.screenshot(tmp_path / "live.png"))
+            cli.wait_for(b"still open", timeout=240)
+            page.redraw()
+            check_picture(page.screenshot(tmp_path / "live-end.png"))
+        cli.proc.send_signal(signal.SIGINT)
         assert cli.finish() == 0, cli.err
         cli.assert_clean()
     finally:
@@ -319,7 +322,7 @@ def test_no_server_left_after_keep_open_and_ctrl_c() -> None:
     cli = Cli("--keep-open", "--set", "run.max_cycles=2000")
     try:
         cli.wait_url()
-        cli.wait_for(b"still open")
+        cli.wait_for(b"still open", timeout=120)
         assert cli.servers(), f"viewer not kept open: {cli.out!r}"
         cli.proc.send_signal(signal.SIGINT)
         assert cli.finish() == 0

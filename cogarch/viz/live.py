@@ -132,6 +132,8 @@ class PipelinedWindow:
 
 def _check_host(host: str) -> None:
     """Refuse an address this machine cannot listen on, in one line, before starting the server."""
+    if not host.strip():
+        raise CogarchError(f"--host {host!r}: give an address (0.0.0.0 for every interface)")
     try:
         infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
         family, kind, proto, _, address = infos[0]
@@ -363,7 +365,7 @@ def live_viewer(params: ViewerParams | None = None, host: str | None = None
     The server stops however the block ends.
     """
     params = params or ViewerParams()
-    server = MeshcatServer(params.timeout, host or LOOPBACK)
+    server = MeshcatServer(params.timeout, LOOPBACK if host is None else host)
     handlers: dict[int, Any] = {}
     for sig in (signal.SIGTERM, signal.SIGHUP):
         with contextlib.suppress(ValueError):  # not the main thread: leave signals alone
