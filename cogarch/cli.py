@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from cogarch.errors import CogarchError, PluginError
+
+if TYPE_CHECKING:
+    from cogarch.observers import Observer
 
 __all__ = ["cli", "main"]
 
@@ -170,8 +175,8 @@ def run(
 
     from cogarch.session import run_session
 
-    watchers: list[object] = []
-    outputs = None
+    watchers: list[Observer] = []
+    outputs: Callable[[Path], list[Observer]] | None = None
     if out is not None:
         from cogarch.viz.outputs import run_outputs as outputs
     with contextlib.ExitStack() as stack:
@@ -402,7 +407,7 @@ def _dedent(text: str) -> str:
     return inspect.cleandoc(text)
 
 
-def _bounds(row: dict[str, object]) -> str:
+def _bounds(row: dict[str, Any]) -> str:
     """``, >= 0, <= 1`` or ``, one of a|b`` for a parameter row."""
     parts = []
     if row["lo"] is not None:

@@ -21,7 +21,10 @@ import numpy as np
 from cogarch.errors import NonFiniteError, ValidationError
 from cogarch.params import Params, param
 
-__all__ = ["EdgeParams", "PrototypeMap", "reliability"]
+__all__ = ["EdgeParams", "PrototypeMap", "Vector", "reliability"]
+
+Vector = Sequence[float] | np.ndarray
+"""A prototype vector as given to a map: a sequence of floats or a 1-D numpy array."""
 
 _SMALL = 24
 """Up to this many planar nodes, nearest() loops in Python instead of calling numpy."""
@@ -109,7 +112,7 @@ class PrototypeMap:
         return iter(list(self._ids))
 
     def add_node(
-        self, vector: Sequence[float], origin: Sequence[float] | None = None, **attrs: Any
+        self, vector: Vector, origin: Vector | None = None, **attrs: Any
     ) -> int:
         """Add a prototype at ``vector`` (``origin`` defaults to it) and return its id."""
         vec = self._finite(vector, "vector")
@@ -152,11 +155,11 @@ class PrototypeMap:
         """The ``origin`` of ``node``: the activation it was created (or last reached) from."""
         return self._origin[self._row[node]].copy()
 
-    def set_vector(self, node: int, vector: Sequence[float]) -> None:
+    def set_vector(self, node: int, vector: Vector) -> None:
         """Move the prototype of ``node`` to ``vector`` (must be finite)."""
         self._vec[self._row[node]] = self._finite(vector, "vector")
 
-    def set_origin(self, node: int, vector: Sequence[float]) -> None:
+    def set_origin(self, node: int, vector: Vector) -> None:
         """Set the ``origin`` vector of ``node`` (must be finite)."""
         self._origin[self._row[node]] = self._finite(vector, "origin")
 
@@ -168,7 +171,7 @@ class PrototypeMap:
         """Node ids and their origin vectors, row-aligned (the array is a copy)."""
         return list(self._ids), self._origin[: len(self._ids)].copy()
 
-    def nearest(self, x: Sequence[float], *, key: str = "vector") -> int:
+    def nearest(self, x: Vector, *, key: str = "vector") -> int:
         """The node whose ``vector`` (or ``origin``) is nearest to ``x``: 1-NN activation."""
         n = len(self._ids)
         if n == 0:
@@ -245,7 +248,7 @@ class PrototypeMap:
         for u, v, s in self.graph.edges(data="s"):
             yield u, v, reliability(s, p)
 
-    def _finite(self, vector: Sequence[float], what: str) -> np.ndarray | Sequence[float]:
+    def _finite(self, vector: Vector, what: str) -> Vector:
         if type(vector) is list and len(vector) == self.dim:  # the per-cycle path: no array
             try:
                 finite = all(map(math.isfinite, vector))

@@ -11,7 +11,7 @@ from __future__ import annotations
 import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, TypeVar
 
 __all__ = [
     "RATIO_MIN_ITERATIONS",
@@ -31,9 +31,14 @@ RATIO_MIN_ITERATIONS = 20
 """Below this, iterations 1-10 and the last ten overlap and their ratio says nothing."""
 
 
+T = TypeVar("T")
+
 class _Iteration(Protocol):
-    cycles: int
-    optimal_cycles: float
+    @property
+    def cycles(self) -> int: ...
+
+    @property
+    def optimal_cycles(self) -> float: ...
 
 
 @dataclass(frozen=True)
@@ -58,7 +63,7 @@ class Window:
         """``"iterations 41-50"`` or ``"iteration 1"``."""
         return f"iteration {self.span}" if self.size == 1 else f"iterations {self.span}"
 
-    def of(self, values: Sequence[object]) -> list[object]:
+    def of(self, values: Sequence[T]) -> list[T]:
         """The part of a per-iteration sequence (index 0 is iteration 1) inside the window."""
         return list(values[self.start - 1 : self.stop])
 

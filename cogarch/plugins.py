@@ -149,7 +149,7 @@ class ComponentSpec:
     entry_point: str
     distribution: str
     version: str
-    params: type | None = None
+    params: type[Any] | None = None  # a Params class, or a dataclass of Params parts
     doc: str = ""
     status: str = "ok"
     error: str | None = None
@@ -396,7 +396,7 @@ class Registry:
     def _broken(self, spec: ComponentSpec, error: str) -> ComponentSpec:
         return dataclasses.replace(spec, status="broken", error=error, loaded=False)
 
-    def params_class(self, kind: str, name: str, *, where: str = "") -> type:
+    def params_class(self, kind: str, name: str, *, where: str = "") -> type[Any]:
         """The parameter class of ``kind:name`` (:class:`NoParams` when it takes none)."""
         self.load(kind, name, where=where)
         return self._specs[(kind, name)].params or NoParams
@@ -482,12 +482,12 @@ class _Failure(PluginError):
         self.cause = cause
 
 
-def _params_of(obj: Any) -> type | None:
+def _params_of(obj: Any) -> type[Any] | None:
     """The parameter class of a loaded component: its ``Params`` attribute or annotated argument."""
     declared = getattr(obj, "Params", None)
     if isinstance(declared, type) and issubclass(declared, Params):
         return declared
-    target = obj.__init__ if isinstance(obj, type) else obj
+    target = obj.__init__ if isinstance(obj, type) else obj  # type: ignore[misc]
     try:
         hints = typing.get_type_hints(target)
     except Exception:

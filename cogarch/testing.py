@@ -121,6 +121,7 @@ def _drive_specialisation(rule: Any, dim: int, steps: int, seed: int, name: str)
         assert isinstance(node, (int, np.integer)) and not isinstance(node, bool), (
             f"{at}: 'node' must be an int node id (got {node!r})"
         )
+        node = int(node)
         assert node in pmap, f"{at}: returned node {node} is not in the map"
         assert active in pmap, f"{at}: the active node {active} was removed"
         if created:

@@ -56,7 +56,13 @@ def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
     first_w, last_w, late_w = metrics.first10(iterations), metrics.last10(iterations), \
         metrics.late(iterations)
     assert first_w is not None and last_w is not None and late_w is not None  # iterations >= 1
-    runs, effs, totals, first, final, spikes, green = [], [], [], [], [], [], []
+    runs: list[dict[str, Any]] = []
+    effs: list[float] = []
+    totals: list[float] = []
+    first: list[int] = []
+    final: list[int] = []
+    spikes: list[int] = []
+    green: list[bool] = []
     for r in results:
         cycles = [it.cycles for it in r.iterations]
         optimal = [it.optimal_cycles for it in r.iterations]

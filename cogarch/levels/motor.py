@@ -96,7 +96,7 @@ class MotorSettings:
         that rule's own parameters, which are validated by the rule's parameter class.
         """
         data = dict(data or {})
-        parts = {
+        parts: dict[str, type[Params]] = {
             "gradient": GradientParams,
             "exploration": ExplorationParams,
             "edges": EdgeParams,

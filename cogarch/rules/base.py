@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import Protocol, runtime_checkable
 
-from cogarch.maps import PrototypeMap
+from cogarch.maps import PrototypeMap, Vector
 
 __all__ = ["Activation", "Generalisation", "Specialisation"]
 
@@ -15,7 +14,7 @@ class Specialisation(Protocol):
     """Picks the next node when the active one stops paying off, creating one if none fits."""
 
     def successor(
-        self, pmap: PrototypeMap, active: int, probe: Sequence[float]
+        self, pmap: PrototypeMap, active: int, probe: Vector
     ) -> tuple[int, bool]:
         """Return ``(node, created)``: the node to fire next and whether it is new.
 
@@ -43,6 +42,6 @@ class Generalisation(Protocol):
 class Activation(Protocol):
     """Picks the node of a map that fires for an input vector."""
 
-    def fire(self, pmap: PrototypeMap, x: Sequence[float]) -> int:
+    def fire(self, pmap: PrototypeMap, x: Vector) -> int:
         """Return the id of the firing node of the non-empty ``pmap`` for ``x``."""
         ...

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from cogarch.maps import PrototypeMap
@@ -55,7 +56,7 @@ class ThesisGeneralisation:
         return removed
 
     @staticmethod
-    def _remove(pmap: PrototypeMap, nodes: object, active: int) -> list[int]:
+    def _remove(pmap: PrototypeMap, nodes: Iterable[int], active: int) -> list[int]:
         gone = [n for n in nodes if n != active]
         for node in gone:
             pmap.remove_node(node)

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
-from cogarch.maps import PrototypeMap
+from cogarch.maps import PrototypeMap, Vector
 from cogarch.params import Params, param
 
 __all__ = ["SpecialisationParams", "ThesisSpecialisation"]
@@ -38,7 +37,7 @@ class ThesisSpecialisation:
         self.params = params or SpecialisationParams()
 
     def successor(
-        self, pmap: PrototypeMap, active: int, probe: Sequence[float]
+        self, pmap: PrototypeMap, active: int, probe: Vector
     ) -> tuple[int, bool]:
         p = self.params
         found = pmap.nearest(probe, key="origin" if p.query == "origin" else "vector")

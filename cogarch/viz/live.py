@@ -97,7 +97,7 @@ class PipelinedWindow:
     """
 
     def __init__(self, zmq_url: str, timeout: float, max_pending: int = 2000) -> None:
-        self.socket = zmq.Context.instance().socket(zmq.DEALER)
+        self.socket: zmq.Socket[bytes] = zmq.Context.instance().socket(zmq.DEALER)
         self.socket.setsockopt(zmq.LINGER, 0)
         self.socket.connect(zmq_url)
         self.timeout_ms = int(timeout * 1000)
@@ -120,7 +120,8 @@ class PipelinedWindow:
         while self.pending > down_to:
             if not self.socket.poll(self.timeout_ms if wait else 0):
                 if wait:
-                    raise zmq.Again(f"no answer from the meshcat server in {self.timeout_ms} ms")
+                    late = f"no answer from the meshcat server in {self.timeout_ms} ms"
+                    raise zmq.ZMQError(msg=late)
                 return
             self.socket.recv_multipart()
             self.pending -= 1
@@ -375,8 +376,8 @@ def live_viewer(params: ViewerParams | None = None, host: str | None = None
         yield MeshcatViewer(vis, params, url=server.url)
     finally:
         server.stop()
-        for sig, handler in handlers.items():
-            signal.signal(sig, handler)
+        for signum, handler in handlers.items():
+            signal.signal(signum, handler)
 
 
 def serve_until_interrupted(message: str = "", poll: float = 0.5) -> None:

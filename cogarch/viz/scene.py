@@ -76,12 +76,12 @@ _MAIN_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 class Placement(NamedTuple):
     """Where a scene node is: position, quaternion (x, y, z, w) and scale, rounded."""
 
-    position: tuple[float, float, float]
-    quaternion: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
-    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    position: tuple[float, ...]  # x, y, z
+    quaternion: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0)  # x, y, z, w
+    scale: tuple[float, ...] = (1.0, 1.0, 1.0)
 
 
-def _r(values: Sequence[float], digits: int = 3) -> tuple[float, ...]:
+def _r(values: Sequence[float] | np.ndarray, digits: int = 3) -> tuple[float, ...]:
     return tuple(round(float(v), digits) for v in values)
 
 
@@ -396,7 +396,7 @@ class Scene:
         """Upright text facing the camera, drawn into a texture (meshcat 0.3 has no text)."""
         font = ImageFont.load_default(size=64)
         left, _, right, _ = font.getbbox(text)
-        w, h = right - left + 16, 80
+        w, h = int(right - left) + 16, 80
         img = Image.new("RGBA", (w, h), (0, 0, 0, 0))
         ImageDraw.Draw(img).text((8 - left, 8), text, font=font, fill=(*_rgb255(color), 255))
         buf = io.BytesIO()
@@ -437,16 +437,17 @@ class Scene:
         for name in self.maps:
             visible[f"motor/maps/{_safe(name)}"] = name == snap.motor
         if snap.has_map and snap.motor in self.maps:
-            key = (snap.motor, id(snap.nodes), id(snap.edges))
-            if self._map_cache is None or self._map_cache[0] != key:
+            map_key = (snap.motor, id(snap.nodes), id(snap.edges))
+            if self._map_cache is None or self._map_cache[0] != map_key:
                 drawn: tuple[dict[str, Placement], dict[str, bool]] = ({}, {})
                 self._map_state(snap, self.maps[snap.motor], *drawn)
-                self._map_cache = (key, snap.nodes, snap.edges, drawn)  # holds the ids' owners
+                self._map_cache = (map_key, snap.nodes, snap.edges, drawn)  # holds the ids' owners
             map_places, map_visible = self._map_cache[3]
             places.update(map_places)
             visible.update(map_visible)
-            at = self._map_cache[3][0].get(f"motor/maps/{_safe(snap.motor)}/nodes/"
-                                           f"{self.maps[snap.motor].nodes.get(snap.active, -1)}")
+            slots = self.maps[snap.motor].nodes
+            slot = -1 if snap.active is None else slots.get(snap.active, -1)
+            at = self._map_cache[3][0].get(f"motor/maps/{_safe(snap.motor)}/nodes/{slot}")
             if at is not None:
                 places["motor/firing"] = at
             visible["motor/firing"] = at is not None
