@@ -12,8 +12,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from cogarch.params import Params, param
+
+if TYPE_CHECKING:
+    from cogarch.checkpoint.fields import Fields
 
 __all__ = ["AdvantageParams", "Advantage"]
 
@@ -45,3 +49,11 @@ class Advantage:
         self.var += ((change - self.mean) ** 2 - self.var) * p.rate
         score = p.scale * (change - self.mean) / math.sqrt(max(self.var, 1e-14))
         return -1.0 if score < -1.0 else 1.0 if score > 1.0 else score
+
+    def state(self) -> dict[str, float]:
+        """The running mean and variance."""
+        return {"mean": self.mean, "var": self.var}
+
+    def restore(self, fields: Fields) -> None:
+        """Take the moments of :meth:`state` (read through checked ``fields``)."""
+        self.mean, self.var = fields.number("mean"), fields.number("var")

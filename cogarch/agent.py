@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError
 from cogarch.levels.context import Context, HandMadeContexts
 from cogarch.levels.motor import MotorLevel
 from cogarch.rng import RandomStream
@@ -66,6 +69,33 @@ class Agent:
             worth = context.params.horizon * (context.progress(now) - context.progress(before))
             self._motor.settle(delta + worth)
         context.observe(before, delta)
+
+    def state(self) -> dict[str, Any]:
+        """The levels' state and which context and motor level ran the last cycle.
+
+        The random stream is the run's and is saved with the run, not here.
+        """
+        return {
+            "contexts": self.contexts.state(),
+            "context": self._context.name if self._context is not None else None,
+            "motor": self._motor.map.name if self._motor is not None else None,
+            "prev_eval": self._prev_eval,
+            "firing": self._firing,
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state`, read through checked ``f``."""
+        self.contexts.restore(f.sub("contexts"))
+        context, motor = f.text("context", optional=True), f.text("motor", optional=True)
+        if context is not None and context not in self.contexts.contexts:
+            raise CheckpointError(f"checkpoint {f.where}.context: no context {context!r}")
+        levels = {m.map.name: m for m in self.motor_levels()}
+        if motor is not None and motor not in levels:
+            raise CheckpointError(f"checkpoint {f.where}.motor: no motor level {motor!r}")
+        self._context = self.contexts.contexts[context] if context is not None else None
+        self._motor = levels[motor] if motor is not None else None
+        self._prev_eval = f.number("prev_eval")
+        self._firing = f.integer("firing", -1)
 
     @property
     def active_context(self) -> Context | None:

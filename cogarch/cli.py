@@ -122,6 +122,9 @@ body_option = click.option(
               "already holds a run is refused unless --overwrite.")
 @click.option("--overwrite", is_flag=True,
               help="With --out: replace a folder that holds an earlier run, as a whole.")
+@click.option("--checkpoint-every", type=click.IntRange(1), default=None, metavar="N",
+              help="With --out: write a checkpoint every N cycles into DIR/checkpoint (one is "
+              "always written at the end); continue it with cogarch resume DIR.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @click.option("--view", is_flag=True,
               help="Watch the run live in a browser (meshcat; prints the URL).")
@@ -139,6 +142,7 @@ def run(
     seed: int | None,
     out: str | None,
     overwrite: bool,
+    checkpoint_every: int | None,
     quiet: bool,
     view: bool,
     keep_open: bool,
@@ -168,6 +172,8 @@ def run(
 
     watchers: list[object] = []
     outputs = None
+    if checkpoint_every is not None and out is None:
+        raise click.UsageError("--checkpoint-every needs --out DIR (the checkpoints go there)")
     if out is not None:
         from cogarch.viz.outputs import run_outputs as outputs
     with contextlib.ExitStack() as stack:
@@ -180,7 +186,7 @@ def run(
         summary = run_session(
             config, body=body, overrides=overrides, iterations=iterations, seed=seed,
             out=out, overwrite=overwrite, outputs=outputs, progress=not quiet,
-            observers=watchers,
+            observers=watchers, checkpoint_every=checkpoint_every or 0,
         )
         click.echo(summary.text())
         if view and keep_open and summary.signal is None:

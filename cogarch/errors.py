@@ -10,6 +10,7 @@ __all__ = [
     "NonFiniteError",
     "ConfigError",
     "PluginError",
+    "CheckpointError",
 ]
 
 
@@ -31,6 +32,10 @@ class NonFiniteError(CogarchError, FloatingPointError):
 
 class PluginError(CogarchError, LookupError):
     """A component could not be found, loaded or built."""
+
+
+class CheckpointError(CogarchError, ValueError):
+    """A checkpoint is missing, damaged or does not fit the run; the message names the file."""
 
 
 _SHOWN_CHARS = 80

@@ -5,8 +5,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from cogarch.params import Params, param
+
+if TYPE_CHECKING:
+    from cogarch.checkpoint.fields import Fields
 
 __all__ = ["extrapolated_evaluation", "evaluation_gradient", "GradientParams", "GradientSmoother"]
 
@@ -98,3 +102,11 @@ class GradientSmoother:
     def reset(self) -> None:
         """Set the smoothed gradient to ``reset`` (done when a new motor prototype is made)."""
         self.value = self.params.reset
+
+    def state(self) -> dict[str, float]:
+        """The smoothed gradient."""
+        return {"value": self.value}
+
+    def restore(self, fields: Fields) -> None:
+        """Take the smoothed gradient of :meth:`state` (read through checked ``fields``)."""
+        self.value = fields.number("value")

@@ -18,7 +18,8 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from cogarch.errors import NonFiniteError, ValidationError
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError, NonFiniteError, ValidationError
 from cogarch.params import Params, param
 
 __all__ = ["EdgeParams", "PrototypeMap", "reliability"]
@@ -245,6 +246,78 @@ class PrototypeMap:
         for u, v, s in self.graph.edges(data="s"):
             yield u, v, reliability(s, p)
 
+    # -- checkpoints --------------------------------------------------------------
+    def snapshot(self, exclude: Sequence[str] = ()) -> dict[str, Any]:
+        """The whole map (``state`` is an edge's) for a checkpoint.
+
+        Networkx node-link data (without the node attributes ``exclude``), the row order
+        of the nodes, their vectors and origins, and the id and cut counters.
+        """
+        graph = nx.DiGraph()
+        graph.graph.update(self.graph.graph)
+        graph.add_nodes_from(
+            (n, {k: v for k, v in d.items() if k not in exclude})
+            for n, d in self.graph.nodes(data=True)
+        )
+        graph.add_edges_from(self.graph.edges(data=True))
+        ids, vectors = self.vectors()
+        return {
+            "name": self.name,
+            "dim": self.dim,
+            "ids": ids,
+            "next": self._next,
+            "cuts": self.cuts,
+            "node_link": nx.node_link_data(graph, edges="edges"),
+            "vectors": vectors,
+            "origins": self.origins()[1],
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Become the map of :meth:`snapshot`, read through checked ``f``.
+
+        JSON has no tuples: list-valued attributes of the graph, its nodes and edges
+        come back as tuples (the form rules store, e.g. generalisation's ``pruned_at``).
+        """
+        if f.integer("dim") != self.dim:
+            raise CheckpointError(
+                f"checkpoint {f.where}.dim: {f.data['dim']} is not this map's dimension {self.dim}"
+            )
+        ids = f.data.get("ids")
+        if not isinstance(ids, list) or not all(
+            isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in ids
+        ) or len(set(ids)) != len(ids):
+            raise CheckpointError(f"checkpoint {f.where}.ids: expected distinct node ids >= 0")
+        n = len(ids)
+        vectors, origins = f.array("vectors", (n, self.dim)), f.array("origins", (n, self.dim))
+        nxt, cuts = f.integer("next", max(ids, default=-1) + 1), f.integer("cuts", 0)
+        try:
+            graph = nx.node_link_graph(f.sub("node_link").data, edges="edges")
+        except (KeyError, TypeError, ValueError, AttributeError, nx.NetworkXError) as exc:
+            raise CheckpointError(
+                f"checkpoint {f.where}.node_link: not networkx node-link data ({exc!r})"
+            ) from None
+        if not isinstance(graph, nx.DiGraph) or graph.is_multigraph():
+            raise CheckpointError(f"checkpoint {f.where}.node_link: not a directed graph")
+        if set(graph.nodes) != set(ids):
+            raise CheckpointError(f"checkpoint {f.where}.node_link: nodes differ from its ids")
+        for u, v, s in graph.edges(data="s"):
+            if isinstance(s, bool) or not isinstance(s, int | float) or not math.isfinite(s):
+                raise CheckpointError(
+                    f"checkpoint {f.where}: edge {u} -> {v} has state {s!r}, not a finite number"
+                )
+        _tuples(graph.graph)
+        for _, d in graph.nodes(data=True):
+            _tuples(d)
+        for _, _, d in graph.edges(data=True):
+            _tuples(d)
+        size = max(8, 2 * n)
+        self._vec, self._origin = np.zeros((size, self.dim)), np.zeros((size, self.dim))
+        self._vec[:n], self._origin[:n] = vectors, origins
+        self._ids = list(ids)
+        self._row = {node: row for row, node in enumerate(ids)}
+        self._next, self.cuts = nxt, cuts
+        self.graph = graph
+
     def _finite(self, vector: Sequence[float], what: str) -> np.ndarray | Sequence[float]:
         if type(vector) is list and len(vector) == self.dim:  # the per-cycle path: no array
             try:
@@ -263,6 +336,13 @@ class PrototypeMap:
         if not np.isfinite(arr).all():
             raise NonFiniteError(f"{self.name}.{what}: must be finite (got {arr.tolist()})")
         return arr
+
+
+def _tuples(attrs: dict[str, Any]) -> None:
+    """Turn list values of ``attrs`` back into tuples, in place."""
+    for key, value in attrs.items():
+        if isinstance(value, list):
+            attrs[key] = tuple(value)
 
 
 def _state_at(rel: float, p: EdgeParams) -> float:

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError
 
 __all__ = ["RandomStream"]
 
@@ -23,6 +28,36 @@ class RandomStream:
         self._uniform = self.generator.random(_BLOCK).tolist()
         self._ni = 0
         self._ui = 0
+
+    def state(self) -> dict[str, Any]:
+        """The generator's state, the blocks drawn ahead and how far each is used."""
+        return {
+            "seed": self.seed,
+            "generator": self.generator.bit_generator.state,
+            "normal": np.array(self._normal),
+            "uniform": np.array(self._uniform),
+            "normal_used": self._ni,
+            "uniform_used": self._ui,
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Continue exactly where the stream of :meth:`state` stood (read through checked ``f``)."""
+        if f.integer("seed") != self.seed:
+            raise CheckpointError(
+                f"checkpoint {f.where}.seed: {f.data['seed']} is not the run's seed {self.seed}"
+            )
+        normal, uniform = f.array("normal", (_BLOCK,)), f.array("uniform", (_BLOCK,))
+        ni, ui = f.integer("normal_used", 0), f.integer("uniform_used", 0)
+        if ni > _BLOCK or ui > _BLOCK:
+            raise CheckpointError(f"checkpoint {f.where}: draws used beyond the block of {_BLOCK}")
+        try:
+            self.generator.bit_generator.state = f.sub("generator").data
+        except (TypeError, ValueError, KeyError) as exc:
+            raise CheckpointError(
+                f"checkpoint {f.where}.generator: not a generator state ({exc})"
+            ) from None
+        self._normal, self._uniform = normal.tolist(), uniform.tolist()
+        self._ni, self._ui = ni, ui
 
     def normal(self) -> float:
         """One standard-normal draw."""

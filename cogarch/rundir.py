@@ -3,7 +3,9 @@
 The files are written into ``.NAME.partial-PID`` beside the target and renamed to
 ``NAME`` only when all of them exist, so a folder holds one run's files or none.
 ``.NAME.lock`` (``fcntl.flock``) keeps a second live run out; a partial folder left by
-a killed run is removed by the next run into the same folder.
+a killed run is removed by the next run into the same folder, unless it holds a
+checkpoint: then ``cogarch resume`` continues from it, and ``run`` refuses to start
+afresh without ``--overwrite`` (docs/checkpoints.md).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from cogarch.errors import CogarchError
 
 __all__ = ["OutputError", "RUN_FILES", "RunFolder", "holds_a_run"]
 
-RUN_FILES = ("curve.csv", "summary.json", "curve.png", "map.png", "replay.html")
+RUN_FILES = ("curve.csv", "summary.json", "curve.png", "map.png", "replay.html", "checkpoint")
 """What ``cogarch run --out`` writes; a folder with the curve or the summary holds a run."""
 
 
@@ -48,16 +50,20 @@ class RunFolder:
     """Context manager: lock ``target``, give a fresh ``partial`` folder, ``commit`` it in place.
 
     Leaving the block without ``commit`` (an error, a signal turned into an exception)
-    removes the partial folder; the target is left as it was.
+    removes the partial folder; the target is left as it was. With ``resuming`` the
+    partial folders of killed runs are kept until :meth:`remove_stale`.
     """
 
-    def __init__(self, target: str | Path, overwrite: bool = False) -> None:
+    def __init__(
+        self, target: str | Path, overwrite: bool = False, resuming: bool = False
+    ) -> None:
         if str(target) == "":
             raise OutputError("--out: empty folder name (give a folder, e.g. --out runs/a)")
         if Path(target).is_symlink() and not Path(target).exists():
             raise OutputError(f"--out {target}: a broken symbolic link")
         self.target = Path(os.path.realpath(target))  # a link's folder is replaced, not the link
         self.overwrite = overwrite
+        self.resuming = resuming
         name, parent = self.target.name, self.target.parent
         self.partial = parent / f".{name}.partial-{os.getpid()}"
         self._aside = parent / f".{name}.old-{os.getpid()}"
@@ -72,7 +78,9 @@ class RunFolder:
             raise _fail(self.target, exc) from None
         self._acquire()
         try:
-            self._remove_stale()
+            self._put_back()
+            if not self.resuming:
+                self.remove_stale()
             self._check_target()  # again, under the lock
             self.partial.mkdir()
             (self.partial / ".probe").write_bytes(b"")
@@ -154,19 +162,41 @@ class RunFolder:
                     return
             os.close(fd)  # the holder removed the file as we opened it: take the new one
 
-    def _remove_stale(self) -> None:
-        """Remove partial or set-aside folders of earlier runs (under the lock, none is live).
-
-        A run killed between its two renames left the old run aside: it is put back.
-        """
+    def _put_back(self) -> None:
+        """A run killed between its two renames left the old run aside: put it back."""
         parent, name = self.target.parent, self.target.name
         aside = [p for p in parent.glob(f".{name}.old-*") if p.name.rsplit("-", 1)[1].isdigit()]
         if aside and not self.target.exists():
             os.rename(aside[0], self.target)
-        for prefix in (f".{name}.partial-", f".{name}.old-"):
-            for stale in parent.glob(f"{prefix}*"):
-                if stale.name[len(prefix):].isdigit():
-                    shutil.rmtree(stale, ignore_errors=True)
+
+    def stale(self) -> list[Path]:
+        """Partial folders of killed runs into this target (under the lock, none is live)."""
+        prefix = f".{self.target.name}.partial-"
+        return sorted(
+            p for p in self.target.parent.glob(f"{prefix}*")
+            if p.name[len(prefix):].isdigit() and p != self.partial
+        )
+
+    def remove_stale(self) -> None:
+        """Remove partial or set-aside folders of earlier runs (call under the lock).
+
+        Without ``overwrite`` a partial folder holding a checkpoint is refused, not removed.
+        """
+        if not (self.overwrite or self.resuming):
+            kept = [p for p in self.stale() if (p / "checkpoint").exists()]
+            if kept:
+                raise OutputError(
+                    f"--out {self.target}: an interrupted run left a checkpoint in {kept[0]}: "
+                    f"continue it with 'cogarch resume {self.target}', or use --overwrite to "
+                    "start afresh"
+                )
+        name = self.target.name
+        for stale in self.stale():
+            shutil.rmtree(stale, ignore_errors=True)
+        prefix = f".{name}.old-"
+        for aside in self.target.parent.glob(f"{prefix}*"):
+            if aside.name[len(prefix):].isdigit():
+                shutil.rmtree(aside, ignore_errors=True)
 
     def _cleanup(self) -> None:
         shutil.rmtree(self.partial, ignore_errors=True)

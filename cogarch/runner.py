@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Protocol
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any, Protocol
 
 from cogarch.agent import Feedback
 from cogarch.bodies.base import Body, Pose
-from cogarch.errors import NonFiniteError, ValidationError
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError, NonFiniteError, ValidationError
 from cogarch.observers import Observer
 from cogarch.rng import RandomStream
 from cogarch.worlds.arena import Arena
@@ -55,11 +56,32 @@ class RunResult:
         return self.cycles - sum(r.cycles for r in self.iterations)
 
 
+_TASKS = ("explore", "retreat")
+
+
+@dataclass
+class _Loop:
+    """The run loop's state at a cycle boundary: what a checkpoint needs to go on from."""
+
+    iterations: list[IterationRecord]
+    cycle: int
+    sensor: tuple[float, ...]
+    motor: list[float]
+    feedback: Feedback
+    start: tuple[float, float]
+    iteration_start: int
+    phase: PhaseEnd | None
+    wall_s: float
+
+
 class Runner:
     """Drive ``controller`` in ``arena`` with ``body``, telling ``observers`` what happens.
 
     Every random draw of the run (start heading, noise, baselines) comes from ``rng``.
     Setting ``stop_reason`` (a signal handler does) ends the run at the next cycle boundary.
+    ``checkpoint``, if set, is called every ``checkpoint_every`` cycles (0: never) and once
+    when the run ends; :meth:`state` then describes the loop, and :meth:`restore` on a
+    fresh runner makes the next ``run`` go on from there.
     """
 
     def __init__(
@@ -84,28 +106,46 @@ class Runner:
         self.sensor: tuple[float, ...] = ()
         self.motor: Sequence[float] = ()
         self.stop_reason: str | None = None
+        self.checkpoint: Callable[[Runner], None] | None = None
+        self.checkpoint_every = 0
+        self._loop: _Loop | None = None  # restored, or parked for a checkpoint
 
     def run(self, iterations: int) -> RunResult:
-        """Run until ``iterations`` explore+retreat pairs are done or ``max_cycles`` are spent."""
+        """Run until ``iterations`` explore+retreat pairs are done or ``max_cycles`` are spent.
+
+        After :meth:`restore` the run goes on from the restored cycle instead of starting.
+        """
         if iterations < 1:
             raise ValidationError(f"run.iterations: must be >= 1 (got {iterations!r})")
         result = RunResult(seed=self.rng.seed)
         started = time.perf_counter()
-        heading = (self.rng.uniform() * 2.0 - 1.0) * math.pi
-        self.body.reset(self.rng.seed, Pose(self.arena.home[0], self.arena.home[1], heading))
-        self.tasks.reset()
+        loop, self._loop = self._loop, None
+        if loop is None:
+            heading = (self.rng.uniform() * 2.0 - 1.0) * math.pi
+            self.body.reset(self.rng.seed, Pose(self.arena.home[0], self.arena.home[1], heading))
+            self.tasks.reset()
         watchers = [o for o in self.observers if type(o).on_cycle is not Observer.on_cycle]
         for o in self.observers:
             o.on_start(self)
         feedback = {task: Feedback(task) for task in ("explore", "retreat")}
         body, tasks, controller = self.body, self.tasks, self.controller
-        sensor = self._sensed(body.sense(), 0)
-        fb = feedback[tasks.task]
-        start = body.pose[:2]
-        iteration_start = 0
-        phase: PhaseEnd | None = None
-        cycle = 0
-        done = False
+        if loop is None:
+            sensor = self._sensed(body.sense(), 0)
+            fb = feedback[tasks.task]
+            start = body.pose[:2]
+            iteration_start = 0
+            phase: PhaseEnd | None = None
+            cycle = 0
+            earlier_s = 0.0
+        else:
+            result.iterations = list(loop.iterations)
+            sensor, fb, start = loop.sensor, loop.feedback, loop.start
+            iteration_start, phase, cycle = loop.iteration_start, loop.phase, loop.cycle
+            earlier_s = loop.wall_s
+        every = self.checkpoint_every if self.checkpoint is not None else 0
+        mark = (cycle // every + 1) * every if every else -1
+        saved = -1
+        done = len(result.iterations) >= iterations
         while cycle < self.max_cycles and not done and self.stop_reason is None:
             motor = controller.step(sensor, fb)
             body.apply(motor)
@@ -137,15 +177,96 @@ class Runner:
                     done = len(result.iterations) == iterations
             for o in watchers:
                 o.on_cycle(self)
+            if cycle == mark:
+                self._park(
+                    result, cycle, sensor, fb, start, iteration_start, phase, earlier_s, started
+                )
+                self.checkpoint(self)  # type: ignore[misc]
+                mark, saved = mark + every, cycle
         result.cycles = cycle
-        result.completed = len(result.iterations) == iterations
+        result.completed = len(result.iterations) >= iterations
         if not result.completed:
             cap = f"stopped at the cycle cap ({self.max_cycles:,} cycles)"
             result.stopped = self.stop_reason or cap
-        result.wall_s = time.perf_counter() - started
+        result.wall_s = earlier_s + time.perf_counter() - started
+        if self.checkpoint is not None and saved != cycle:
+            self._park(
+                result, cycle, sensor, fb, start, iteration_start, phase, earlier_s, started
+            )
+            self.checkpoint(self)
         for o in self.observers:
             o.on_end(self, result)
         return result
+
+    def _park(
+        self,
+        result: RunResult,
+        cycle: int,
+        sensor: tuple[float, ...],
+        fb: Feedback,
+        start: Sequence[float],
+        iteration_start: int,
+        phase: PhaseEnd | None,
+        earlier_s: float,
+        started: float,
+    ) -> None:
+        """Keep the loop's locals where :meth:`state` finds them (at a cycle boundary)."""
+        self._loop = _Loop(
+            list(result.iterations), cycle, sensor, [float(m) for m in self.motor], fb,
+            (float(start[0]), float(start[1])), iteration_start, phase,
+            earlier_s + time.perf_counter() - started,
+        )
+
+    def state(self) -> dict[str, Any]:
+        """The loop at the last checkpoint: cycle, sensing, feedback, iterations so far."""
+        loop = self._loop
+        if loop is None:
+            raise CheckpointError("runner: no cycle boundary to describe (the run has not begun)")
+        return {
+            "cycle": loop.cycle,
+            "sensor": list(loop.sensor),
+            "motor": loop.motor,
+            "feedback": asdict(loop.feedback),
+            "start": list(loop.start),
+            "iteration_start": loop.iteration_start,
+            "phase": asdict(loop.phase) if loop.phase is not None else None,
+            "iterations": [asdict(r) for r in loop.iterations],
+            "wall_s": loop.wall_s,
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Make the next ``run`` go on from the loop of :meth:`state` (read through ``f``)."""
+        cycle = f.integer("cycle", 0)
+        sensor, motor = f.numbers("sensor"), f.numbers("motor")
+        fb = f.sub("feedback")
+        feedback = Feedback(fb.text("task"), fb.number("value"), fb.text("ended", optional=True))
+        if feedback.task not in _TASKS or feedback.ended not in (*_TASKS, None):
+            raise CheckpointError(f"checkpoint {f.where}.feedback: unknown task {fb.data!r}")
+        phase = None
+        if f.data.get("phase") is not None:
+            ph = f.sub("phase")
+            phase = PhaseEnd(ph.text("task"), ph.integer("target", -1), ph.number("value"))
+        records = f.data.get("iterations")
+        if not isinstance(records, list):
+            raise CheckpointError(f"checkpoint {f.where}.iterations: expected a list")
+        iterations = []
+        for i, rec in enumerate(records):
+            r = Fields(rec, f"{f.where}.iterations[{i}]")
+            iterations.append(IterationRecord(
+                r.integer("iteration", 1), r.integer("cycles", 0), r.number("optimal_cycles"),
+                r.integer("target", -1), r.number("target_value"), r.integer("motor_nodes", 0),
+            ))
+        if [r.iteration for r in iterations] != list(range(1, len(iterations) + 1)):
+            raise CheckpointError(f"checkpoint {f.where}.iterations: not numbered 1, 2, ...")
+        start = f.numbers("start", 2)
+        iteration_start = f.integer("iteration_start", 0)
+        if iteration_start > cycle:
+            raise CheckpointError(f"checkpoint {f.where}.iteration_start: after the cycle {cycle}")
+        self._loop = _Loop(
+            iterations, cycle, tuple(sensor), motor, feedback, (start[0], start[1]),
+            iteration_start, phase, f.number("wall_s"),
+        )
+        self.cycle, self.sensor, self.motor = cycle, tuple(sensor), motor
 
     @staticmethod
     def _sensed(sensor: Sequence[float], cycle: int) -> tuple[float, ...]:

@@ -14,11 +14,12 @@ from pathlib import Path
 
 from cogarch import metrics
 from cogarch.build import build_runner
+from cogarch.checkpoint.capture import Checkpointer, check_capturable
 from cogarch.config import AgentConfig, load_config
 from cogarch.observers import Observer
 from cogarch.progress import ProgressBar
 from cogarch.rundir import OutputError, RunFolder
-from cogarch.runner import RunResult
+from cogarch.runner import Runner, RunResult
 from cogarch.stopping import StopSignals
 
 __all__ = [
@@ -134,23 +135,66 @@ def run_session(
     outputs: Callable[[Path], Sequence[Observer]] | None = None,
     progress: bool = True,
     observers: Sequence[Observer] = (),
+    checkpoint_every: int = 0,
 ) -> Summary:
     """Run an agent file; put its files into ``out`` together, even when a signal stops it.
 
     ``out`` is checked and locked before the first cycle (cogarch.rundir); ``outputs``
     makes the observers that write the other files into the folder being built. A
-    SIGINT/SIGTERM/SIGHUP ends the run at a cycle boundary with what exists.
+    SIGINT/SIGTERM/SIGHUP ends the run at a cycle boundary with what exists. With
+    ``out``, a checkpoint is written every ``checkpoint_every`` cycles (0: only at the end).
     """
     config = prepare_config(path, body=body, overrides=overrides, iterations=iterations, seed=seed)
+    return execute(
+        lambda folder: Plan(config, checkpoint_every=checkpoint_every), out=out,
+        overwrite=overwrite, outputs=outputs, progress=progress, observers=observers,
+    )
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What to run: the config, what to do to the built runner first, checkpoint spacing."""
+
+    config: AgentConfig
+    prepare: Callable[[Runner], None] | None = None
+    checkpoint_every: int = 0
+
+
+def execute(
+    plan: Callable[[RunFolder | None], Plan],
+    *,
+    out: str | Path | None,
+    overwrite: bool = False,
+    outputs: Callable[[Path], Sequence[Observer]] | None = None,
+    progress: bool = True,
+    observers: Sequence[Observer] = (),
+    resuming: bool = False,
+) -> Summary:
+    """Run what ``plan`` gives, writing into ``out`` as :func:`run_session` describes.
+
+    ``plan`` is called once ``out`` is locked, so a resume reads its checkpoint under the
+    lock; ``resuming`` keeps an interrupted run's partial folder for it to read.
+    """
     with StopSignals() as stop, (
-        RunFolder(out, overwrite) if out is not None else contextlib.nullcontext()
+        RunFolder(out, overwrite, resuming) if out is not None else contextlib.nullcontext()
     ) as folder:
+        planned = plan(folder)
+        config, prepare, checkpoint_every = (
+            planned.config, planned.prepare, planned.checkpoint_every
+        )
         watchers = list(observers)
         if folder is not None and outputs is not None:
             watchers += outputs(folder.partial)
         if progress:
             watchers.append(ProgressBar(config.run.iterations))
         runner = build_runner(config, observers=watchers)
+        if prepare is not None:
+            prepare(runner)
+        if folder is not None and (checkpoint_every or _capturable(runner)):
+            check_capturable(runner)
+            runner.checkpoint_every = checkpoint_every
+            runner.checkpoint = Checkpointer(folder.partial / "checkpoint", config,
+                                             checkpoint_every)
         stop.attach(runner)
         try:
             result = runner.run(config.run.iterations)
@@ -165,6 +209,11 @@ def run_session(
             where = folder.target if folder is not None else out
             raise OutputError(f"--out {where}: {exc} (nothing written)") from None
     return summary
+
+
+def _capturable(runner: Runner) -> bool:
+    """Whether the runner's controller and body can give their state (plugins may not)."""
+    return all(hasattr(p, "state") for p in (runner.controller, runner.body))
 
 
 def summarise(

@@ -23,6 +23,7 @@ import dartpy as dart
 import numpy as np
 
 from cogarch.bodies.base import CYCLE_SECONDS, Pose
+from cogarch.checkpoint.fields import Fields
 from cogarch.errors import NonFiniteError
 from cogarch.params import Params, param
 
@@ -366,6 +367,37 @@ class DartBody:
 
     def sense(self) -> tuple[float, float]:
         return (self._x, self._y)
+
+    def state(self) -> dict[str, np.ndarray]:
+        """What carries over between cycles: the skeleton's positions and velocities, the
+        simulated time, the wheel-speed ramp, the last actuated speeds and the pose read.
+
+        Accelerations and constraint impulses are recomputed at every step, and the
+        collision detectors keep no contact state that a fresh one lacks (the same fact
+        that makes ``reset`` bit-identical), so these restore the run exactly.
+        """
+        return {
+            "positions": self.robot.getPositions().copy(),
+            "velocities": self.robot.getVelocities().copy(),
+            "time": np.array([self.world.getTime()]),
+            "ramp": np.array([self._wl, self._wr]),
+            "actuated": np.array(self._actuated),
+            "pose": np.array([self._x, self._y, self._h]),
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state` into this (fresh) world, read through checked ``f``."""
+        dofs = self.robot.getNumDofs()
+        q, v = f.array("positions", (dofs,)), f.array("velocities", (dofs,))
+        (t,), ramp = f.array("time", (1,)).tolist(), f.array("ramp", (2,)).tolist()
+        actuated, pose = f.array("actuated", (2,)).tolist(), f.array("pose", (3,)).tolist()
+        self.reset(0, Pose(0.0, 0.0, 0.0))  # rest, no forces, a fresh collision detector
+        self.robot.setPositions(q)
+        self.robot.setVelocities(v)
+        self.world.setTime(t)
+        self._wl, self._wr = ramp
+        self._actuated = actuated
+        self._x, self._y, self._h = pose
 
     @property
     def actuated(self) -> list[float]:

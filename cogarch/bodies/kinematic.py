@@ -6,7 +6,10 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from cogarch.bodies.base import CYCLE_SECONDS, Pose
+from cogarch.checkpoint.fields import Fields
 from cogarch.errors import NonFiniteError
 from cogarch.params import LENGTH_LIMIT, Params, param
 
@@ -99,6 +102,18 @@ class KinematicBody:
 
     def sense(self) -> tuple[float, float]:
         return (self._x, self._y)
+
+    def state(self) -> dict[str, np.ndarray]:
+        """Pose, simulated time and the last wheel commands: all the body carries."""
+        return {
+            "pose": np.array([self._x, self._y, self._h, self._t]),
+            "actuated": np.array(self._actuated),
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state`, read through checked ``f``."""
+        self._x, self._y, self._h, self._t = f.array("pose", (4,)).tolist()
+        self._actuated = f.array("actuated", (2,)).tolist()
 
     @property
     def actuated(self) -> list[float]:

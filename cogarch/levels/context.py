@@ -11,8 +11,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
-from cogarch.errors import ValidationError
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError, ValidationError
 from cogarch.evaluation import evaluation_gradient, extrapolated_evaluation
 from cogarch.levels.motor import MotorLevel
 from cogarch.maps import PrototypeMap
@@ -180,6 +182,46 @@ class Context:
         """Every motor level owned by this context's sensor prototypes."""
         return [m for _, m in self.sensors.graph.nodes(data="motor")]
 
+    def state(self) -> dict[str, Any]:
+        """Evaluated points, the firing prototype, the sensor map and each motor level."""
+        return {
+            "points": [list(p) for p in self.points],
+            "values": list(self.values),
+            "firing": self._firing,
+            "sensors": self.sensors.snapshot(exclude=("motor",)),
+            "motors": {str(node): m.state() for node, m in self._motors.items()},
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state`, read through checked ``f``; the sensor
+        prototypes are made by hand, so the checkpoint must hold the same ones."""
+        values = f.numbers("values")
+        raw_points = f.data.get("points")
+        if not isinstance(raw_points, list) or len(raw_points) != len(values):
+            raise CheckpointError(f"checkpoint {f.where}.points: expected one point a value")
+        dim = self.sensors.dim if self.params.prototypes != "bearing" else None
+        points = [
+            tuple(Fields({"p": p}, f"{f.where}.points").numbers("p", dim)) for p in raw_points
+        ]
+        firing = f.integer("firing", -1)
+        if firing != -1 and firing not in self._motors:
+            raise CheckpointError(f"checkpoint {f.where}.firing: no sensor prototype {firing}")
+        motors = f.sub("motors")
+        if set(motors.data) != {str(node) for node in self._motors}:
+            raise CheckpointError(
+                f"checkpoint {f.where}.motors: motor levels {sorted(motors.data)} are not "
+                f"this agent's {sorted(map(str, self._motors))}"
+            )
+        self.sensors.restore(f.sub("sensors"))
+        if list(self.sensors) != list(self._motors):
+            raise CheckpointError(f"checkpoint {f.where}.sensors: not this agent's prototypes")
+        for node, motor in self._motors.items():
+            motor.restore(motors.sub(str(node)))
+            self.sensors.graph.nodes[node]["motor"] = motor
+        ids, vectors = self.sensors.vectors()
+        self._cells = list(zip(ids, vectors.tolist(), strict=True))
+        self.points, self.values, self._firing = points, values, firing
+
 
 class HandMadeContexts:
     """The thesis's context level: contexts made by hand, selected by the current task."""
@@ -200,3 +242,17 @@ class HandMadeContexts:
     def select(self, task: str) -> Context:
         """The context of ``task``."""
         return self.contexts[task]
+
+    def state(self) -> dict[str, Any]:
+        """Each context's state, by name."""
+        return {name: c.state() for name, c in self.contexts.items()}
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state`; the checkpoint must hold the same contexts."""
+        if set(f.data) != set(self.contexts):
+            raise CheckpointError(
+                f"checkpoint {f.where}: contexts {sorted(f.data)} are not this agent's "
+                f"{sorted(self.contexts)}"
+            )
+        for name, context in self.contexts.items():
+            context.restore(f.sub(name))

@@ -8,7 +8,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from cogarch.advantage import Advantage, AdvantageParams
-from cogarch.errors import ConfigError
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError, ConfigError
 from cogarch.evaluation import GradientParams, GradientSmoother
 from cogarch.exploration import ExplorationParams, randomise
 from cogarch.maps import EdgeParams, PrototypeMap
@@ -228,6 +229,50 @@ class MotorLevel:
             pmap.vector_list(self.active), evaluation, self.settings.exploration, rng
         )
         return self.executed
+
+    def state(self) -> dict[str, Any]:
+        """Everything this level carries from one cycle to the next, its map included.
+
+        Rule objects keep their state in the map; one that keeps more offers ``state``.
+        """
+        out: dict[str, Any] = {
+            "map": self.map.snapshot(),
+            "smoother": self.smoother.state(),
+            "advantage": self.advantage.state() if self.advantage is not None else None,
+            "active": self.active,
+            "executed": list(self.executed),
+            "clock": self.clock,
+            "created": self.created,
+            "transitions": self.transitions,
+            "change": self._change,
+            "fresh": self._fresh,
+            "wait": self._wait,
+        }
+        for role in ("specialisation", "generalisation"):
+            rule = getattr(self, role)
+            if hasattr(rule, "state"):
+                out[role] = rule.state()
+        return out
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state`, read through checked ``f``."""
+        self.map.restore(f.sub("map"))
+        active = f.integer("active")
+        if active not in self.map:
+            raise CheckpointError(f"checkpoint {f.where}.active: no node {active} in its map")
+        self.smoother.restore(f.sub("smoother"))
+        if self.advantage is not None:
+            self.advantage.restore(f.sub("advantage"))
+        self.active = active
+        self.executed = f.numbers("executed", self.params.dim)
+        self.clock, self.created = f.integer("clock", 0), f.integer("created", 0)
+        self.transitions = f.integer("transitions", 0)
+        self._change, self._fresh = f.number("change"), f.flag("fresh")
+        self._wait = f.integer("wait")
+        for role in ("specialisation", "generalisation"):
+            rule = getattr(self, role)
+            if hasattr(rule, "restore"):
+                rule.restore(f.sub(role))
 
     def _switch(self, pmap: PrototypeMap) -> None:
         probe = self.executed if self.params.probe == "executed" else pmap.vector(self.active)

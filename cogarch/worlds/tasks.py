@@ -5,7 +5,10 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError
 from cogarch.worlds.arena import Arena
 
 __all__ = ["PhaseEnd", "ExploreRetreat"]
@@ -31,6 +34,17 @@ class ExploreRetreat:
     def reset(self) -> None:
         """Start again with the explore task."""
         self.task = "explore"
+
+    def state(self) -> dict[str, Any]:
+        """The current task."""
+        return {"task": self.task}
+
+    def restore(self, f: Fields) -> None:
+        """Take the task of :meth:`state`, read through checked ``f``."""
+        task = f.text("task")
+        if task not in ("explore", "retreat"):
+            raise CheckpointError(f"checkpoint {f.where}.task: {task!r} is not explore or retreat")
+        self.task = task
 
     def check(self, position: Sequence[float]) -> PhaseEnd | None:
         """Advance the task if ``position`` completes it; return what ended, if anything."""

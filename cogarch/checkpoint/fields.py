@@ -1,0 +1,99 @@
+"""Checked reading of a state tree: every value a ``restore`` takes is typed and named.
+
+A checkpoint may be damaged or hostile; each class's ``restore`` reads its state
+through a :class:`Fields`, so a wrong type or shape is a one-line
+:class:`~cogarch.errors.CheckpointError` naming the field, never a crash mid-run.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from cogarch.errors import CheckpointError, shown
+
+__all__ = ["Fields"]
+
+
+class Fields:
+    """A mapping of a state tree at ``where`` (a dotted path used in error messages)."""
+
+    def __init__(self, data: Any, where: str) -> None:
+        if not isinstance(data, Mapping):
+            raise CheckpointError(f"checkpoint {where}: expected a table (got {shown(data)})")
+        self.data = data
+        self.where = where
+
+    def _get(self, key: str) -> Any:
+        if key not in self.data:
+            raise CheckpointError(f"checkpoint {self.where}: missing {key!r}")
+        return self.data[key]
+
+    def _bad(self, key: str, what: str, value: Any) -> CheckpointError:
+        return CheckpointError(
+            f"checkpoint {self.where}.{key}: expected {what} (got {shown(value)})"
+        )
+
+    def sub(self, key: str) -> Fields:
+        """The table under ``key``."""
+        return Fields(self._get(key), f"{self.where}.{key}")
+
+    def number(self, key: str) -> float:
+        """A finite float (an int is accepted)."""
+        value = self._get(key)
+        if not _finite(value):
+            raise self._bad(key, "a finite number", value)
+        return float(value)
+
+    def integer(self, key: str, lo: int | None = None) -> int:
+        """An int, at least ``lo`` if given."""
+        value = self._get(key)
+        if isinstance(value, bool) or not isinstance(value, int) or (lo is not None and value < lo):
+            raise self._bad(key, "an integer" + (f" >= {lo}" if lo is not None else ""), value)
+        return value
+
+    def flag(self, key: str) -> bool:
+        """A bool."""
+        value = self._get(key)
+        if not isinstance(value, bool):
+            raise self._bad(key, "true or false", value)
+        return value
+
+    def text(self, key: str, optional: bool = False) -> str | None:
+        """A string (or None when ``optional``)."""
+        value = self._get(key)
+        if value is None and optional:
+            return None
+        if not isinstance(value, str):
+            raise self._bad(key, "a string", value)
+        return value
+
+    def numbers(self, key: str, length: int | None = None) -> list[float]:
+        """A list of finite floats, of ``length`` if given."""
+        value = self._get(key)
+        ok = isinstance(value, list) and (length is None or len(value) == length)
+        if not ok or not all(map(_finite, value)):
+            size = f"{length} " if length is not None else ""
+            raise self._bad(key, f"a list of {size}finite numbers", value)
+        return [float(v) for v in value]
+
+    def array(self, key: str, shape: tuple[int, ...]) -> np.ndarray:
+        """A float array of exactly ``shape`` (-1: any length on that axis)."""
+        value = self._get(key)
+        if not isinstance(value, np.ndarray) or value.ndim != len(shape) or any(
+            want not in (-1, got) for want, got in zip(shape, value.shape, strict=True)
+        ):
+            got = value.shape if isinstance(value, np.ndarray) else shown(value)
+            want = tuple("any" if n == -1 else n for n in shape)
+            raise CheckpointError(
+                f"checkpoint {self.where}.{key}: expected an array of shape {want} (got {got})"
+            )
+        return value.astype(float)
+
+
+def _finite(value: Any) -> bool:
+    """Whether ``value`` is a finite int or float (not a bool)."""
+    return not isinstance(value, bool) and isinstance(value, int | float) and math.isfinite(value)
