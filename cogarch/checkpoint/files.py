@@ -157,7 +157,7 @@ def _text(folder: Path, name: str, data: bytes) -> Any:
 def _arrays(folder: Path, name: str, data: bytes) -> dict[str, np.ndarray]:
     """The float arrays of one ``.npz``, loaded with ``allow_pickle=False``, all finite."""
     where = f"checkpoint {folder / name}"
-    if not data.startswith(b"PK\x03\x04"):
+    if not data.startswith((b"PK\x03\x04", b"PK\x05\x06")):  # a zip, or an empty one
         raise CheckpointError(f"{where}: not an .npz archive (damaged or not a checkpoint)")
     out = {}
     try:

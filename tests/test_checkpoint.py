@@ -1,0 +1,238 @@
+"""Checkpoint files: every damaged or hostile one is refused in one line before a run starts,
+and a checkpoint being written never replaces the previous one until it is whole."""
+
+import hashlib
+import io
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from cogarch.checkpoint import files
+from cogarch.checkpoint.fields import Fields
+from cogarch.cli import cli
+from cogarch.errors import CheckpointError
+from cogarch.maps import PrototypeMap
+from cogarch.rundir import OutputError
+from cogarch.session import run_session
+
+FILES = ("manifest.json", *files.DATA_FILES)
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory) -> Path:
+    """A 3-iteration kinematic run with its end-of-run checkpoint."""
+    out = tmp_path_factory.mktemp("ckpt") / "run"
+    run_session(None, body="kinematic", iterations=3, seed=0, out=out, progress=False)
+    return out
+
+
+@pytest.fixture
+def run(finished: Path, tmp_path: Path) -> Path:
+    """A copy of the finished run, free to damage."""
+    import shutil
+
+    target = tmp_path / "run"
+    shutil.copytree(finished, target)
+    return target
+
+
+def _snapshot(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def _refused(run: Path, *words: str) -> str:
+    """Resume ``run``: exit 1, one line naming the fault, nothing changed, nothing left over."""
+    before = _snapshot(run)
+    result = CliRunner().invoke(cli, ["resume", str(run), "--iterations", "6", "--quiet"])
+    assert result.exit_code == 1, result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: checkpoint"), result.output
+    for word in words:
+        assert word in lines[0], lines[0]
+    assert _snapshot(run) == before
+    assert sorted(p.name for p in run.parent.iterdir()) == ["run"]  # no partial folder, no lock
+    return lines[0]
+
+
+def _rehash(run: Path) -> None:
+    """Make the manifest's hashes fit the files again (a hostile, consistent checkpoint)."""
+    manifest_path = run / "checkpoint" / "manifest.json"
+    manifest = json.loads(manifest_path.read_text())
+    for name in files.DATA_FILES:
+        manifest["files"][name] = hashlib.sha256((run / "checkpoint" / name).read_bytes()).hexdigest()
+    manifest_path.write_text(json.dumps(manifest))
+
+
+def _npz(path: Path, **arrays: np.ndarray) -> None:
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    path.write_bytes(buf.getvalue())
+
+
+@pytest.mark.parametrize("damage", ["empty", "truncated", "random"])
+@pytest.mark.parametrize("name", FILES)
+def test_each_damaged_file_is_refused(run: Path, name: str, damage: str):
+    path = run / "checkpoint" / name
+    data = path.read_bytes()
+    path.write_bytes(
+        {"empty": b"", "truncated": data[: len(data) // 2],
+         "random": np.random.default_rng(1).bytes(300)}[damage]
+    )
+    if name != "manifest.json":
+        _refused(run, name, "sha256 does not match")
+    else:
+        _refused(run, name, {"empty": "empty file", "truncated": "not valid JSON",
+                             "random": "not UTF-8"}[damage])
+
+
+@pytest.mark.parametrize("name", files.DATA_FILES)
+def test_random_bytes_with_a_matching_hash_are_refused_by_their_format(run: Path, name: str):
+    (run / "checkpoint" / name).write_bytes(np.random.default_rng(2).bytes(300))
+    _rehash(run)
+    _refused(run, name, "not an .npz" if name.endswith(".npz") else "not UTF-8")
+
+
+def test_a_newer_format_version_is_refused(run: Path):
+    path = run / "checkpoint" / "manifest.json"
+    manifest = json.loads(path.read_text())
+    manifest["format"] = files.FORMAT_VERSION + 1
+    path.write_text(json.dumps(manifest))
+    _refused(run, f"format version {files.FORMAT_VERSION + 1} is newer")
+
+
+def test_a_changed_byte_is_a_hash_mismatch(run: Path):
+    path = run / "checkpoint" / "maps.json"
+    text = path.read_text()
+    path.write_text(text.replace('"dim": 2', '"dim": 3', 1))
+    assert path.read_text() != text
+    _refused(run, "maps.json", "sha256 does not match")
+
+
+def test_a_map_array_of_the_wrong_shape_is_refused(run: Path):
+    path = run / "checkpoint" / "arrays.npz"
+    with np.load(path) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    key = next(k for k in arrays if k.endswith("/vectors"))
+    arrays[key] = np.zeros((arrays[key].shape[0] + 1, arrays[key].shape[1]))
+    _npz(path, **arrays)
+    _rehash(run)
+    _refused(run, "shape", key.split("/")[1])
+
+
+def test_a_body_array_of_the_wrong_shape_is_refused(run: Path):
+    path = run / "checkpoint" / "body.npz"
+    _npz(path, pose=np.zeros(3), actuated=np.zeros(2))
+    _rehash(run)
+    _refused(run, "body.pose", "shape (4,)")
+
+
+def test_nan_in_json_is_refused(run: Path):
+    path = run / "checkpoint" / "agent.json"
+    agent = json.loads(path.read_text())
+    agent["prev_eval"] = float("nan")
+    path.write_text(json.dumps(agent))  # json writes NaN unless told not to
+    _rehash(run)
+    _refused(run, "agent.json", "NaN")
+
+
+def test_nan_in_an_array_is_refused(run: Path):
+    path = run / "checkpoint" / "body.npz"
+    _npz(path, pose=np.array([0.0, np.nan, 0.0, 0.0]), actuated=np.zeros(2))
+    _rehash(run)
+    _refused(run, "body.npz", "NaN")
+
+
+class _Trap:
+    """Unpickling this would create the file ``marker``."""
+
+    marker = ""
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+def test_a_pickled_object_in_an_npz_is_refused_and_never_run(run: Path, tmp_path: Path):
+    marker = tmp_path / "code-ran"
+    _Trap.marker = str(marker)
+    path = run / "checkpoint" / "body.npz"
+    np.savez(path, pose=np.array([_Trap()], dtype=object), actuated=np.zeros(2))
+    _rehash(run)
+    _refused(run, "body.npz", "pickled")
+    assert not marker.exists()
+
+
+def test_a_value_of_the_wrong_type_is_refused_by_name(run: Path):
+    path = run / "checkpoint" / "agent.json"
+    agent = json.loads(path.read_text())
+    agent["contexts"]["explore"]["firing"] = "north"
+    path.write_text(json.dumps(agent))
+    _rehash(run)
+    _refused(run, "agent.contexts.explore.firing", "expected an integer")
+
+
+def test_a_missing_checkpoint_is_refused(tmp_path: Path):
+    result = CliRunner().invoke(cli, ["resume", str(tmp_path / "none")])
+    assert result.exit_code == 1
+    assert "no checkpoint there" in result.output
+
+
+def _state(cycle: int) -> tuple[dict, dict, dict]:
+    manifest = {"format": files.FORMAT_VERSION, "cycle": cycle, "random": {}, "runner": {},
+                "task": {}}
+    return manifest, {"x": cycle}, {"pose": np.zeros(4)}
+
+
+def test_a_failed_write_keeps_the_previous_checkpoint(tmp_path: Path, monkeypatch):
+    target = tmp_path / "checkpoint"
+    files.write(target, *_state(1))
+    calls = {"n": 0}
+    real = os.fsync
+
+    def failing(fd: int) -> None:
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise OSError(28, "No space left on device")
+        real(fd)
+
+    monkeypatch.setattr(os, "fsync", failing)
+    with pytest.raises(OutputError, match="No space left on device"):
+        files.write(target, *_state(2))
+    monkeypatch.setattr(os, "fsync", real)
+    assert files.read(target).manifest["cycle"] == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint"]
+
+
+def test_a_write_cut_between_its_renames_leaves_the_previous_checkpoint_found(tmp_path: Path):
+    files.write(tmp_path / "checkpoint", *_state(1))
+    os.rename(tmp_path / "checkpoint", tmp_path / files.OLD)  # killed right after this rename
+    found = files.find(tmp_path)
+    assert found == tmp_path / files.OLD
+    assert files.read(found).manifest["cycle"] == 1
+
+
+def test_a_map_comes_back_whole_with_tuples_for_its_rules():
+    m = PrototypeMap(2, name="m")
+    a, b, c = m.add_node([0.1, 0.2]), m.add_node([0.3, 0.4]), m.add_node([0.5, 0.6])
+    m.transition(a, b)
+    m.transition(b, c)
+    m.remove_node(a)  # rows move: the row order must come back as it was
+    m.graph.graph["pruned_at"] = (1, 3, 2)
+    state = json.loads(json.dumps({k: v for k, v in m.snapshot().items()
+                                   if k not in ("vectors", "origins")}))
+    state["vectors"], state["origins"] = m.vectors()[1], m.origins()[1]
+    back = PrototypeMap(2, name="m")
+    back.restore(Fields(state, "m"))
+    assert list(back) == list(m) == [c, b]
+    assert back.graph.graph["pruned_at"] == (1, 3, 2)
+    assert back.state(b, c) == m.state(b, c) == 10.0
+    assert back.add_node([0.0, 0.0]) == m.add_node([0.0, 0.0]) == 3
+
+
+def test_restoring_a_map_of_another_dimension_is_refused():
+    m = PrototypeMap(3, name="m")
+    with pytest.raises(CheckpointError, match="dim: 2 is not this map's dimension 3"):
+        m.restore(Fields(PrototypeMap(2, name="m").snapshot(), "m"))
