@@ -1,0 +1,115 @@
+"""``cogarch resume``: a run continued from a checkpoint writes what a straight run writes."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from cogarch.checkpoint import files
+from cogarch.checkpoint.resume import resume_session
+from cogarch.cli import cli
+from cogarch.observers import Observer
+from cogarch.session import run_session
+
+
+def _run(out: Path, iterations: int, body: str = "kinematic", seed: int = 0, **kw):
+    return run_session(None, body=body, iterations=iterations, seed=seed, out=out,
+                       progress=False, **kw)
+
+
+def _summary(out: Path) -> dict:
+    data = json.loads((out / "summary.json").read_text())
+    data.pop("wall_s")
+    data.pop("out")
+    return data
+
+
+@pytest.fixture(scope="module")
+def straight(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("straight") / "run"
+    _run(out, 10)
+    return out
+
+
+def test_five_then_resumed_to_ten_equals_ten_straight(straight: Path, tmp_path: Path):
+    out = tmp_path / "run"
+    _run(out, 5)
+    assert len((out / "curve.csv").read_text().splitlines()) == 6
+    resume_session(out, iterations=10, progress=False)
+    assert (out / "curve.csv").read_bytes() == (straight / "curve.csv").read_bytes()
+    assert _summary(out) == _summary(straight)
+    assert files.read(out / "checkpoint").manifest["iteration"] == 10
+
+
+class _StopAt(Observer):
+    """Stops the run at the end of cycle ``cycle``, as a SIGTERM does."""
+
+    def __init__(self, cycle: int) -> None:
+        self.cycle = cycle
+
+    def on_cycle(self, runner) -> None:
+        if runner.cycle == self.cycle:
+            runner.stop_reason = "interrupted (SIGTERM)"
+
+
+def test_a_run_stopped_mid_iteration_resumes_to_the_straight_run(straight: Path, tmp_path: Path):
+    out = tmp_path / "run"
+    summary = _run(out, 10, checkpoint_every=250, observers=[_StopAt(1234)])
+    assert not summary.completed
+    manifest = files.read(out / "checkpoint").manifest
+    assert manifest["cycle"] == 1234 and manifest["checkpoint_every"] == 250
+    resumed = resume_session(out, progress=False)
+    assert resumed.completed
+    assert (out / "curve.csv").read_bytes() == (straight / "curve.csv").read_bytes()
+
+
+def test_the_dart_body_resumes_bit_identically(tmp_path: Path):
+    straight, out = tmp_path / "straight", tmp_path / "run"
+    _run(straight, 10, body="dart")
+    _run(out, 5, body="dart")
+    resume_session(out, iterations=10, progress=False)
+    assert (out / "curve.csv").read_bytes() == (straight / "curve.csv").read_bytes()
+
+
+def test_a_run_killed_after_a_checkpoint_resumes_to_the_straight_run(tmp_path: Path):
+    straight, out = tmp_path / "straight", tmp_path / "run"
+    _run(straight, 60, seed=1)
+    cmd = [sys.executable, "-c", "from cogarch.cli import main; main()", "run", "--body",
+           "kinematic", "--iterations", "60", "--seed", "1", "--quiet", "--out", str(out),
+           "--checkpoint-every", "300"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        while not list(tmp_path.glob(".run.partial-*/checkpoint/manifest.json")):
+            assert proc.poll() is None, proc.stderr.read().decode()
+            time.sleep(0.005)
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    assert not out.exists()
+    (partial,) = tmp_path.glob(".run.partial-*")
+    cycle = files.read(files.find(partial)).manifest["cycle"]
+    assert cycle % 300 == 0
+    refused = CliRunner().invoke(cli, ["run", "--body", "kinematic", "--out", str(out)])
+    assert refused.exit_code == 1 and "cogarch resume" in refused.output
+    result = CliRunner().invoke(cli, ["resume", str(out), "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert (out / "curve.csv").read_bytes() == (straight / "curve.csv").read_bytes()
+    assert not list(tmp_path.glob(".run.*"))  # the killed run's folder is gone once resumed
+
+
+def test_resuming_a_run_that_has_done_its_iterations_is_refused(straight: Path):
+    result = CliRunner().invoke(cli, ["resume", str(straight), "--iterations", "10"])
+    assert result.exit_code == 1
+    assert "done 10 iterations already; give --iterations more than 10" in result.output
+
+
+def test_checkpoint_every_needs_an_out_folder():
+    result = CliRunner().invoke(cli, ["run", "--checkpoint-every", "100"])
+    assert result.exit_code == 2 and "--checkpoint-every needs --out" in result.output
