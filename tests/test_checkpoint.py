@@ -63,7 +63,8 @@ def _rehash(run: Path) -> None:
     manifest_path = run / "checkpoint" / "manifest.json"
     manifest = json.loads(manifest_path.read_text())
     for name in files.DATA_FILES:
-        manifest["files"][name] = hashlib.sha256((run / "checkpoint" / name).read_bytes()).hexdigest()
+        data = (run / "checkpoint" / name).read_bytes()
+        manifest["files"][name] = hashlib.sha256(data).hexdigest()
     manifest_path.write_text(json.dumps(manifest))
 
 

@@ -17,6 +17,7 @@ from click.testing import CliRunner
 import cogarch
 import cogarch.session
 from cogarch.bodies import KinematicBody
+from cogarch.checkpoint import files
 from cogarch.cli import cli
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -123,7 +124,7 @@ def test_second_run_into_a_folder_is_refused_unless_overwrite(tmp_path: Path):
     assert forced.exit_code == 0, forced.output
     assert json.loads((out / "summary.json").read_text())["seed"] == 2
     assert sorted(p.name for p in out.iterdir()) == [
-        "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
+        "checkpoint", "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
     ]
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
 
@@ -248,8 +249,9 @@ def test_a_signal_writes_what_exists_and_leaves_no_temp_files(tmp_path: Path, si
     assert len(rows) == summary["iterations_done"] + 1
     assert f"interrupted ({name})" in stdout
     assert sorted(p.name for p in out.iterdir()) == [
-        "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
+        "checkpoint", "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
     ]
+    assert files.read(out / "checkpoint").manifest["cycle"] == summary["cycles"]
     assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no partial folder, lock or .tmp
 
 

@@ -268,7 +268,8 @@ def test_run_session_writes_the_curve_of_the_run(tmp_path: Path):
     assert summary.completed and summary.iterations_done == 2 and summary.body == "kinematic"
     assert summary.cycles == sum(r.cycles for r in rows)
     assert (out / "summary.json").exists()
-    assert sorted(p.name for p in out.iterdir()) == ["curve.csv", "summary.json"]  # no temp files
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["checkpoint", "curve.csv", "summary.json"]  # no temp files
 
 
 class _StopAt(Observer):
