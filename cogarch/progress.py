@@ -21,9 +21,11 @@ class ProgressBar(Observer):
         self.iterations = iterations
         self.stream = stream or sys.stderr
         self._t0 = 0.0
+        self._c0 = 0
 
     def on_start(self, runner: Runner) -> None:
         self._t0 = time.perf_counter()
+        self._c0 = runner.cycle  # a resumed run starts past 0
 
     def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
         if not self.stream.isatty():
@@ -31,7 +33,7 @@ class ProgressBar(Observer):
         done = record.iteration
         width = 30
         filled = int(width * done / self.iterations)
-        rate = runner.cycle / max(time.perf_counter() - self._t0, 1e-9)
+        rate = (runner.cycle - self._c0) / max(time.perf_counter() - self._t0, 1e-9)
         self.stream.write(
             f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{self.iterations} iterations, "
             f"{runner.cycle} cycles, {rate:,.0f} cycles/s, {record.motor_nodes} motor nodes"

@@ -2,6 +2,7 @@
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -113,3 +114,36 @@ def test_resuming_a_run_that_has_done_its_iterations_is_refused(straight: Path):
 def test_checkpoint_every_needs_an_out_folder():
     result = CliRunner().invoke(cli, ["run", "--checkpoint-every", "100"])
     assert result.exit_code == 2 and "--checkpoint-every needs --out" in result.output
+
+
+def test_a_run_stopped_at_the_cap_leaves_its_checkpoint(tmp_path: Path):
+    out = tmp_path / "run"
+    summary = run_session(None, body="kinematic", iterations=10, out=out, progress=False,
+                          overrides=["run.max_cycles=700"])
+    assert not summary.completed and summary.cycles == 700
+    assert files.read(out / "checkpoint").manifest["cycle"] == 700
+
+
+def test_run_overwrite_starts_afresh_over_a_killed_run_s_checkpoint(tmp_path: Path):
+    out = tmp_path / "run"
+    _run(out, 2)
+    killed = tmp_path / ".run.partial-999999"  # as a SIGKILLed run leaves it
+    killed.mkdir()
+    (out / "checkpoint").rename(killed / "checkpoint")
+    shutil.rmtree(out)
+    args = ["run", "--body", "kinematic", "--out", str(out), "--iterations", "2", "--quiet"]
+    refused = CliRunner().invoke(cli, args)
+    assert refused.exit_code == 1 and f"left a checkpoint in {killed}" in refused.output
+    assert (killed / "checkpoint" / "manifest.json").exists()
+    forced = CliRunner().invoke(cli, [*args, "--overwrite"])
+    assert forced.exit_code == 0, forced.output
+    assert not killed.exists()
+
+
+def test_resuming_with_the_fcl_detector_says_it_may_drift(tmp_path: Path):
+    out = tmp_path / "run"
+    run_session(None, body="dart", iterations=1, out=out, progress=False,
+                overrides=['body.dart.detector="fcl"'])
+    result = CliRunner().invoke(cli, ["resume", str(out), "--iterations", "2", "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert "note: the FCL collision detector keeps contact state" in result.output

@@ -385,8 +385,20 @@ class DartBody:
             "pose": np.array([self._x, self._y, self._h]),
         }
 
+    @property
+    def restore_caveat(self) -> str | None:
+        """Why a restored run may differ from a straight one (None: it does not)."""
+        if self.params.detector != "fcl":
+            return None
+        return ("the FCL collision detector keeps contact state that dartpy cannot read or set; "
+                "a resumed run drifts from a straight one (about 1e-8 m after 1,800 cycles; "
+                "docs/checkpoints.md)")
+
     def restore(self, f: Fields) -> None:
-        """Take the state of :meth:`state` into this (fresh) world, read through checked ``f``."""
+        """Take the state of :meth:`state` into this (fresh) world, read through checked ``f``.
+
+        Exact with the dart, bullet and ode detectors; see :attr:`restore_caveat` for FCL.
+        """
         dofs = self.robot.getNumDofs()
         q, v = f.array("positions", (dofs,)), f.array("velocities", (dofs,))
         (t,), ramp = f.array("time", (1,)).tolist(), f.array("ramp", (2,)).tolist()

@@ -73,6 +73,9 @@ def resume_session(
 
         def prepare(runner: Runner) -> None:
             capture.restore(runner, checkpoint)
+            caveat = getattr(runner.body, "restore_caveat", None)
+            if caveat:
+                print(f"note: {caveat}", file=sys.stderr)
             files.copy(checkpoint.folder, folder.partial / "checkpoint")
             folder.remove_stale()
 
