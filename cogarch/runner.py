@@ -260,8 +260,15 @@ class Runner:
             raise CheckpointError(f"checkpoint {f.where}.iterations: not numbered 1, 2, ...")
         start = f.numbers("start", 2)
         iteration_start = f.integer("iteration_start", 0)
-        if iteration_start > cycle:
-            raise CheckpointError(f"checkpoint {f.where}.iteration_start: after the cycle {cycle}")
+        if cycle > self.max_cycles:
+            raise CheckpointError(
+                f"checkpoint {f.where}.cycle: {cycle} is past run.max_cycles {self.max_cycles}"
+            )
+        if iteration_start > cycle or iteration_start != sum(r.cycles for r in iterations):
+            raise CheckpointError(
+                f"checkpoint {f.where}.iteration_start: {iteration_start} is not the cycles of "
+                f"its iterations ({sum(r.cycles for r in iterations)}) within cycle {cycle}"
+            )
         self._loop = _Loop(
             iterations, cycle, tuple(sensor), motor, feedback, (start[0], start[1]),
             iteration_start, phase, f.number("wall_s"),

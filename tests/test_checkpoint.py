@@ -237,3 +237,17 @@ def test_restoring_a_map_of_another_dimension_is_refused():
     m = PrototypeMap(3, name="m")
     with pytest.raises(CheckpointError, match="dim: 2 is not this map's dimension 3"):
         m.restore(Fields(PrototypeMap(2, name="m").snapshot(), "m"))
+
+
+def test_a_runner_state_that_does_not_add_up_is_refused(run: Path):
+    path = run / "checkpoint" / "manifest.json"
+    manifest = json.loads(path.read_text())
+    manifest["runner"]["iteration_start"] += 1
+    path.write_text(json.dumps(manifest))
+    _refused(run, "runner.iteration_start", "is not the cycles of its iterations")
+
+
+def test_a_huge_integer_is_refused_without_a_traceback(run: Path):
+    path = run / "checkpoint" / "manifest.json"
+    path.write_text(path.read_text().replace('"cycle": ', '"cycle": ' + "9" * 5000, 1))
+    _refused(run, "manifest.json", "not valid JSON")

@@ -152,6 +152,8 @@ def _text(folder: Path, name: str, data: bytes) -> Any:
         ) from None
     except RecursionError:
         raise CheckpointError(f"{where}: nested too deeply to be a checkpoint") from None
+    except ValueError as exc:  # e.g. an integer beyond Python's digit limit
+        raise CheckpointError(f"{where}: not valid JSON ({exc})") from None
 
 
 def _arrays(folder: Path, name: str, data: bytes) -> dict[str, np.ndarray]:
