@@ -21,8 +21,9 @@ __all__ = ["resume"]
 def resume(ctx: click.Context, folder: Path, iterations: int | None, quiet: bool) -> None:
     """Continue the run in FOLDER (a cogarch run --out FOLDER) from its last checkpoint.
 
-    The checkpoint is checked whole before anything is built; the continued run writes
-    the files a straight run would have, into FOLDER, with the same exit status as run.
+    The checkpoint is checked whole before the first cycle (a damaged one is refused and
+    nothing is written); the continued run writes the files a straight run would have,
+    into FOLDER, with the exit statuses of run.
 
     \b
     Examples:

@@ -25,11 +25,10 @@ __all__ = ["resume_session"]
 
 
 def _source(folder: RunFolder) -> Path:
-    """The checkpoint to go on from: a killed run's (newest) or the finished run's."""
-    for partial in reversed(folder.stale()):
-        found = files.find(partial)
-        if found is not None:
-            return found
+    """The checkpoint to go on from: a killed run's (the newest) or the finished run's."""
+    killed = [c for c in map(files.find, folder.stale()) if c is not None]
+    if killed:
+        return max(killed, key=lambda c: (c / "manifest.json").stat().st_mtime)
     found = files.find(folder.target)
     if found is None:
         raise CheckpointError(
