@@ -290,8 +290,9 @@ class PrototypeMap:
         n = len(ids)
         vectors, origins = f.array("vectors", (n, self.dim)), f.array("origins", (n, self.dim))
         nxt, cuts = f.integer("next", max(ids, default=-1) + 1), f.integer("cuts", 0)
+        data = f.sub("node_link").data
         try:
-            graph = nx.node_link_graph(f.sub("node_link").data, edges="edges")
+            graph = nx.node_link_graph(data, edges="edges")
         except (KeyError, TypeError, ValueError, AttributeError, nx.NetworkXError) as exc:
             raise CheckpointError(
                 f"checkpoint {f.where}.node_link: not networkx node-link data ({exc!r})"

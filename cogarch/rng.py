@@ -50,8 +50,9 @@ class RandomStream:
         ni, ui = f.integer("normal_used", 0), f.integer("uniform_used", 0)
         if ni > _BLOCK or ui > _BLOCK:
             raise CheckpointError(f"checkpoint {f.where}: draws used beyond the block of {_BLOCK}")
+        generator = f.sub("generator").data
         try:
-            self.generator.bit_generator.state = f.sub("generator").data
+            self.generator.bit_generator.state = generator
         except (TypeError, ValueError, KeyError) as exc:
             raise CheckpointError(
                 f"checkpoint {f.where}.generator: not a generator state ({exc})"

@@ -51,6 +51,7 @@ def _refused(run: Path, *words: str) -> str:
     assert result.exit_code == 1, result.output
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("Error: checkpoint"), result.output
+    assert lines[0].count("checkpoint ") == 1, lines[0]  # one fault, said once
     for word in words:
         assert word in lines[0], lines[0]
     assert _snapshot(run) == before

@@ -152,6 +152,8 @@ def _text(folder: Path, name: str, data: bytes) -> Any:
         ) from None
     except RecursionError:
         raise CheckpointError(f"{where}: nested too deeply to be a checkpoint") from None
+    except CheckpointError:
+        raise
     except ValueError as exc:  # e.g. an integer beyond Python's digit limit
         raise CheckpointError(f"{where}: not valid JSON ({exc})") from None
 
@@ -181,6 +183,8 @@ def _arrays(folder: Path, name: str, data: bytes) -> dict[str, np.ndarray]:
                 if not np.isfinite(arr).all():
                     raise CheckpointError(f"{where}: array {key!r} holds NaN or infinite values")
                 out[key] = arr.astype(float)
+    except CheckpointError:
+        raise
     except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
         raise CheckpointError(f"{where}: damaged .npz archive ({exc})") from None
     return out
