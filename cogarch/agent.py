@@ -86,7 +86,7 @@ class Agent:
     def restore(self, f: Fields) -> None:
         """Take the state of :meth:`state`, read through checked ``f``."""
         self.contexts.restore(f.sub("contexts"))
-        context, motor = f.text("context", optional=True), f.text("motor", optional=True)
+        context, motor = f.optional_text("context"), f.optional_text("motor")
         if context is not None and context not in self.contexts.contexts:
             raise CheckpointError(f"checkpoint {f.where}.context: no context {context!r}")
         levels = {m.map.name: m for m in self.motor_levels()}

@@ -239,7 +239,7 @@ class Runner:
         cycle = f.integer("cycle", 0)
         sensor, motor = f.numbers("sensor"), f.numbers("motor")
         fb = f.sub("feedback")
-        feedback = Feedback(fb.text("task"), fb.number("value"), fb.text("ended", optional=True))
+        feedback = Feedback(fb.text("task"), fb.number("value"), fb.optional_text("ended"))
         if feedback.task not in _TASKS or feedback.ended not in (*_TASKS, None):
             raise CheckpointError(f"checkpoint {f.where}.feedback: unknown task {fb.data!r}")
         phase = None

@@ -10,7 +10,7 @@ from __future__ import annotations
 import sys
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, cast
 
 from cogarch.checkpoint import files
 from cogarch.checkpoint.fields import Fields
@@ -35,6 +35,14 @@ def versions() -> dict[str, Any]:
         "plugins": dict(sorted(plugins.items())),
         "python": sys.version.split()[0],
     }
+
+
+class Capturable(Protocol):
+    """A part whose whole state a checkpoint can hold: the agent, a body."""
+
+    def state(self) -> Any: ...
+
+    def restore(self, f: Fields) -> None: ...
 
 
 def check_capturable(runner: Runner) -> None:
@@ -72,7 +80,8 @@ class Checkpointer:
             "runner": runner_state,
             "task": runner.tasks.state(),
         }
-        files.write(self.folder, manifest, runner.controller.state(), runner.body.state())
+        agent, body = cast(Capturable, runner.controller), cast(Capturable, runner.body)
+        files.write(self.folder, manifest, agent.state(), body.state())
 
 
 def restore(runner: Runner, checkpoint: files.Checkpoint) -> None:
@@ -82,5 +91,5 @@ def restore(runner: Runner, checkpoint: files.Checkpoint) -> None:
     runner.rng.restore(m.sub("random"))
     runner.tasks.restore(m.sub("task"))
     runner.restore(m.sub("runner"))
-    runner.controller.restore(Fields(checkpoint.agent, "agent"))
-    runner.body.restore(Fields(checkpoint.body, "body"))
+    cast(Capturable, runner.controller).restore(Fields(checkpoint.agent, "agent"))
+    cast(Capturable, runner.body).restore(Fields(checkpoint.body, "body"))

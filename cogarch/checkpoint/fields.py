@@ -62,14 +62,16 @@ class Fields:
             raise self._bad(key, "true or false", value)
         return value
 
-    def text(self, key: str, optional: bool = False) -> str | None:
-        """A string (or None when ``optional``)."""
+    def text(self, key: str) -> str:
+        """A string."""
         value = self._get(key)
-        if value is None and optional:
-            return None
         if not isinstance(value, str):
             raise self._bad(key, "a string", value)
         return value
+
+    def optional_text(self, key: str) -> str | None:
+        """A string, or None."""
+        return None if self._get(key) is None else self.text(key)
 
     def numbers(self, key: str, length: int | None = None) -> list[float]:
         """A list of finite floats, of ``length`` if given."""

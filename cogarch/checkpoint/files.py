@@ -73,7 +73,7 @@ def _json(data: Any) -> bytes:
 
 def _npz(arrays: dict[str, np.ndarray]) -> bytes:
     buf = io.BytesIO()
-    np.savez(buf, **arrays)
+    np.savez(buf, **arrays)  # type: ignore[arg-type]  # numpy's stub types allow_pickle first
     return buf.getvalue()
 
 
