@@ -9,6 +9,9 @@ import click
 
 from cogarch.errors import CogarchError, PluginError
 
+MEMORY_MIN_CYCLES, MEMORY_MAX_CYCLES = 100, 10_000_000
+"""Bounds of ``cogarch bench memory --cycles`` (10M cycles is about an hour)."""
+
 __all__ = ["cli", "main"]
 
 
@@ -305,6 +308,26 @@ def bench_speed(cycles: int, repeats: int, as_json: bool) -> None:
     from cogarch.bench.speed import speed_benchmark, text_report
 
     report = speed_benchmark(cycles, repeats)
+    click.echo(json.dumps(report, indent=2) if as_json else text_report(report))
+
+
+@bench.command("memory")
+@click.option("--cycles", type=click.IntRange(MEMORY_MIN_CYCLES, MEMORY_MAX_CYCLES),
+              default=1_000_000, show_default=True,
+              help=f"Cycles of the run ({MEMORY_MIN_CYCLES:,} to {MEMORY_MAX_CYCLES:,}).")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def bench_memory(cycles: int, as_json: bool) -> None:
+    """Memory benchmark: RSS, replay size and output time of a long run with every --out file.
+
+    RSS is sampled at a tenth of the run and at its end (before the outputs are written).
+
+    \b
+    Example:
+      cogarch bench memory --cycles 1000000 --json
+    """
+    from cogarch.bench.memory import memory_benchmark, text_report
+
+    report = memory_benchmark(cycles)
     click.echo(json.dumps(report, indent=2) if as_json else text_report(report))
 
 
