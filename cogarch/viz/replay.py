@@ -1,11 +1,14 @@
 """The replay: a recording observer and the self-contained ``replay.html`` it writes.
 
 Recording is cheap per cycle: the observer looks at the run every ``sample_every``
-cycles (doubling the interval whenever it holds twice the frames it needs, so a
-long run keeps a bounded record) and copies the active motor map every
-``map_every`` cycles or when another map takes over. At the end the samples are
-thinned to ``frames`` and turned into a meshcat animation in a page that plays
-from ``file://``; ``serve_replay`` serves it on localhost.
+cycles (doubling the interval whenever it holds twice the frames it needs) and
+copies the active motor map every ``map_every`` cycles or when another map takes
+over. Samples never hold a map; the copies are kept apart and halved, oldest
+spacing first, when one map has ``2 * map_frames`` of them or all of them hold more
+than ``map_entries`` nodes and edges, so what a run of any length keeps (and the
+page's size) is bounded. At the end the samples are thinned to ``frames``, each
+shown with its map's latest copy, and turned into a meshcat animation in a page
+that plays from ``file://``; ``serve_replay`` serves it on localhost.
 """
 
 from __future__ import annotations
@@ -42,6 +45,10 @@ class ReplayParams(Params):
     map_every: int = param(500, lo=1, doc="cycles between copies of the active motor map")
     frames: int = param(3000, lo=2, doc="animation frames at most")
     map_frames: int = param(400, lo=2, doc="motor map copies kept per map at most")
+    map_entries: int = param(
+        60_000, lo=1, doc="nodes + edges kept over all map copies (halved past it; each map "
+        "keeps at least 2 copies)",
+    )
     fps: int = param(30, lo=1, hi=240, doc="frames per second of the replay")
     trail_frames: int = param(300, lo=0, doc="frames a trail piece stays visible (0: no trail)")
     trail_pieces: int = param(150, lo=1, doc="trail pieces at most (each one polyline)")
@@ -60,6 +67,7 @@ class ReplayRecorder(Observer):
         self.samples: list[Snapshot] = []
         self.maps: dict[str, list[Snapshot]] = {}
         self.every = self.params.sample_every
+        self._entries: dict[str, int] = {}
         self._left = 1
         self._next_map = 0
         self._map_motor: str | None = None
@@ -70,7 +78,7 @@ class ReplayRecorder(Observer):
         shapes = shapes_of() if shapes_of is not None else None
         self.scene = Scene(runner.arena, contexts, shapes, self.params.field_cells)
         self.samples, self.maps = [], {}
-        self.every = self.params.sample_every
+        self.every, self._entries = self.params.sample_every, {}
         self._left, self._next_map, self._map_motor = 1, 0, None
         self._sample(runner)
 
@@ -92,21 +100,43 @@ class ReplayRecorder(Observer):
         snap = scene.snapshot(runner, with_map=False)
         if snap.motor is not None and (snap.motor != self._map_motor
                                        or runner.cycle >= self._next_map):
-            snap = scene.snapshot(runner, with_map=True)
+            self._keep_map(scene.snapshot(runner, with_map=True))
             self._map_motor, self._next_map = snap.motor, runner.cycle + self.params.map_every
-            kept = self.maps.setdefault(snap.motor, [])
-            kept.append(snap)
-            if len(kept) >= 2 * self.params.map_frames:
-                kept[:] = kept[::2]
-        self.samples.append(snap)
+        self.samples.append(snap)  # without its map: the copies alone hold maps
         if len(self.samples) >= 2 * self.params.frames:
             self.samples = self.samples[::2]
             self.every *= 2
+
+    def _keep_map(self, copy: Snapshot) -> None:
+        """Keep ``copy`` of its map; halve a map's copies past a bound, its latest kept."""
+        name = copy.motor
+        assert name is not None
+        kept = self.maps.setdefault(name, [])
+        kept.append(copy)
+        self._entries[name] = self._entries.get(name, 0) + _size(copy)
+        if len(kept) >= 2 * self.params.map_frames:
+            self._halve(name)
+        while sum(self._entries.values()) > self.params.map_entries:
+            heavy = max(self.maps, key=lambda m: self._entries[m] if len(self.maps[m]) > 2 else -1)
+            if len(self.maps[heavy]) <= 2:
+                break
+            self._halve(heavy)
+
+    def _halve(self, name: str) -> None:
+        """Drop every other copy of map ``name``, keeping its first and latest."""
+        kept = self.maps[name]
+        kept[:] = kept[::2] if len(kept) % 2 else [*kept[:-1:2], kept[-1]]
+        self._entries[name] = sum(map(_size, kept))
 
     def html(self) -> str:
         """The replay page of what was recorded."""
         assert self.scene is not None
         return replay_html(self.scene, self.samples, self.maps, self.params)
+
+
+def _size(copy: Snapshot) -> int:
+    """Nodes and edges a map copy holds."""
+    return len(copy.nodes) + len(copy.edges)
 
 
 def _write_text(path: Path, text: str) -> None:
@@ -169,12 +199,13 @@ def _thin(items: Sequence[Any], most: int) -> list[Any]:
     return [items[i] for i in idx]
 
 
-def _with_map(snap: Snapshot, maps: dict[str, list[Snapshot]]) -> Snapshot:
+def _with_map(snap: Snapshot, maps: dict[str, list[Snapshot]],
+              cycles: dict[str, list[int]]) -> Snapshot:
     """``snap`` with the nodes and edges of its motor map's latest copy at or before it."""
     kept = maps.get(snap.motor or "")
     if snap.has_map or not kept:
         return snap
-    i = bisect.bisect_right([m.cycle for m in kept], snap.cycle) - 1
+    i = bisect.bisect_right(cycles[snap.motor or ""], snap.cycle) - 1
     if i < 0:
         return snap
     copy = kept[i]
@@ -187,7 +218,8 @@ def replay_html(scene: Scene, samples: Sequence[Snapshot], maps: dict[str, list[
     window = OfflineWindow()
     vis = meshcat.Visualizer(window=window)
     scene.build(vis)
-    frames = [_with_map(s, maps) for s in _thin(samples, params.frames)]
+    cycles = {name: [m.cycle for m in kept] for name, kept in maps.items()}
+    frames = [_with_map(s, maps, cycles) for s in _thin(samples, params.frames)]
     tracks: dict[str, dict[str, _Track]] = {}
 
     def track(path: str, prop: str, kind: str) -> _Track:
