@@ -7,7 +7,7 @@ from PIL import Image
 
 from cogarch.cli import cli
 from cogarch.levels.motor import MotorLevel, MotorSettings
-from cogarch.viz.plots import plot_curve, plot_learning_report, plot_maps
+from cogarch.viz.plots import map_figure, plot_curve, plot_learning_report, plot_maps
 
 RED, GREEN, GOLD = (214, 39, 40), (44, 160, 44), (255, 215, 0)  # tab:red, tab:green, gold
 
@@ -52,3 +52,39 @@ def test_bench_learning_plot_option(tmp_path: Path):
     ])
     assert result.exit_code == 0, result.output
     assert Image.open(out).size == (880, 528)
+
+
+def _artists(level: MotorLevel) -> int:
+    ax = map_figure([level]).axes[0]
+    return len(ax.get_children())
+
+
+def test_map_picture_draws_the_same_few_artists_for_any_number_of_edges():
+    small, large = MotorLevel(MotorSettings()), MotorLevel(MotorSettings())
+    for level, n in ((small, 3), (large, 60)):
+        nodes = [level.active] + [level.map.add_node([0.9 * (i % 2) - 0.45, 0.01 * i])
+                                  for i in range(1, n)]
+        for u, v in zip(nodes, nodes[1:], strict=False):
+            level.map.transition(u, v)
+            level.map.transition(v, u)
+    assert small.map.graph.number_of_edges() == 4
+    assert large.map.graph.number_of_edges() == 118
+    assert _artists(small) == _artists(large)
+
+
+def _bluish(img: Image.Image) -> int:
+    """Pixels of the edges' blue (0.2, 0.3, 0.5) at any opacity over white: blue well above red."""
+    return sum(1 for r, _, b in img.convert("RGB").get_flattened_data() if b - r > 25)
+
+
+def test_map_picture_draws_its_edges(tmp_path: Path):
+    bare, linked = MotorLevel(MotorSettings()), MotorLevel(MotorSettings())
+    for level in (bare, linked):
+        level.map.add_node([0.9, 0.9])
+    first, second = list(linked.map.vectors()[0])
+    for _ in range(20):
+        linked.map.transition(first, second)
+    plot_maps([bare], tmp_path / "bare.png")
+    plot_maps([linked], tmp_path / "linked.png")
+    assert _bluish(Image.open(tmp_path / "bare.png")) == 0
+    assert _bluish(Image.open(tmp_path / "linked.png")) > 100  # a line across a third of the axes

@@ -13,13 +13,15 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
 from cogarch.bench.learning import THESIS_TABLE3
 from cogarch.session import write_atomic
 
-__all__ = ["plot_curve", "plot_learning_report", "plot_maps"]
+__all__ = ["map_figure", "plot_curve", "plot_learning_report", "plot_maps"]
 
 
 def _save(fig: Figure, path: Path) -> None:
@@ -66,7 +68,16 @@ def plot_learning_report(report: Mapping[str, Any], path: Path) -> None:
 
 
 def plot_maps(levels: Sequence[Any], path: Path) -> None:
-    """Each motor map as the thesis drew it: nodes at their vectors, edges as thick as reliable."""
+    """Each motor map as the thesis drew it, to ``path`` (see ``map_figure``)."""
+    _save(map_figure(levels), path)
+
+
+def map_figure(levels: Sequence[Any]) -> Figure:
+    """Each motor map: nodes at their vectors, edges as thick as reliable, arrowheads to the target.
+
+    A map's edges are one LineCollection and their heads one quiver, so drawing
+    costs the same few artists whatever the number of edges.
+    """
     n = max(1, len(levels))
     cols = min(n, 3)
     rows = math.ceil(n / cols)
@@ -76,12 +87,9 @@ def plot_maps(levels: Sequence[Any], path: Path) -> None:
         ids, vecs = level.map.vectors()
         at = {i: (float(v[0]), float(v[1]) if len(v) > 1 else 0.0)
               for i, v in zip(ids, vecs, strict=True)}
-        for u, v, rel in level.map.edges():
-            (x0, y0), (x1, y1) = at[u], at[v]
-            ax.annotate("", xy=(x1, y1), xytext=(x0, y0),
-                        arrowprops={"arrowstyle": "-|>", "lw": 0.2 + 2.2 * rel,
-                                    "color": (0.2, 0.3, 0.5, 0.15 + 0.5 * rel),
-                                    "shrinkA": 4, "shrinkB": 4, "mutation_scale": 8})
+        edges = [(at[u], at[v], rel) for u, v, rel in level.map.edges()]
+        if edges:
+            _draw_edges(ax, edges)
         if at:
             xs, ys = zip(*at.values(), strict=True)
             ax.scatter(xs, ys, s=28, color="white", edgecolors="black", zorder=3)
@@ -97,4 +105,28 @@ def plot_maps(levels: Sequence[Any], path: Path) -> None:
         ax.set_title(f"{level.map.name}: {len(ids)} nodes, "
                      f"{level.map.graph.number_of_edges()} edges", fontsize=9)
     fig.tight_layout()
-    _save(fig, path)
+    return fig
+
+
+_HEAD = 0.07
+"""Length of an edge's arrowhead in wheel units (shorter on short edges)."""
+
+
+def _draw_edges(ax: Any, edges: Sequence[tuple[tuple[float, float], tuple[float, float], float]]
+                ) -> None:
+    """All edges of one map as one LineCollection, their heads near the target as one quiver."""
+    start = np.array([a for a, _, _ in edges])
+    end = np.array([b for _, b, _ in edges])
+    rel = np.array([r for _, _, r in edges])
+    colors = np.column_stack([np.tile([0.2, 0.3, 0.5], (len(edges), 1)), 0.15 + 0.5 * rel])
+    ax.add_collection(LineCollection(np.stack([start, end], axis=1), linewidths=0.2 + 2.2 * rel,
+                                     colors=colors, zorder=2))
+    span = end - start
+    length = np.hypot(span[:, 0], span[:, 1])
+    shown = length > 0
+    unit = span[shown] / length[shown, None]
+    head = np.minimum(_HEAD, 0.5 * length[shown])[:, None] * unit
+    tip = start[shown] + 0.8 * span[shown]
+    ax.quiver(tip[:, 0], tip[:, 1], head[:, 0], head[:, 1], color=colors[shown], pivot="tip",
+              angles="xy", scale_units="xy", scale=1, width=0.006, headwidth=5,
+              headlength=5, headaxislength=4.5, zorder=2)
