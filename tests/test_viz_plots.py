@@ -1,5 +1,6 @@
 """Plots: the learning curve beside Table 3 and the motor maps, checked by their pixels."""
 
+from itertools import pairwise
 from pathlib import Path
 
 from click.testing import CliRunner
@@ -64,7 +65,7 @@ def test_map_picture_draws_the_same_few_artists_for_any_number_of_edges():
     for level, n in ((small, 3), (large, 60)):
         nodes = [level.active] + [level.map.add_node([0.9 * (i % 2) - 0.45, 0.01 * i])
                                   for i in range(1, n)]
-        for u, v in zip(nodes, nodes[1:], strict=False):
+        for u, v in pairwise(nodes):
             level.map.transition(u, v)
             level.map.transition(v, u)
     assert small.map.graph.number_of_edges() == 4

@@ -8,15 +8,19 @@ import socket
 import subprocess
 import sys
 import uuid
+from collections.abc import Iterator
 from pathlib import Path
+from types import SimpleNamespace
 from urllib.error import HTTPError
 from urllib.request import urlopen
 
+import numpy as np
 import pytest
 import umsgpack
 
+from cogarch.config import load_config
 from cogarch.errors import CogarchError
-from cogarch.viz.replay import serve_replay
+from cogarch.viz.replay import ReplayParams, ReplayRecorder, serve_replay
 
 CLI = [str(Path(sys.executable).with_name("cogarch"))]
 PAGE = b"<!DOCTYPE html><title>the replay</title>"
@@ -140,3 +144,53 @@ def test_replays_of_one_seed_are_byte_identical_and_carry_no_uuid1(tmp_path: Pat
     ids = [s for s in page_strings(pages[0].decode()) if UUID.match(s)]
     assert len(ids) > 20, "the page's objects carry no ids at all?"
     assert {uuid.UUID(s).version for s in ids} == {5}
+
+
+class _GrowingMap:
+    """A motor map that grows one node and one edge every 100 cycles, as a long run's does."""
+
+    def __init__(self, name: str) -> None:
+        self.name, self.n = name, 1
+
+    def vectors(self) -> tuple[list[int], np.ndarray]:
+        return list(range(self.n)), np.array([[0.001 * i, -0.001 * i] for i in range(self.n)])
+
+    def edges(self) -> Iterator[tuple[int, int, float]]:
+        return ((i, i + 1, 0.5) for i in range(self.n - 1))
+
+
+def _fake_runner(maps: list[_GrowingMap]) -> SimpleNamespace:
+    """Just what the recorder reads: pose, cycle, arena and the active motor map."""
+    return SimpleNamespace(
+        cycle=0, arena=load_config(None).world, body=SimpleNamespace(pose=(0.0, 0.0, 0.0)),
+        controller=SimpleNamespace(active_motor=SimpleNamespace(map=maps[0], active=0)),
+    )
+
+
+def test_what_the_recorder_keeps_stays_bounded_however_long_the_run() -> None:
+    params = ReplayParams(sample_every=1, map_every=1, frames=40, map_frames=8,
+                          map_entries=4000, trail_frames=0)
+    maps = [_GrowingMap(f"motor{k}") for k in range(3)]
+    runner = _fake_runner(maps)
+    pages: list[str] = []
+    recorder = ReplayRecorder(Path("replay.html"), params, write=lambda _, text: pages.append(text))
+    recorder.on_start(runner)
+    cycles = 60_000
+    for cycle in range(1, cycles + 1):
+        runner.cycle = cycle
+        for m in maps:
+            m.n = 1 + cycle // 100  # 601 nodes and 600 edges at the end
+        runner.controller.active_motor.map = maps[(cycle // 50) % 3]  # another map every 50
+        recorder.on_cycle(runner)
+        if cycle % 5_000 == 0:
+            assert len(recorder.samples) < 2 * params.frames
+            assert not any(s.has_map or s.nodes for s in recorder.samples)
+            assert all(len(kept) < 2 * params.map_frames for kept in recorder.maps.values())
+            held = sum(len(c.nodes) + len(c.edges) for kept in recorder.maps.values()
+                       for c in kept)
+            assert held <= params.map_entries, (cycle, held)
+    recorder.on_end(runner, None)
+    latest = recorder.maps[runner.controller.active_motor.map.name][-1]
+    assert latest.cycle == cycles and len(latest.nodes) == 601  # the end's map is kept
+    assert all(len(kept) >= 2 for kept in recorder.maps.values())
+    assert len(pages) == 1 and pages[0].startswith("<!DOCTYPE html>")
