@@ -3,10 +3,10 @@
 Recording is cheap per cycle: the observer looks at the run every ``sample_every``
 cycles (doubling the interval whenever it holds twice the frames it needs) and
 copies the active motor map every ``map_every`` cycles or when another map takes
-over. Samples never hold a map; the copies are kept apart and halved, oldest
-spacing first, when one map has ``2 * map_frames`` of them or all of them hold more
-than ``map_entries`` nodes and edges, so what a run of any length keeps (and the
-page's size) is bounded. At the end the samples are thinned to ``frames``, each
+over. Samples never hold a map; the copies are kept apart, and a map's copies are
+halved (first and latest kept) when it has ``2 * map_frames`` of them or all copies
+hold more than ``map_entries`` nodes and edges, so what a run of any length keeps
+is bounded. At the end the samples are thinned to ``frames``, each
 shown with its map's latest copy, and turned into a meshcat animation in a page
 that plays from ``file://``; ``serve_replay`` serves it on localhost.
 """
