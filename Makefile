@@ -25,6 +25,7 @@ chromium:
 
 test: $(VENV)/.installed chromium
 	$(VENV)/bin/ruff check cogarch tests plugins
+	$(VENV)/bin/mypy
 	$(PY) -m pytest
 
 bench: $(VENV)/.installed

@@ -293,7 +293,9 @@ def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_no_server_left_after_a_signal(sig: signal.Signals) -> None:
-    cli = Cli("--set", "run.max_cycles=1000000", "--view-set", "max_cps=5000")
+    # iterations the agent cannot finish before the signal, however slow the machine
+    cli = Cli("--iterations", "1000000", "--set", "run.max_cycles=1000000",
+              "--view-set", "max_cps=5000")
     try:
         cli.wait_url()
         deadline = time.monotonic() + 10

@@ -119,8 +119,9 @@ def _draw_edges(ax: Any, edges: Sequence[tuple[tuple[float, float], tuple[float,
     end = np.array([b for _, b, _ in edges])
     rel = np.array([r for _, _, r in edges])
     colors = np.column_stack([np.tile([0.2, 0.3, 0.5], (len(edges), 1)), 0.15 + 0.5 * rel])
-    ax.add_collection(LineCollection(np.stack([start, end], axis=1), linewidths=0.2 + 2.2 * rel,
-                                     colors=colors, zorder=2))
+    segments = list(np.stack([start, end], axis=1))  # one (2, 2) array per edge
+    ax.add_collection(LineCollection(segments, linewidths=0.2 + 2.2 * rel, colors=colors,
+                                     zorder=2))
     span = end - start
     length = np.hypot(span[:, 0], span[:, 1])
     shown = length > 0
