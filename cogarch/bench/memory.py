@@ -90,7 +90,7 @@ def memory_benchmark(cycles: int = 1_000_000, seed: int = 0) -> dict[str, Any]:
         "motor_nodes": summary.motor_nodes,
         "run_s": round(sampler.ended_at - started, 1),
         "outputs_s": round(done - sampler.ended_at, 2),
-        "wall_s": round(done - started, 1),
+        "wall_s": round(done - started, 2),
         "rss_kind": "max RSS so far (getrusage ru_maxrss)",
         "early_cycle": early["cycle"],
         "rss_mb_100k": early["max_rss_mb"],
