@@ -1,0 +1,44 @@
+"""``cogarch sweep``: check the sweep file, run it on a cluster, write the results and the plot."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from cogarch.experiments.design import load_sweep
+from cogarch.experiments.sweep import dask_client, run_sweep
+
+__all__ = ["sweep_command"]
+
+EXIT_INTERRUPTED = 130
+
+
+def sweep_command(
+    sweep_file: Path, out: Path, scheduler: str | None, workers: int | None, as_json: bool
+) -> None:
+    """Validate every point, run what ``out/results.csv`` lacks, draw ``out/sensitivity.png``."""
+    sweep = load_sweep(sweep_file)  # refuses a bad point before any cluster starts
+    runs = len(sweep.points) * len(sweep.seeds)
+    click.echo(f"{sweep.source}: {len(sweep.points)} points x {len(sweep.seeds)} seeds = "
+               f"{runs} runs ({sweep.design} design)", err=True)
+    try:
+        with dask_client(scheduler, workers) as (client, address):
+            click.echo(f"scheduler: {address}", err=True)
+            report = run_sweep(sweep, out, client, address, sys.stderr)
+    except KeyboardInterrupt:
+        click.echo(f"interrupted: the runs that finished are in {out / 'results.csv'}", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    from cogarch.viz.sensitivity import plot_sensitivity
+
+    plot_sensitivity(report.runs, sweep.keys, out / "sensitivity.png", sweep.log_keys,
+                     f"{sweep.source}: {len(sweep.points)} points x {len(sweep.seeds)} seeds, "
+                     "median and range over seeds")
+    failed = sum(r["status"] != "ok" for r in report.runs)
+    if as_json:
+        click.echo(json.dumps({"scheduler": report.scheduler, "runs": report.runs}, indent=2))
+    else:
+        click.echo(f"{len(report.runs)} runs ({report.ran} run now, {report.skipped} done before, "
+                   f"{failed} failed): {out / 'results.csv'}, {out / 'sensitivity.png'}")
