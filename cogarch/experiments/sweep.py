@@ -82,7 +82,7 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[tuple[An
     if scheduler is None:
         n = workers or os.cpu_count() or 1
         with LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
             silence_logs=logging.ERROR,
         ) as cluster, Client(cluster) as client:
             yield client, str(cluster.scheduler_address)

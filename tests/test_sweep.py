@@ -1,0 +1,251 @@
+"""``cogarch sweep``: its designs checked before anything runs, runs on Dask, results kept."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+import cogarch.experiments.sweep as sweep_module
+from cogarch.bench.learning import figures, run_controller
+from cogarch.cli import cli
+from cogarch.errors import ConfigError, NonFiniteError
+from cogarch.experiments.design import load_sweep
+from cogarch.experiments.sweep import run_sweep
+from cogarch.session import prepare_config
+
+BIN = Path(sys.executable).parent
+HEAD = """[sweep]
+body = "kinematic"
+iterations = 3
+seeds = [0, 1]
+set = ["run.max_cycles=20000"]
+"""
+SMALL = HEAD + '[sweep.grid]\n"levels.motor.exploration.radius_max" = [0.6, 1.2]\n'
+
+
+def _file(tmp_path: Path, text: str, name: str = "sweep.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+# --- the design, by hand ---------------------------------------------------------------------
+
+def test_a_grid_is_every_combination(tmp_path):
+    sweep = load_sweep(_file(tmp_path, HEAD + """[sweep.grid]
+"levels.motor.fac" = [5.0, 10.0, 14.0]
+"levels.sensor.sectors" = [4, 8]
+"""))
+    got = [(p.values["levels.motor.fac"], p.values["levels.sensor.sectors"]) for p in sweep.points]
+    assert got == [(5.0, 4), (5.0, 8), (10.0, 4), (10.0, 8), (14.0, 4), (14.0, 8)]
+    assert sweep.seeds == (0, 1) and sweep.iterations == 3
+    assert sweep.configs[3].motor.motor.fac == 10.0 and sweep.configs[3].sensor.sectors == 8
+
+
+def test_one_at_a_time_varies_each_key_alone(tmp_path):
+    sweep = load_sweep(_file(tmp_path, HEAD + """[sweep.one_at_a_time]
+"levels.motor.fac" = [5.0, 14.0]
+"levels.sensor.hysteresis" = [0.1]
+"""))
+    assert [p.values for p in sweep.points] == [
+        {"levels.motor.fac": 5.0}, {"levels.motor.fac": 14.0}, {"levels.sensor.hysteresis": 0.1}
+    ]
+    assert sweep.configs[2].motor.motor.fac == 10.0  # the agent file's value where a point is silent
+
+
+RANDOM = HEAD + """[sweep.random]
+n = 400
+seed = SEED
+"levels.motor.gradient.need" = { lo = 1e-6, hi = 1e-2, log = true }
+"levels.motor.exploration.radius_max" = { lo = 0.3, hi = 1.5 }
+"levels.sensor.sectors" = { lo = 2, hi = 9 }
+"""
+
+
+def test_random_draws_are_seeded_within_bounds_and_log_uniform_where_asked(tmp_path):
+    first = load_sweep(_file(tmp_path, RANDOM.replace("SEED", "3"), "a.toml")).points
+    again = load_sweep(_file(tmp_path, RANDOM.replace("SEED", "3"), "b.toml")).points
+    other = load_sweep(_file(tmp_path, RANDOM.replace("SEED", "4"), "c.toml")).points
+    assert first == again and first != other and len(first) == 400
+    need = sorted(p.values["levels.motor.gradient.need"] for p in first)
+    radius = sorted(p.values["levels.motor.exploration.radius_max"] for p in first)
+    sectors = {p.values["levels.sensor.sectors"] for p in first}
+    assert 1e-6 <= need[0] and need[-1] <= 1e-2 and 0.3 <= radius[0] and radius[-1] <= 1.5
+    assert sectors == set(range(2, 10))  # integer bounds draw integers, both ends included
+    # log-uniform over 4 decades: each decade holds about a quarter (uniform: 90 % in the last)
+    decades = [sum(10.0**d <= x < 10.0 ** (d + 1) for x in need) for d in range(-6, -2)]
+    assert all(70 <= n <= 130 for n in decades), decades
+    # uniform: the median near the middle of the range
+    assert abs(radius[200] - 0.9) < 0.1
+
+
+@pytest.mark.parametrize(("table", "named"), [
+    ('[sweep.grid]\n"levels.motor.nope" = [1.0]\n', "levels.motor.nope: unknown parameter"),
+    ('[sweep.grid]\n"levels.motor.edges.thresh" = [0.01, 0.9]\n',
+     "levels.motor.edges.thresh: must be <= 0.5"),
+    ('[sweep.one_at_a_time]\n"levels.sensor.sectors" = [8, 2.5]\n',
+     "levels.sensor.sectors: must be an integer"),
+    # the range's far end is out of bounds though the one point drawn may not be
+    ('[sweep.random]\nn = 1\n"levels.motor.edges.thresh" = { lo = 0.01, hi = 0.7 }\n',
+     "sweep.random.levels.motor.edges.thresh.hi: levels.motor.edges.thresh: must be <= 0.5"),
+    ('[sweep.random]\nn = 2\n"levels.motor.fac" = { lo = 5.0, hi = 1.0 }\n',
+     "sweep.random.levels.motor.fac: lo and hi must be finite numbers with lo < hi"),
+    ('[sweep.random]\nn = 2\n"levels.motor.gradient.need" = { lo = 0.0, hi = 1.0, log = true }\n',
+     "sweep.random.levels.motor.gradient.need: log = true needs lo > 0"),
+    ('[sweep.random]\nn = 2\n"levels.motor.fac" = { lo = 1.0, hi = 5.0, step = 1 }\n',
+     "sweep.random.levels.motor.fac: must be { lo = ..., hi = ... [, log = true] }"),
+    ('[sweep.grid]\n"levels.motor.fac" = [5.0]\n[sweep.random]\nn = 1\n',
+     "needs exactly one design table"),
+])
+def test_a_bad_point_is_refused_in_one_line_naming_the_key(tmp_path, table, named):
+    with pytest.raises(ConfigError) as err:
+        load_sweep(_file(tmp_path, HEAD + table))
+    assert named in str(err.value) and "\n" not in str(err.value)
+
+
+def test_the_cli_refuses_a_bad_sweep_before_anything_runs(tmp_path):
+    out = tmp_path / "out"
+    path = _file(tmp_path, HEAD + '[sweep.grid]\n"levels.motor.fac" = [5.0, -1.0]\n')
+    result = CliRunner().invoke(cli, ["sweep", str(path), "--out", str(out)])
+    assert result.exit_code == 1
+    assert result.output.strip().splitlines() == [
+        f"Error: {path}: sweep.grid: levels.motor.fac: must be >= 0.0 (got -1.0)"
+    ]
+    assert not out.exists()  # no cluster started, nothing written
+
+
+def test_workers_with_a_scheduler_and_an_unreachable_scheduler_are_one_line_errors(tmp_path):
+    path = _file(tmp_path, SMALL)
+    out = str(tmp_path / "out")
+    both = CliRunner().invoke(cli, ["sweep", str(path), "--out", out, "--scheduler",
+                                    "tcp://127.0.0.1:1", "--workers", "2"])
+    assert both.exit_code == 1 and "Error: --workers: only for the local cluster" in both.output
+    bad = CliRunner().invoke(cli, ["sweep", str(path), "--out", out, "--scheduler", "nowhere://x"])
+    assert bad.exit_code == 1
+    assert bad.output.strip().splitlines()[-1].startswith(
+        "Error: --scheduler nowhere://x: cannot connect (")
+    assert not (tmp_path / "out" / "results.csv").exists()
+
+
+# --- running -----------------------------------------------------------------------------------
+
+def test_a_local_sweep_writes_the_benchmarks_figures_then_skips_what_is_done(tmp_path):
+    path, out = _file(tmp_path, SMALL), tmp_path / "out"
+    result = CliRunner().invoke(cli, ["sweep", str(path), "--out", str(out), "--workers", "2",
+                                      "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert report["scheduler"].startswith("tcp://127.0.0.1:")
+    runs = report["runs"]
+    assert [(r["levels.motor.exploration.radius_max"], r["seed"]) for r in runs] == [
+        (0.6, 0), (0.6, 1), (1.2, 0), (1.2, 1)]
+    assert {r["status"] for r in runs} == {"ok"} and all(r["worker"] for r in runs)
+    # the figures are those of `bench learning` for the same point and seed, run here
+    config = prepare_config(None, body="kinematic", overrides=[
+        "run.max_cycles=20000", "levels.motor.exploration.radius_max=1.2"])
+    expected = figures([run_controller("agent", config, 1, 3)], 3)
+    for key in ("first10_median", "path_efficiency_last10", "total_efficiency",
+                "motor_nodes_median", "spike_ratio", "green_fraction_last10"):
+        assert runs[3][key] == expected[key], key
+    rows = _rows(out / "results.csv")
+    assert len(rows) == 4 and {r["status"] for r in rows} == {"ok"}
+    assert {"path_efficiency_last10", "total_efficiency", "learning_ratio", "worker",
+            "error", "levels.motor.exploration.radius_max"} <= set(rows[0])
+    assert (out / "sensitivity.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    before = (out / "results.csv").read_text()
+
+    again = CliRunner().invoke(cli, ["sweep", str(path), "--out", str(out), "--workers", "1"])
+    assert again.exit_code == 0, again.output
+    assert "4 runs (0 run now, 4 done before, 0 failed)" in again.output
+    assert (out / "results.csv").read_text() == before
+
+    path.write_text(SMALL.replace("seeds = [0, 1]", "seeds = [0, 1, 2]"))
+    more = CliRunner().invoke(cli, ["sweep", str(path), "--out", str(out), "--workers", "1"])
+    assert "6 runs (2 run now, 4 done before, 0 failed)" in more.output
+    assert (out / "results.csv").read_text().startswith(before)  # the old rows kept as they were
+
+
+def test_a_run_that_fails_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
+    from distributed import Client, LocalCluster
+
+    real = sweep_module.run_controller
+
+    def blow_up_seed_1(kind, config, seed, iterations, max_cycles=None):
+        if seed == 1:
+            raise NonFiniteError("body state: x is nan (the physics blew up)")
+        return real(kind, config, seed, iterations, max_cycles)
+
+    monkeypatch.setattr(sweep_module, "run_controller", blow_up_seed_1)  # workers are threads here
+    sweep = load_sweep(_file(tmp_path, SMALL))
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
+        report = run_sweep(sweep, tmp_path / "out", client, cluster.scheduler_address, None)
+    by_seed = {(r["levels.motor.exploration.radius_max"], r["seed"]): r for r in report.runs}
+    assert {k: r["status"] for k, r in by_seed.items()} == {
+        (0.6, 0): "ok", (0.6, 1): "failed", (1.2, 0): "ok", (1.2, 1): "failed"}
+    assert by_seed[0.6, 1]["error"] == "body state: x is nan (the physics blew up)"
+    assert by_seed[0.6, 1]["path_efficiency_last10"] is None
+    rows = _rows(tmp_path / "out" / "results.csv")
+    assert sorted(r["status"] for r in rows) == ["failed", "failed", "ok", "ok"]
+
+
+# --- a real cluster: `dask scheduler` and one `dask worker` as processes -----------------------
+
+@pytest.fixture
+def dask_cluster():
+    """A scheduler and one worker on 127.0.0.1; both are killed whatever the test does."""
+    procs: list[subprocess.Popen[str]] = []
+    try:
+        scheduler = subprocess.Popen(
+            [str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
+             "--no-dashboard"], stderr=subprocess.PIPE, text=True)
+        procs.append(scheduler)
+        address = None
+        assert scheduler.stderr is not None
+        for line in scheduler.stderr:
+            if m := re.search(r"Scheduler at:\s+(tcp://127\.0\.0\.1:\d+)", line):
+                address = m.group(1)
+                break
+        assert address, "dask scheduler printed no address"
+        worker = subprocess.Popen(
+            [str(BIN / "dask"), "worker", address, "--nworkers", "1", "--nthreads", "1",
+             "--no-dashboard", "--name", "the-real-worker"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        procs.append(worker)
+        yield address
+    finally:
+        for proc in reversed(procs):
+            proc.kill()
+            proc.wait(timeout=30)
+
+
+def test_a_sweep_runs_on_a_real_cluster_by_address(tmp_path, dask_cluster):
+    from distributed import Client
+
+    with Client(dask_cluster, timeout=30) as client:
+        client.wait_for_workers(1, timeout=60)
+        worker = next(iter(client.scheduler_info()["workers"]))
+    path, out = _file(tmp_path, SMALL), tmp_path / "out"
+    done = subprocess.run(
+        [str(BIN / "cogarch"), "sweep", str(path), "--out", str(out), "--scheduler", dask_cluster,
+         "--json"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    assert report["scheduler"] == dask_cluster
+    assert [r["status"] for r in report["runs"]] == ["ok"] * 4
+    assert {r["worker"] for r in report["runs"]} == {worker}  # the worker process, not a local one
+    assert all(math.isfinite(r["path_efficiency_last10"]) for r in report["runs"])
+    assert len(_rows(out / "results.csv")) == 4
