@@ -63,7 +63,7 @@ def test_one_at_a_time_varies_each_key_alone(tmp_path):
     assert [p.values for p in sweep.points] == [
         {"levels.motor.fac": 5.0}, {"levels.motor.fac": 14.0}, {"levels.sensor.hysteresis": 0.1}
     ]
-    assert sweep.configs[2].motor.motor.fac == 10.0  # the agent file's value where a point is silent
+    assert sweep.configs[2].motor.motor.fac == 10.0  # the file's value where a point is silent
 
 
 RANDOM = HEAD + """[sweep.random]
@@ -83,7 +83,7 @@ def test_random_draws_are_seeded_within_bounds_and_log_uniform_where_asked(tmp_p
     need = sorted(p.values["levels.motor.gradient.need"] for p in first)
     radius = sorted(p.values["levels.motor.exploration.radius_max"] for p in first)
     sectors = {p.values["levels.sensor.sectors"] for p in first}
-    assert 1e-6 <= need[0] and need[-1] <= 1e-2 and 0.3 <= radius[0] and radius[-1] <= 1.5
+    assert need[0] >= 1e-6 and need[-1] <= 1e-2 and radius[0] >= 0.3 and radius[-1] <= 1.5
     assert sectors == set(range(2, 10))  # integer bounds draw integers, both ends included
     # log-uniform over 4 decades: each decade holds about a quarter (uniform: 90 % in the last)
     decades = [sum(10.0**d <= x < 10.0 ** (d + 1) for x in need) for d in range(-6, -2)]

@@ -3,7 +3,7 @@
 Three designs: ``[sweep.grid]`` (every combination), ``[sweep.random]`` (``n`` points drawn
 uniformly or log-uniformly, seeded) and ``[sweep.one_at_a_time]`` (each parameter varied alone,
 the others at the agent file's values). Every point is loaded through
-:func:`cogarch.session.prepare_config`, exactly as ``cogarch run --set`` would, before anything runs.
+:func:`cogarch.session.prepare_config`, as ``cogarch run --set`` would, before anything runs.
 """
 
 from __future__ import annotations
@@ -117,7 +117,9 @@ def load_sweep(path: str | Path) -> Sweep:
         )
     fixed = table.get("set", [])
     if not isinstance(fixed, list) or not all(isinstance(s, str) for s in fixed):
-        raise ConfigError(f"{p}: sweep.set: must be a list of key=value strings (got {shown(fixed)})")
+        raise ConfigError(
+            f"{p}: sweep.set: must be a list of key=value strings (got {shown(fixed)})"
+        )
     present = [d for d in DESIGNS if d in table]
     if len(present) != 1:
         raise ConfigError(
@@ -225,7 +227,9 @@ def _check_range(key: str, r: Any, where: str) -> None:
         raise ConfigError(f"{at}: must be {{ lo = ..., hi = ... [, log = true] }} (got {shown(r)})")
     lo, hi, log = r["lo"], r["hi"], r.get("log", False)
     if not _is_number(lo) or not _is_number(hi) or not lo < hi:
-        raise ConfigError(f"{at}: lo and hi must be finite numbers with lo < hi (got {lo!r}, {hi!r})")
+        raise ConfigError(
+            f"{at}: lo and hi must be finite numbers with lo < hi (got {shown(lo)}, {shown(hi)})"
+        )
     if not isinstance(log, bool):
         raise ConfigError(f"{at}.log: must be true or false (got {shown(log)})")
     if log and lo <= 0:

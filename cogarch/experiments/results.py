@@ -97,6 +97,6 @@ class ResultsFile:
         return buf.getvalue()
 
     def select(self, runs: Iterable[str]) -> list[dict[str, Any]]:
-        """The rows of ``runs`` that exist, in that order, each with every column (None if unset)."""
+        """The rows of ``runs`` that exist, in order, each with every column (None if unset)."""
         cols = self.columns()
         return [{c: self.rows[r].get(c) for c in cols} for r in runs if r in self.rows]

@@ -88,7 +88,9 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[tuple[An
             yield client, str(cluster.scheduler_address)
         return
     if workers is not None:
-        raise SweepError("--workers: only for the local cluster; a cluster at --scheduler has its own")
+        raise SweepError(
+            "--workers: only for the local cluster; a cluster at --scheduler has its own"
+        )
     try:
         client = Client(scheduler, timeout=_CONNECT_TIMEOUT_S)
     except Exception as exc:  # an unreachable or malformed address: the user's input
