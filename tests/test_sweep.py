@@ -6,8 +6,10 @@ import csv
 import json
 import math
 import re
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -249,3 +251,43 @@ def test_a_sweep_runs_on_a_real_cluster_by_address(tmp_path, dask_cluster):
     assert {r["worker"] for r in report["runs"]} == {worker}  # the worker process, not a local one
     assert all(math.isfinite(r["path_efficiency_last10"]) for r in report["runs"])
     assert len(_rows(out / "results.csv")) == 4
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_path, signum):
+    import psutil
+
+    path = _file(tmp_path, SMALL.replace("seeds = [0, 1]", f"seeds = {list(range(40))}"))
+    out = tmp_path / "out"
+    proc = subprocess.Popen([str(BIN / "cogarch"), "sweep", str(path), "--out", str(out),
+                             "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        children: list[psutil.Process] = []
+        for _ in range(600):  # until the first rows are written (at most a minute)
+            children = children or psutil.Process(proc.pid).children(recursive=True)
+            written = (out / "results.csv").exists() and len(_rows(out / "results.csv")) >= 2
+            if written or proc.poll() is not None:
+                break
+            time.sleep(0.1)
+        assert children, "the local cluster started no worker process"
+        proc.send_signal(signum)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert "interrupted: the runs that finished are in" in err
+    rows = _rows(out / "results.csv")
+    assert 2 <= len(rows) < 80 and {r["status"] for r in rows} == {"ok"}
+    psutil.wait_procs(children, timeout=30)
+    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+
+
+def test_the_sensitivity_axis_is_logarithmic_for_values_spread_over_decades():
+    from cogarch.viz.sensitivity import _scale
+
+    assert _scale([0.2, 0.6, 2.0], log=False) == ("linear", 0.0)
+    assert _scale([0.2, 0.6, 2.0], log=True) == ("log", 0.2)
+    assert _scale([1e-5, 1e-3, 1e-2], log=False) == ("log", 1e-5)
+    assert _scale([0.0, 1e-6, 1e-2], log=False) == ("symlog", 1e-6)  # 0 has no place on a log axis
+    assert _scale([-1.0, 1.0, 100.0], log=False) == ("linear", 0.0)

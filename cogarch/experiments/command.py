@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import signal
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import click
@@ -25,7 +28,7 @@ def sweep_command(
     click.echo(f"{sweep.source}: {len(sweep.points)} points x {len(sweep.seeds)} seeds = "
                f"{runs} runs ({sweep.design} design)", err=True)
     try:
-        with dask_client(scheduler, workers) as (client, address):
+        with _interrupt_on_term(), dask_client(scheduler, workers) as (client, address):
             click.echo(f"scheduler: {address}", err=True)
             report = run_sweep(sweep, out, client, address, sys.stderr)
     except KeyboardInterrupt:
@@ -42,3 +45,18 @@ def sweep_command(
     else:
         click.echo(f"{len(report.runs)} runs ({report.ran} run now, {report.skipped} done before, "
                    f"{failed} failed): {out / 'results.csv'}, {out / 'sensitivity.png'}")
+
+
+@contextlib.contextmanager
+def _interrupt_on_term() -> Iterator[None]:
+    """SIGTERM and SIGHUP stop the sweep as Ctrl-C does, so the local cluster is torn down."""
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    old = {s: signal.signal(s, interrupt) for s in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)

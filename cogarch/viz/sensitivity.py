@@ -42,6 +42,7 @@ def plot_sensitivity(
     fig = Figure(figsize=(3.4 * cols, 2.7 * nrows + 0.5))
     for i, key in enumerate(numeric):
         ax = fig.add_subplot(nrows, cols, i + 1)
+        scale, zero = _scale([float(r[key]) for r in ok if _number(r.get(key))], key in log_keys)
         by_point: dict[tuple[Any, ...], list[Mapping[str, Any]]] = defaultdict(list)
         for r in ok:
             if _number(r.get(key)):
@@ -58,14 +59,16 @@ def plot_sensitivity(
                     hi.append(max(values) - m)
             if not xs:
                 continue
-            if key in log_keys:
+            if scale != "linear":
                 xs = [x * math.exp(shift * 4) for x in xs]
             else:
                 span = (max(xs) - min(xs)) or 1.0
                 xs = [x + shift * span for x in xs]
             ax.errorbar(xs, med, yerr=[lo, hi], fmt="o", ms=3, lw=0.7, capsize=0,
                         color=colour, alpha=0.8, label=label if i == 0 else None)
-        if key in log_keys:
+        if scale == "symlog":
+            ax.set_xscale("symlog", linthresh=zero)
+        elif scale == "log":
             ax.set_xscale("log")
         ax.set_ylim(0.0, 1.0)
         ax.set_title(key.removeprefix("levels."), fontsize=8)
@@ -77,3 +80,20 @@ def plot_sensitivity(
                  fontsize=9, x=0.02, ha="left")
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     _save(fig, path)
+
+
+_DECADES = 1.5
+"""Positive values spanning this many decades or more are drawn on a log axis."""
+
+
+def _scale(values: Sequence[float], log: bool) -> tuple[str, float]:
+    """``log`` for log-drawn or widely spread positive values; ``symlog`` if 0 is among them.
+
+    The second item is the linear span around 0 of a ``symlog`` axis: the least positive value.
+    """
+    positive = [v for v in values if v > 0]
+    if not positive or min(values) < 0:
+        return "linear", 0.0
+    if not log and math.log10(max(positive) / min(positive)) < _DECADES:
+        return "linear", 0.0
+    return ("symlog" if len(positive) < len(values) else "log"), min(positive)
