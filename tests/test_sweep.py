@@ -293,3 +293,4 @@ def test_the_sensitivity_axis_is_logarithmic_for_values_spread_over_decades():
     assert _scale([1e-5, 1e-3, 1e-2], log=False) == ("log", 1e-5)
     assert _scale([0.0, 1e-6, 1e-2], log=False) == ("symlog", 1e-6)  # 0 has no place on a log axis
     assert _scale([-1.0, 1.0, 100.0], log=False) == ("linear", 0.0)
+    assert _scale([1e-5, 1e-3, 1e-2], log=False, guess=False) == ("linear", 0.0)  # drawn linearly

@@ -36,7 +36,8 @@ def sweep_command(
         sys.exit(EXIT_INTERRUPTED)
     from cogarch.viz.sensitivity import plot_sensitivity
 
-    plot_sensitivity(report.runs, sweep.keys, out / "sensitivity.png", sweep.log_keys,
+    log_keys = sweep.log_keys if sweep.design == "random" else None  # listed values: guess
+    plot_sensitivity(report.runs, sweep.keys, out / "sensitivity.png", log_keys,
                      f"{sweep.source}: {len(sweep.points)} points x {len(sweep.seeds)} seeds, "
                      "median and range over seeds")
     failed = sum(r["status"] != "ok" for r in report.runs)

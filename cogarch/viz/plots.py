@@ -19,13 +19,14 @@ from matplotlib.figure import Figure
 from cogarch.bench.learning import THESIS_TABLE3
 from cogarch.session import write_atomic
 
-__all__ = ["plot_curve", "plot_learning_report", "plot_maps"]
+__all__ = ["plot_curve", "plot_learning_report", "plot_maps", "save_png"]
 
 
-def _save(fig: Figure, path: Path) -> None:
+def save_png(fig: Figure, path: Path, dpi: int = 110) -> None:
+    """Render ``fig`` on the Agg canvas and write it to ``path`` as a PNG, atomically."""
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=dpi)
     write_atomic(Path(path), buf.getvalue())
 
 
@@ -55,7 +56,7 @@ def plot_curve(runs: Sequence[tuple[int, Sequence[int]]], path: Path, title: str
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=7, ncol=2, loc="upper right")
     fig.tight_layout()
-    _save(fig, path)
+    save_png(fig, path)
 
 
 def plot_learning_report(report: Mapping[str, Any], path: Path) -> None:
@@ -97,4 +98,4 @@ def plot_maps(levels: Sequence[Any], path: Path) -> None:
         ax.set_title(f"{level.map.name}: {len(ids)} nodes, "
                      f"{level.map.graph.number_of_edges()} edges", fontsize=9)
     fig.tight_layout()
-    _save(fig, path)
+    save_png(fig, path)

@@ -14,8 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
-from cogarch.viz.plots import _save
+from cogarch.viz.plots import save_png
 
 __all__ = ["FIGURES", "plot_sensitivity"]
 
@@ -31,18 +32,24 @@ def plot_sensitivity(
     rows: Sequence[Mapping[str, Any]],
     keys: Sequence[str],
     path: Path,
-    log_keys: Collection[str] = (),
+    log_keys: Collection[str] | None = None,
     title: str = "",
 ) -> None:
-    """Draw every numeric key of ``keys`` against the two efficiencies of the ok ``rows``."""
+    """Draw every numeric key of ``keys`` against the two efficiencies of the ok ``rows``.
+
+    ``log_keys`` are the keys to draw on a log axis; ``None``: those whose values spread
+    over decades (a listed design, whose spacing the file does not name).
+    """
     ok = [r for r in rows if r.get("status") == "ok"]
     numeric = [k for k in keys if any(_number(r.get(k)) for r in ok)] or list(keys[:1])
     cols = min(4, max(1, len(numeric)))
     nrows = math.ceil(len(numeric) / cols) or 1
-    fig = Figure(figsize=(3.4 * cols, 2.7 * nrows + 0.5))
+    fig = Figure(figsize=(3.0 * cols, 2.3 * nrows + 0.4))
     for i, key in enumerate(numeric):
         ax = fig.add_subplot(nrows, cols, i + 1)
-        scale, zero = _scale([float(r[key]) for r in ok if _number(r.get(key))], key in log_keys)
+        values = [float(r[key]) for r in ok if _number(r.get(key))]
+        scale, zero = _scale(values, log_keys is not None and key in log_keys,
+                             guess=log_keys is None)
         by_point: dict[tuple[Any, ...], list[Mapping[str, Any]]] = defaultdict(list)
         for r in ok:
             if _number(r.get(key)):
@@ -65,11 +72,12 @@ def plot_sensitivity(
                 span = (max(xs) - min(xs)) or 1.0
                 xs = [x + shift * span for x in xs]
             ax.errorbar(xs, med, yerr=[lo, hi], fmt="o", ms=3, lw=0.7, capsize=0,
-                        color=colour, alpha=0.8, label=label if i == 0 else None)
+                        color=colour, label=label if i == 0 else None)
         if scale == "symlog":
             ax.set_xscale("symlog", linthresh=zero)
         elif scale == "log":
             ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_ylim(0.0, 1.0)
         ax.set_title(key.removeprefix("levels."), fontsize=8)
         ax.tick_params(labelsize=7)
@@ -79,21 +87,22 @@ def plot_sensitivity(
     fig.suptitle(title or "sensitivity: median over seeds, bar from lowest to highest seed",
                  fontsize=9, x=0.02, ha="left")
     fig.tight_layout(rect=(0, 0, 1, 0.96))
-    _save(fig, path)
+    save_png(fig, path, dpi=90)
 
 
 _DECADES = 1.5
 """Positive values spanning this many decades or more are drawn on a log axis."""
 
 
-def _scale(values: Sequence[float], log: bool) -> tuple[str, float]:
-    """``log`` for log-drawn or widely spread positive values; ``symlog`` if 0 is among them.
+def _scale(values: Sequence[float], log: bool, guess: bool = True) -> tuple[str, float]:
+    """``log`` for log-drawn (or, with ``guess``, widely spread) positive values; ``symlog``
+    if 0 is among them.
 
     The second item is the linear span around 0 of a ``symlog`` axis: the least positive value.
     """
     positive = [v for v in values if v > 0]
     if not positive or min(values) < 0:
         return "linear", 0.0
-    if not log and math.log10(max(positive) / min(positive)) < _DECADES:
+    if not log and (not guess or math.log10(max(positive) / min(positive)) < _DECADES):
         return "linear", 0.0
     return ("symlog" if len(positive) < len(values) else "log"), min(positive)
