@@ -20,6 +20,7 @@ from cogarch.bench.learning import figures, run_controller
 from cogarch.cli import cli
 from cogarch.errors import ConfigError, NonFiniteError
 from cogarch.experiments.design import load_sweep
+from cogarch.experiments.results import ResultsFile
 from cogarch.experiments.sweep import run_sweep
 from cogarch.session import prepare_config
 
@@ -142,6 +143,18 @@ def test_workers_with_a_scheduler_and_an_unreachable_scheduler_are_one_line_erro
     assert not (tmp_path / "out" / "results.csv").exists()
 
 
+def test_a_results_file_that_is_not_a_sweeps_is_refused_before_a_cluster_starts(tmp_path):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "results.csv").write_text("iteration,cycles\n1,200\n")
+    result = CliRunner().invoke(cli, ["sweep", str(_file(tmp_path, SMALL)), "--out",
+                                      str(tmp_path / "out")])
+    assert result.exit_code == 1
+    assert result.output.strip().splitlines()[-1] == (
+        f"Error: {tmp_path / 'out' / 'results.csv'}: not a sweep's results.csv (no 'run' column)")
+    assert "scheduler:" not in result.output
+    assert (tmp_path / "out" / "results.csv").read_text() == "iteration,cycles\n1,200\n"
+
+
 # --- running -----------------------------------------------------------------------------------
 
 def test_a_local_sweep_writes_the_benchmarks_figures_then_skips_what_is_done(tmp_path):
@@ -194,7 +207,8 @@ def test_a_run_that_fails_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatc
     sweep = load_sweep(_file(tmp_path, SMALL))
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                       dashboard_address=":0") as cluster, Client(cluster) as client:
-        report = run_sweep(sweep, tmp_path / "out", client, cluster.scheduler_address, None)
+        results = ResultsFile(tmp_path / "out" / "results.csv", sweep.keys)
+        report = run_sweep(sweep, results, client, cluster.scheduler_address, None)
     by_seed = {(r["levels.motor.exploration.radius_max"], r["seed"]): r for r in report.runs}
     assert {k: r["status"] for k, r in by_seed.items()} == {
         (0.6, 0): "ok", (0.6, 1): "failed", (1.2, 0): "ok", (1.2, 1): "failed"}

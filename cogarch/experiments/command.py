@@ -12,6 +12,7 @@ from pathlib import Path
 import click
 
 from cogarch.experiments.design import load_sweep
+from cogarch.experiments.results import ResultsFile
 from cogarch.experiments.sweep import dask_client, run_sweep
 
 __all__ = ["sweep_command"]
@@ -24,13 +25,14 @@ def sweep_command(
 ) -> None:
     """Validate every point, run what ``out/results.csv`` lacks, draw ``out/sensitivity.png``."""
     sweep = load_sweep(sweep_file)  # refuses a bad point before any cluster starts
+    results = ResultsFile(out / "results.csv", sweep.keys)  # and a results.csv that is not one
     runs = len(sweep.points) * len(sweep.seeds)
     click.echo(f"{sweep.source}: {len(sweep.points)} points x {len(sweep.seeds)} seeds = "
                f"{runs} runs ({sweep.design} design)", err=True)
     try:
         with _interrupt_on_term(), dask_client(scheduler, workers) as (client, address):
             click.echo(f"scheduler: {address}", err=True)
-            report = run_sweep(sweep, out, client, address, sys.stderr)
+            report = run_sweep(sweep, results, client, address, sys.stderr)
     except KeyboardInterrupt:
         click.echo(f"interrupted: the runs that finished are in {out / 'results.csv'}", err=True)
         sys.exit(EXIT_INTERRUPTED)

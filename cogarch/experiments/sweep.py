@@ -15,7 +15,6 @@ import sys
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, TextIO
 
 from cogarch.bench.learning import figures, run_controller
@@ -101,15 +100,18 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[tuple[An
 
 
 def run_sweep(
-    sweep: Sweep, out: Path, client: Any, scheduler: str, progress: TextIO | None = sys.stderr
+    sweep: Sweep,
+    results: ResultsFile,
+    client: Any,
+    scheduler: str,
+    progress: TextIO | None = sys.stderr,
 ) -> SweepReport:
-    """Run every point x seed of ``sweep`` not yet in ``out/results.csv`` on ``client``.
+    """Run every point x seed of ``sweep`` not yet in ``results`` on ``client``.
 
     Each finished run is written at once; Ctrl-C cancels what is left and keeps the rows.
     """
     from distributed import as_completed
 
-    results = ResultsFile(out / "results.csv", sweep.keys)
     plan, todo = [], {}
     for point, config in zip(sweep.points, sweep.configs, strict=True):
         for seed in sweep.seeds:
