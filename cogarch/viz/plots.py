@@ -21,13 +21,14 @@ from matplotlib.figure import Figure
 from cogarch.bench.learning import THESIS_TABLE3
 from cogarch.session import write_atomic
 
-__all__ = ["map_figure", "plot_curve", "plot_learning_report", "plot_maps"]
+__all__ = ["map_figure", "plot_curve", "plot_learning_report", "plot_maps", "save_png"]
 
 
-def _save(fig: Figure, path: Path) -> None:
+def save_png(fig: Figure, path: Path, dpi: int = 110) -> None:
+    """Render ``fig`` on the Agg canvas and write it to ``path`` as a PNG, atomically."""
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=dpi)
     write_atomic(Path(path), buf.getvalue())
 
 
@@ -57,7 +58,7 @@ def plot_curve(runs: Sequence[tuple[int, Sequence[int]]], path: Path, title: str
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=7, ncol=2, loc="upper right")
     fig.tight_layout()
-    _save(fig, path)
+    save_png(fig, path)
 
 
 def plot_learning_report(report: Mapping[str, Any], path: Path) -> None:
@@ -69,7 +70,7 @@ def plot_learning_report(report: Mapping[str, Any], path: Path) -> None:
 
 def plot_maps(levels: Sequence[Any], path: Path) -> None:
     """Each motor map as the thesis drew it, to ``path`` (see ``map_figure``)."""
-    _save(map_figure(levels), path)
+    save_png(map_figure(levels), path)
 
 
 def map_figure(levels: Sequence[Any]) -> Figure:
