@@ -141,7 +141,7 @@ def test_describe_params_rows():
 
 # -- every parameter is bounded -------------------------------------------------------
 
-_BOUNDS_PENDING = {"ViewerParams", "ReplayParams"}
+_BOUNDS_PENDING = {"ReplayParams"}
 """Classes of cogarch/viz still lacking upper bounds: drop each once its module declares them."""
 
 _NOT_IN_AGENT_FILES = {"ViewerParams", "ReplayParams"}
@@ -372,3 +372,22 @@ def test_a_cross_field_conflict_names_its_key_once(cls, bad, fitting, path, mess
         assert str(info.value) == message
     fitted = cls.from_mapping(fitting, path)  # a pair that fits passes
     assert fitted.to_dict() == {**cls().to_dict(), **fitting}
+
+
+@pytest.mark.parametrize(
+    ("setting", "message"),
+    [
+        ("period=61", "viewer.period: must be <= 60.0 (got 61.0)"),
+        ("map_period=-1", "viewer.map_period: must be >= 0.0 (got -1.0)"),
+        ("check_every=0", "viewer.check_every: must be >= 1 (got 0)"),
+        ("trail_points=1000001", "viewer.trail_points: must be <= 1000000 (got 1000001)"),
+        ("max_cps=1e8", "viewer.max_cps: must be <= 10000000.0 (got 100000000.0)"),
+        ("timeout=601", "viewer.timeout: must be <= 600.0 (got 601.0)"),
+    ],
+)
+def test_a_viewer_setting_out_of_its_bounds_is_refused_naming_it(setting, message):
+    from cogarch.viz.live import viewer_params
+
+    with pytest.raises(ValidationError) as info:
+        viewer_params([setting])
+    assert str(info.value) == message

@@ -56,13 +56,20 @@ class ViewerParams(Params):
 
     prefix = "viewer"
 
-    period: float = param(0.05, lo=0.0, doc="least seconds between two publishes")
-    map_period: float = param(0.25, lo=0.0, doc="least seconds between two motor map publishes")
-    check_every: int = param(10, lo=1, doc="cycles between looks at the clock (and trail samples)")
-    trail_points: int = param(3000, lo=0, doc="trail points kept on screen (0: no trail)")
+    period: float = param(0.05, lo=0.0, hi=60.0,
+                          doc="least seconds between two publishes (sanity limit: a minute)")
+    map_period: float = param(0.25, lo=0.0, hi=600.0,
+                              doc="least seconds between two motor map publishes (limit: 10 min)")
+    check_every: int = param(10, lo=1, hi=1_000_000,
+                             doc="cycles between looks at the clock (and trail samples)")
+    trail_points: int = param(3000, lo=0, hi=1_000_000,
+                              doc="trail points kept on screen (0: no trail; limit: a million)")
     field_cells: int = param(48, lo=2, hi=400, doc="cells per side of the evaluation surface")
-    max_cps: float = param(0.0, lo=0.0, doc="slow the run to this many cycles/s (0: no limit)")
-    timeout: float = param(10.0, lo=0.1, doc="seconds to wait for the meshcat server to answer")
+    max_cps: float = param(0.0, lo=0.0, hi=1e7,
+                           doc="slow the run to this many cycles/s (0: no limit; above 1e7 "
+                           "nothing is slowed)")
+    timeout: float = param(10.0, lo=0.1, hi=600.0,
+                           doc="seconds to wait for the meshcat server to answer (limit: 10 min)")
 
 
 def viewer_params(overrides: Sequence[str] = ()) -> ViewerParams:
