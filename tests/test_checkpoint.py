@@ -18,15 +18,17 @@ from cogarch.errors import CheckpointError
 from cogarch.maps import PrototypeMap
 from cogarch.rundir import OutputError
 from cogarch.session import run_session
+from cogarch.viz.outputs import run_outputs
 
 FILES = ("manifest.json", *files.DATA_FILES)
 
 
 @pytest.fixture(scope="module")
 def finished(tmp_path_factory) -> Path:
-    """A 3-iteration kinematic run with its end-of-run checkpoint."""
+    """A 3-iteration kinematic run with its outputs and its end-of-run checkpoint."""
     out = tmp_path_factory.mktemp("ckpt") / "run"
-    run_session(None, body="kinematic", iterations=3, seed=0, out=out, progress=False)
+    run_session(None, body="kinematic", iterations=3, seed=0, out=out, progress=False,
+                outputs=run_outputs)
     return out
 
 
@@ -182,10 +184,10 @@ def test_a_missing_checkpoint_is_refused(tmp_path: Path):
     assert "no checkpoint there" in result.output
 
 
-def _state(cycle: int) -> tuple[dict, dict, dict]:
+def _state(cycle: int) -> tuple[dict, dict, dict, dict]:
     manifest = {"format": files.FORMAT_VERSION, "cycle": cycle, "random": {}, "runner": {},
                 "task": {}}
-    return manifest, {"x": cycle}, {"pose": np.zeros(4)}
+    return manifest, {"x": cycle}, {"pose": np.zeros(4)}, {}
 
 
 def test_a_failed_write_keeps_the_previous_checkpoint(tmp_path: Path, monkeypatch):

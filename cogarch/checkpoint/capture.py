@@ -1,8 +1,9 @@
 """A runner's whole state as a checkpoint, and back into a freshly built runner.
 
 Each part owns its state through ``state()`` and ``restore()`` (the random stream,
-the runner's loop, the task, the agent and its levels and maps, the body); this
-module only gathers them with the run's identity into a manifest.
+the runner's loop, the task, the agent and its levels and maps, the body, and each
+observer that has them, such as the replay's recorder); this module only gathers
+them with the run's identity into a manifest.
 """
 
 from __future__ import annotations
@@ -45,6 +46,19 @@ class Capturable(Protocol):
     def restore(self, f: Fields) -> None: ...
 
 
+def stateful_observers(runner: Runner) -> dict[str, Capturable]:
+    """The runner's observers that give their state, by class name (``#2``... if repeated)."""
+    found: dict[str, Capturable] = {}
+    for o in runner.observers:
+        if hasattr(o, "state") and hasattr(o, "restore"):
+            name, n = type(o).__name__, 1
+            while name in found:
+                n += 1
+                name = f"{type(o).__name__}#{n}"
+            found[name] = cast(Capturable, o)
+    return found
+
+
 def check_capturable(runner: Runner) -> None:
     """Refuse, before the run, a controller or body that cannot give its state."""
     for what, part in (("controller", runner.controller), ("body", runner.body)):
@@ -81,7 +95,8 @@ class Checkpointer:
             "task": runner.tasks.state(),
         }
         agent, body = cast(Capturable, runner.controller), cast(Capturable, runner.body)
-        files.write(self.folder, manifest, agent.state(), body.state())
+        observers = {name: o.state() for name, o in stateful_observers(runner).items()}
+        files.write(self.folder, manifest, agent.state(), body.state(), observers)
 
 
 def restore(runner: Runner, checkpoint: files.Checkpoint) -> None:
@@ -93,3 +108,7 @@ def restore(runner: Runner, checkpoint: files.Checkpoint) -> None:
     runner.restore(m.sub("runner"))
     cast(Capturable, runner.controller).restore(Fields(checkpoint.agent, "agent"))
     cast(Capturable, runner.body).restore(Fields(checkpoint.body, "body"))
+    saved = Fields(checkpoint.observers, "observers")
+    for name, o in stateful_observers(runner).items():
+        if name in saved.data:  # an observer the checkpoint lacks starts afresh
+            o.restore(saved.sub(name))

@@ -41,6 +41,17 @@ class Fields:
         """The table under ``key``."""
         return Fields(self._get(key), f"{self.where}.{key}")
 
+    def tables(self, key: str) -> list[Fields]:
+        """The list of tables under ``key``, each named by its index."""
+        value = self._get(key)
+        if not isinstance(value, list):
+            raise self._bad(key, "a list", value)
+        return [Fields(v, f"{self.where}.{key}[{i}]") for i, v in enumerate(value)]
+
+    def given(self, key: str) -> bool:
+        """Whether ``key`` holds a value other than null (it must be present)."""
+        return self._get(key) is not None
+
     def number(self, key: str) -> float:
         """A finite float (an int is accepted)."""
         value = self._get(key)
@@ -54,6 +65,10 @@ class Fields:
         if isinstance(value, bool) or not isinstance(value, int) or (lo is not None and value < lo):
             raise self._bad(key, "an integer" + (f" >= {lo}" if lo is not None else ""), value)
         return value
+
+    def optional_integer(self, key: str) -> int | None:
+        """An int, or None."""
+        return self.integer(key) if self.given(key) else None
 
     def flag(self, key: str) -> bool:
         """A bool."""
@@ -71,7 +86,7 @@ class Fields:
 
     def optional_text(self, key: str) -> str | None:
         """A string, or None."""
-        return None if self._get(key) is None else self.text(key)
+        return self.text(key) if self.given(key) else None
 
     def numbers(self, key: str, length: int | None = None) -> list[float]:
         """A list of finite floats, of ``length`` if given."""

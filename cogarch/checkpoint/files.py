@@ -2,8 +2,10 @@
 
 Files: ``manifest.json`` (format, versions, agent file, seed, random stream, runner,
 task, and the sha256 of the others), ``agent.json`` (the levels' state),
-``maps.json`` (every prototype map as networkx node-link data), ``arrays.npz`` (map
-vectors and the random stream's blocks) and ``body.npz`` (the body's state). Arrays
+``maps.json`` (every prototype map as networkx node-link data), ``observers.json``
+(the state of the observers that give one: the replay's recording), ``arrays.npz``
+(map vectors, the random stream's blocks, the replay's map copies and fields) and
+``body.npz`` (the body's state). Format 1 (before ``observers.json``) is still read. Arrays
 are referred to from the JSON files as ``{"$array": key}``, maps as ``{"$map": name}``.
 JSON is read with NaN and infinities refused and ``.npz`` with ``allow_pickle=False``:
 reading a checkpoint never runs code from it.
@@ -28,14 +30,20 @@ from cogarch.errors import CheckpointError
 from cogarch.rundir import OutputError
 
 __all__ = [
-    "FORMAT_VERSION", "DATA_FILES", "Checkpoint", "copy", "encode", "find", "read", "write",
+    "FORMAT_VERSION", "DATA_FILES", "Checkpoint", "copy", "data_files", "encode", "find", "read",
+    "write",
 ]
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 """Version of the checkpoint format this cogarch writes and the newest it reads."""
 
-DATA_FILES = ("agent.json", "maps.json", "arrays.npz", "body.npz")
+DATA_FILES = ("agent.json", "maps.json", "observers.json", "arrays.npz", "body.npz")
 """Every file of a checkpoint besides ``manifest.json``."""
+
+
+def data_files(version: int) -> tuple[str, ...]:
+    """The files besides ``manifest.json`` of a checkpoint of format ``version``."""
+    return DATA_FILES if version >= 2 else tuple(n for n in DATA_FILES if n != "observers.json")
 
 OLD = ".checkpoint.old"
 """Where the previous checkpoint waits while a new one is renamed into place."""
@@ -43,12 +51,16 @@ OLD = ".checkpoint.old"
 
 @dataclass(frozen=True)
 class Checkpoint:
-    """A checked checkpoint: the manifest and agent state with arrays and maps in place."""
+    """A checked checkpoint: the manifest, agent and observer state with arrays and maps in place.
+
+    ``observers`` is empty for a format 1 checkpoint (its observers start afresh).
+    """
 
     folder: Path
     manifest: dict[str, Any]
     agent: dict[str, Any]
     body: dict[str, np.ndarray]
+    observers: dict[str, Any]
 
 
 def encode(tree: Any, path: str, maps: dict[str, Any], arrays: dict[str, np.ndarray]) -> Any:
@@ -77,7 +89,8 @@ def _npz(arrays: dict[str, np.ndarray]) -> bytes:
     return buf.getvalue()
 
 
-def write(target: Path, manifest: dict[str, Any], agent: Any, body: dict[str, np.ndarray]) -> None:
+def write(target: Path, manifest: dict[str, Any], agent: Any, body: dict[str, np.ndarray],
+          observers: dict[str, Any]) -> None:
     """Write a checkpoint into ``target`` atomically; the previous one stays until it is whole.
 
     The files go into a temporary folder beside ``target``, each fsynced, then the old
@@ -88,6 +101,7 @@ def write(target: Path, manifest: dict[str, Any], agent: Any, body: dict[str, np
     arrays: dict[str, np.ndarray] = {}
     parts = {k: encode(manifest[k], k, maps, arrays) for k in ("random", "runner", "task")}
     files = {"agent.json": _json(encode(agent, "agent", maps, arrays))}
+    files["observers.json"] = _json(encode(observers, "observers", maps, arrays))
     files["maps.json"] = _json(maps)
     files["arrays.npz"] = _npz(arrays)
     files["body.npz"] = _npz(body)
@@ -247,11 +261,12 @@ def read(folder: Path) -> Checkpoint:
             f"({manifest.get('cogarch', 'unknown')})"
         )
     hashes = manifest.get("files")
-    if not isinstance(hashes, dict) or set(hashes) != set(DATA_FILES):
+    names = data_files(version)
+    if not isinstance(hashes, dict) or set(hashes) != set(names):
         listed = sorted(hashes) if isinstance(hashes, dict) else hashes
-        raise CheckpointError(f"checkpoint {path}: files lists {listed!r}, not {list(DATA_FILES)}")
+        raise CheckpointError(f"checkpoint {path}: files lists {listed!r}, not {list(names)}")
     data = {}
-    for name in DATA_FILES:
+    for name in names:
         try:
             data[name] = (folder / name).read_bytes()
         except OSError as exc:
@@ -268,6 +283,9 @@ def read(folder: Path) -> Checkpoint:
     body = _arrays(folder, "body.npz", data["body.npz"])
     maps = _text(folder, "maps.json", data["maps.json"])
     agent = _text(folder, "agent.json", data["agent.json"])
+    observers = _text(folder, "observers.json", data["observers.json"]) if version >= 2 else {}
+    if not isinstance(observers, dict):
+        raise CheckpointError(f"checkpoint {folder / 'observers.json'}: expected a JSON table")
     resolved_maps = {}
     if isinstance(maps, dict):
         resolved_maps = {n: _resolve(m, f"maps.{n}", {}, arrays) for n, m in maps.items()}
@@ -276,7 +294,8 @@ def read(folder: Path) -> Checkpoint:
         k: _resolve(v, k, resolved_maps, arrays) if k in ("random", "runner", "task") else v
         for k, v in manifest.items()
     }
-    return Checkpoint(folder, manifest, _resolve(agent, "agent", resolved_maps, arrays), body)
+    return Checkpoint(folder, manifest, _resolve(agent, "agent", resolved_maps, arrays), body,
+                      _resolve(observers, "observers", resolved_maps, arrays))
 
 
 def copy(source: Path, target: Path) -> None:
@@ -285,8 +304,8 @@ def copy(source: Path, target: Path) -> None:
     try:
         shutil.rmtree(tmp, ignore_errors=True)
         shutil.copytree(source, tmp)
-        for name in (*DATA_FILES, "manifest.json"):
-            with open(tmp / name, "rb+") as fh:
+        for path in sorted(tmp.iterdir()):
+            with open(path, "rb+") as fh:
                 os.fsync(fh.fileno())
         _fsync_dir(tmp)
         with contextlib.suppress(FileNotFoundError):

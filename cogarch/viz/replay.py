@@ -6,7 +6,8 @@ copies the active motor map every ``map_every`` cycles or when another map takes
 over. Samples never hold a map; the copies are kept apart, and a map's copies are
 halved (first and latest kept) when it has ``2 * map_frames`` of them or all copies
 hold more than ``map_entries`` nodes and edges, so what a run of any length keeps
-is bounded. At the end the samples are thinned to ``frames``, each
+is bounded. ``state()`` and ``restore()`` carry all of it through a checkpoint, so a
+resumed run's replay is a straight run's. At the end the samples are thinned to ``frames``, each
 shown with its map's latest copy, and turned into a meshcat animation in a page
 that plays from ``file://``; ``serve_replay`` serves it on localhost.
 """
@@ -27,7 +28,8 @@ from typing import Any
 import meshcat
 import numpy as np
 
-from cogarch.errors import CogarchError
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError, CogarchError
 from cogarch.observers import Observer
 from cogarch.params import Params, param
 from cogarch.viz.scene import ROOT, OfflineWindow, Placement, Scene, Snapshot, placement_matrix
@@ -71,12 +73,16 @@ class ReplayRecorder(Observer):
         self._left = 1
         self._next_map = 0
         self._map_motor: str | None = None
+        self._restored: dict[tuple[str, int], np.ndarray] | None = None  # fields, until on_start
 
     def on_start(self, runner: Any) -> None:
         contexts = getattr(getattr(runner.controller, "contexts", None), "contexts", None)
         shapes_of = getattr(runner.body, "visual_shapes", None)
         shapes = shapes_of() if shapes_of is not None else None
         self.scene = Scene(runner.arena, contexts, shapes, self.params.field_cells)
+        if self._restored is not None:  # a resumed run goes on with what was recorded
+            self.scene.fields, self._restored = self._restored, None
+            return
         self.samples, self.maps = [], {}
         self.every, self._entries = self.params.sample_every, {}
         self._left, self._next_map, self._map_motor = 1, 0, None
@@ -128,6 +134,42 @@ class ReplayRecorder(Observer):
         kept[:] = kept[::2] if len(kept) % 2 else [*kept[:-1:2], kept[-1]]
         self._entries[name] = sum(map(_size, kept))
 
+    def state(self) -> dict[str, Any]:
+        """Everything recorded so far, for a checkpoint: samples, map copies, fields, counters."""
+        assert self.scene is not None
+        return {
+            "every": self.every,
+            "left": self._left,
+            "next_map": self._next_map,
+            "map_motor": self._map_motor,
+            "samples": [_snapshot_state(s) for s in self.samples],
+            "maps": {name: [_snapshot_state(c) for c in kept] for name, kept in self.maps.items()},
+            "fields": [{"context": c, "points": n, "values": grid}
+                       for (c, n), grid in self.scene.fields.items()],
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Go on recording from a checkpoint's :meth:`state` (checked; applied at ``on_start``)."""
+        every = f.integer("every", 1)
+        left = f.integer("left", 1)
+        if left > every:
+            raise CheckpointError(f"checkpoint {f.where}.left: {left} is more than every {every}")
+        side = self.params.field_cells + 1
+        fields = {}
+        for g in f.tables("fields"):
+            fields[(g.text("context"), g.integer("points", 0))] = g.array("values", (side, side))
+        samples = [_snapshot_of(s, with_map=False) for s in f.tables("samples")]
+        m = f.sub("maps")
+        maps = {name: [_snapshot_of(c, with_map=True) for c in m.tables(name)] for name in m.data}
+        for where, kept in (("samples", samples), *((f"maps.{n}", k) for n, k in maps.items())):
+            cycles = [s.cycle for s in kept]
+            if cycles != sorted(cycles):
+                raise CheckpointError(f"checkpoint {f.where}.{where}: not in cycle order")
+        self.every, self._left = every, left
+        self._next_map, self._map_motor = f.integer("next_map", 0), f.optional_text("map_motor")
+        self.samples, self.maps, self._restored = samples, maps, fields
+        self._entries = {name: sum(map(_size, kept)) for name, kept in maps.items()}
+
     def html(self) -> str:
         """The replay page of what was recorded."""
         assert self.scene is not None
@@ -137,6 +179,61 @@ class ReplayRecorder(Observer):
 def _size(copy: Snapshot) -> int:
     """Nodes and edges a map copy holds."""
     return len(copy.nodes) + len(copy.edges)
+
+
+def _snapshot_state(snap: Snapshot) -> dict[str, Any]:
+    """A snapshot as JSON-able data, its map's nodes and edges as arrays."""
+    out: dict[str, Any] = {
+        "cycle": snap.cycle,
+        "pose": list(snap.pose),
+        "links": None if snap.links is None else {
+            name: {"position": list(p.position), "quaternion": list(p.quaternion),
+                   "scale": list(p.scale)}
+            for name, p in snap.links.items()
+        },
+        "context": snap.context,
+        "field": None if snap.field is None else {"context": snap.field[0],
+                                                  "points": snap.field[1]},
+        "sensor": snap.sensor,
+        "motor": snap.motor,
+        "active": snap.active,
+    }
+    if snap.has_map:
+        out["nodes"] = np.array(snap.nodes, dtype=float).reshape(-1, 3)
+        out["edges"] = np.array(snap.edges, dtype=float).reshape(-1, 3)
+    return out
+
+
+def _snapshot_of(f: Fields, with_map: bool) -> Snapshot:
+    """The snapshot :func:`_snapshot_state` gave, every field checked."""
+    links = None
+    if f.given("links"):
+        lf = f.sub("links")
+        links = {}
+        for name in lf.data:
+            p = lf.sub(name)
+            links[name] = Placement(tuple(p.numbers("position", 3)),
+                                    tuple(p.numbers("quaternion", 4)), tuple(p.numbers("scale", 3)))
+    field = None
+    if f.given("field"):
+        ff = f.sub("field")
+        field = (ff.text("context"), ff.integer("points", 0))
+    nodes: tuple[tuple[int, float, float], ...] = ()
+    edges: tuple[tuple[int, int, float], ...] = ()
+    if with_map:
+        n, e = f.array("nodes", (-1, 3)), f.array("edges", (-1, 3))
+        for key, ids in (("nodes", n[:, :1]), ("edges", e[:, :2])):
+            if not np.array_equal(ids, ids.round()):
+                raise CheckpointError(f"checkpoint {f.where}.{key}: node ids are not integers")
+        nodes = tuple((int(i), float(x), float(y)) for i, x, y in n)
+        edges = tuple((int(u), int(v), float(w)) for u, v, w in e)
+    return Snapshot(
+        cycle=f.integer("cycle", 0), pose=tuple(f.numbers("pose", 3)),  # type: ignore[arg-type]
+        links=links, context=f.optional_text("context"), field=field,
+        sensor=f.optional_integer("sensor"), motor=f.optional_text("motor"),
+        active=f.optional_integer("active"), nodes=nodes, edges=edges,
+        has_map=with_map,
+    )
 
 
 def _write_text(path: Path, text: str) -> None:
