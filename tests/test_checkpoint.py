@@ -178,6 +178,50 @@ def test_a_value_of_the_wrong_type_is_refused_by_name(run: Path):
     _refused(run, "agent.contexts.explore.firing", "expected an integer")
 
 
+def _replay_state(run: Path) -> tuple[Path, dict]:
+    path = run / "checkpoint" / "observers.json"
+    return path, json.loads(path.read_text())
+
+
+def test_a_replay_sample_of_the_wrong_shape_is_refused_by_name(run: Path):
+    path, observers = _replay_state(run)
+    observers["ReplayRecorder"]["samples"][3]["pose"] = [0.0, 1.0]
+    path.write_text(json.dumps(observers))
+    _rehash(run)
+    _refused(run, "observers.ReplayRecorder.samples[3].pose", "list of 3 finite numbers")
+
+
+def test_replay_samples_out_of_cycle_order_are_refused(run: Path):
+    path, observers = _replay_state(run)
+    samples = observers["ReplayRecorder"]["samples"]
+    samples[1], samples[2] = samples[2], samples[1]
+    path.write_text(json.dumps(observers))
+    _rehash(run)
+    _refused(run, "observers.ReplayRecorder.samples", "not in cycle order")
+
+
+def test_a_replay_field_of_the_wrong_shape_is_refused(run: Path):
+    path = run / "checkpoint" / "arrays.npz"
+    with np.load(path) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    key = next(k for k in arrays if k.startswith("observers/") and k.endswith("/values"))
+    arrays[key] = np.zeros((3, 3))
+    _npz(path, **arrays)
+    _rehash(run)
+    _refused(run, "observers.ReplayRecorder.fields[0].values", "shape (41, 41)")
+
+
+def test_a_replay_map_copy_with_fractional_node_ids_is_refused(run: Path):
+    path = run / "checkpoint" / "arrays.npz"
+    with np.load(path) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    key = next(k for k in arrays if k.startswith("observers/") and k.endswith("/nodes"))
+    arrays[key] = arrays[key] + np.array([0.5, 0.0, 0.0])
+    _npz(path, **arrays)
+    _rehash(run)
+    _refused(run, "nodes: node ids are not integers")
+
+
 def test_a_missing_checkpoint_is_refused(tmp_path: Path):
     result = CliRunner().invoke(cli, ["resume", str(tmp_path / "none")])
     assert result.exit_code == 1

@@ -17,11 +17,23 @@ from cogarch.checkpoint.resume import resume_session
 from cogarch.cli import cli
 from cogarch.observers import Observer
 from cogarch.session import run_session
+from cogarch.viz.outputs import run_outputs
+
+OUTPUTS = ("curve.csv", "replay.html", "curve.png", "map.png")
+"""The files of a run that a resume must write byte for byte as a straight run does."""
 
 
 def _run(out: Path, iterations: int, body: str = "kinematic", seed: int = 0, **kw):
     return run_session(None, body=body, iterations=iterations, seed=seed, out=out,
-                       progress=False, **kw)
+                       progress=False, outputs=run_outputs, **kw)
+
+
+def _resume(out: Path, **kw):
+    return resume_session(out, progress=False, outputs=run_outputs, **kw)
+
+
+def _differing(a: Path, b: Path) -> list[str]:
+    return [n for n in OUTPUTS if (a / n).read_bytes() != (b / n).read_bytes()]
 
 
 def _summary(out: Path) -> dict:
@@ -42,8 +54,8 @@ def test_five_then_resumed_to_ten_equals_ten_straight(straight: Path, tmp_path: 
     out = tmp_path / "run"
     _run(out, 5)
     assert len((out / "curve.csv").read_text().splitlines()) == 6
-    resume_session(out, iterations=10, progress=False)
-    assert (out / "curve.csv").read_bytes() == (straight / "curve.csv").read_bytes()
+    _resume(out, iterations=10)
+    assert _differing(out, straight) == []  # the replay covers all 10 iterations, as straight
     assert _summary(out) == _summary(straight)
     assert files.read(out / "checkpoint").manifest["iteration"] == 10
 
@@ -65,17 +77,17 @@ def test_a_run_stopped_mid_iteration_resumes_to_the_straight_run(straight: Path,
     assert not summary.completed
     manifest = files.read(out / "checkpoint").manifest
     assert manifest["cycle"] == 1234 and manifest["checkpoint_every"] == 250
-    resumed = resume_session(out, progress=False)
+    resumed = _resume(out)
     assert resumed.completed
-    assert (out / "curve.csv").read_bytes() == (straight / "curve.csv").read_bytes()
+    assert _differing(out, straight) == []
 
 
 def test_the_dart_body_resumes_bit_identically(tmp_path: Path):
     straight, out = tmp_path / "straight", tmp_path / "run"
     _run(straight, 10, body="dart")
     _run(out, 5, body="dart")
-    resume_session(out, iterations=10, progress=False)
-    assert (out / "curve.csv").read_bytes() == (straight / "curve.csv").read_bytes()
+    _resume(out, iterations=10)
+    assert _differing(out, straight) == []
 
 
 def test_a_run_killed_after_a_checkpoint_resumes_to_the_straight_run(tmp_path: Path):
@@ -101,7 +113,7 @@ def test_a_run_killed_after_a_checkpoint_resumes_to_the_straight_run(tmp_path: P
     assert refused.exit_code == 1 and "cogarch resume" in refused.output
     result = CliRunner().invoke(cli, ["resume", str(out), "--quiet"])
     assert result.exit_code == 0, result.output
-    assert (out / "curve.csv").read_bytes() == (straight / "curve.csv").read_bytes()
+    assert _differing(out, straight) == []
     assert not list(tmp_path.glob(".run.*"))  # the killed run's folder is gone once resumed
 
 
@@ -147,3 +159,18 @@ def test_resuming_with_the_fcl_detector_says_it_may_drift(tmp_path: Path):
     result = CliRunner().invoke(cli, ["resume", str(out), "--iterations", "2", "--quiet"])
     assert result.exit_code == 0, result.output
     assert "note: the FCL collision detector keeps contact state" in result.output
+
+
+def test_a_format_1_checkpoint_still_resumes_its_replay_restarting(tmp_path: Path):
+    straight, out = tmp_path / "straight", tmp_path / "run"
+    _run(straight, 3)
+    _run(out, 2)
+    ckpt = out / "checkpoint"
+    (ckpt / "observers.json").unlink()  # as cogarch wrote checkpoints before format 2
+    manifest = json.loads((ckpt / "manifest.json").read_text())
+    manifest["format"] = 1
+    del manifest["files"]["observers.json"]
+    (ckpt / "manifest.json").write_text(json.dumps(manifest))
+    assert _resume(out, iterations=3).completed
+    assert _differing(out, straight) == ["replay.html"]  # it covers only the cycles since
+    assert files.read(ckpt).manifest["format"] == files.FORMAT_VERSION
