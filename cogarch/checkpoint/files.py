@@ -79,8 +79,8 @@ def encode(tree: Any, path: str, maps: dict[str, Any], arrays: dict[str, np.ndar
     return tree
 
 
-def _json(data: Any) -> bytes:
-    return (json.dumps(data, indent=1, allow_nan=False) + "\n").encode("utf-8")
+def _json(data: Any, indent: int | None = 1) -> bytes:
+    return (json.dumps(data, indent=indent, allow_nan=False) + "\n").encode("utf-8")
 
 
 def _npz(arrays: dict[str, np.ndarray]) -> bytes:
@@ -101,7 +101,8 @@ def write(target: Path, manifest: dict[str, Any], agent: Any, body: dict[str, np
     arrays: dict[str, np.ndarray] = {}
     parts = {k: encode(manifest[k], k, maps, arrays) for k in ("random", "runner", "task")}
     files = {"agent.json": _json(encode(agent, "agent", maps, arrays))}
-    files["observers.json"] = _json(encode(observers, "observers", maps, arrays))
+    # thousands of replay samples: compact, as indenting them would double the write time
+    files["observers.json"] = _json(encode(observers, "observers", maps, arrays), indent=None)
     files["maps.json"] = _json(maps)
     files["arrays.npz"] = _npz(arrays)
     files["body.npz"] = _npz(body)
