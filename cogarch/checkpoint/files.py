@@ -45,6 +45,7 @@ def data_files(version: int) -> tuple[str, ...]:
     """The files besides ``manifest.json`` of a checkpoint of format ``version``."""
     return DATA_FILES if version >= 2 else tuple(n for n in DATA_FILES if n != "observers.json")
 
+
 OLD = ".checkpoint.old"
 """Where the previous checkpoint waits while a new one is renamed into place."""
 
