@@ -141,9 +141,6 @@ def test_describe_params_rows():
 
 # -- every parameter is bounded -------------------------------------------------------
 
-_BOUNDS_PENDING = {"ReplayParams"}
-"""Classes of cogarch/viz still lacking upper bounds: drop each once its module declares them."""
-
 _NOT_IN_AGENT_FILES = {"ViewerParams", "ReplayParams"}
 """Classes set by --view-set or by code, not by an agent file: the viewer's tests check them."""
 
@@ -164,21 +161,13 @@ def _params_classes() -> list[type[Params]]:
     return sorted(found, key=lambda c: f"{c.__module__}.{c.__qualname__}")
 
 
-def _marked(cls: type[Params]) -> object:
-    """``cls`` as a pytest param; the viz classes are expected to fail until they get bounds."""
-    if cls.__name__ in _BOUNDS_PENDING:
-        mark = pytest.mark.xfail(strict=True, reason="bounds are listed for the viz owner")
-        return pytest.param(cls, marks=mark, id=cls.__name__)
-    return pytest.param(cls, id=cls.__name__)
-
-
 def test_the_walk_finds_the_known_parameter_classes():
     names = {c.__name__ for c in _params_classes()}
     assert {"RunParams", "MotorParams", "EdgeParams", "DartParams", "GWRParams"} <= names
     assert len(names) >= 15
 
 
-@pytest.mark.parametrize("cls", [_marked(c) for c in _params_classes()])
+@pytest.mark.parametrize("cls", _params_classes(), ids=lambda c: c.__name__)
 def test_every_parameter_declares_bounds_or_choices(cls: type[Params]):
     for row in describe_params(cls):
         where = f"{cls.__name__}.{row['name']}"
@@ -390,4 +379,21 @@ def test_a_viewer_setting_out_of_its_bounds_is_refused_naming_it(setting, messag
 
     with pytest.raises(ValidationError) as info:
         viewer_params([setting])
+    assert str(info.value) == message
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("frames", 100_001, "replay.frames: must be <= 100000 (got 100001)"),
+        ("map_frames", 1, "replay.map_frames: must be >= 2 (got 1)"),
+        ("trail_pieces", 10_001, "replay.trail_pieces: must be <= 10000 (got 10001)"),
+        ("map_entries", 0, "replay.map_entries: must be >= 1 (got 0)"),
+    ],
+)
+def test_a_replay_setting_out_of_its_bounds_is_refused_naming_it(field, value, message):
+    from cogarch.viz.replay import ReplayParams
+
+    with pytest.raises(ValidationError) as info:
+        ReplayParams.from_mapping({field: value})
     assert str(info.value) == message

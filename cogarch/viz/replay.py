@@ -43,17 +43,22 @@ class ReplayParams(Params):
 
     prefix = "replay"
 
-    sample_every: int = param(20, lo=1, doc="cycles between samples (doubles as the run grows)")
-    map_every: int = param(500, lo=1, doc="cycles between copies of the active motor map")
-    frames: int = param(3000, lo=2, doc="animation frames at most")
-    map_frames: int = param(400, lo=2, doc="motor map copies kept per map at most")
+    sample_every: int = param(20, lo=1, hi=1_000_000_000,
+                              doc="cycles between samples (doubles as the run grows)")
+    map_every: int = param(500, lo=1, hi=1_000_000_000,
+                           doc="cycles between copies of the active motor map")
+    frames: int = param(3000, lo=2, hi=100_000,
+                        doc="animation frames at most (sanity limit: about an hour at 30 fps)")
+    map_frames: int = param(400, lo=2, hi=10_000, doc="motor map copies kept per map at most")
     map_entries: int = param(
-        60_000, lo=1, doc="nodes + edges kept over all map copies (halved past it; each map "
-        "keeps at least 2 copies)",
+        60_000, lo=1, hi=10_000_000, doc="nodes + edges kept over all map copies (halved past "
+        "it; each map keeps at least 2 copies; sanity limit: ten million)",
     )
     fps: int = param(30, lo=1, hi=240, doc="frames per second of the replay")
-    trail_frames: int = param(300, lo=0, doc="frames a trail piece stays visible (0: no trail)")
-    trail_pieces: int = param(150, lo=1, doc="trail pieces at most (each one polyline)")
+    trail_frames: int = param(300, lo=0, hi=100_000,
+                              doc="frames a trail piece stays visible (0: no trail)")
+    trail_pieces: int = param(150, lo=1, hi=10_000,
+                              doc="trail pieces at most (each one polyline)")
     field_cells: int = param(40, lo=2, hi=400, doc="cells per side of the evaluation surface")
 
 
