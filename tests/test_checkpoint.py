@@ -46,7 +46,7 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
     return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
 
 
-def _refused(run: Path, *words: str) -> str:
+def _assert_refused(run: Path, *words: str) -> str:
     """Resume ``run``: exit 1, one line naming the fault, nothing changed, nothing left over."""
     before = _snapshot(run)
     result = CliRunner().invoke(cli, ["resume", str(run), "--iterations", "6", "--quiet"])
@@ -87,9 +87,9 @@ def test_each_damaged_file_is_refused(run: Path, name: str, damage: str):
          "random": np.random.default_rng(1).bytes(300)}[damage]
     )
     if name != "manifest.json":
-        _refused(run, name, "sha256 does not match")
+        _assert_refused(run, name, "sha256 does not match")
     else:
-        _refused(run, name, {"empty": "empty file", "truncated": "not valid JSON",
+        _assert_refused(run, name, {"empty": "empty file", "truncated": "not valid JSON",
                              "random": "not UTF-8"}[damage])
 
 
@@ -97,7 +97,7 @@ def test_each_damaged_file_is_refused(run: Path, name: str, damage: str):
 def test_random_bytes_with_a_matching_hash_are_refused_by_their_format(run: Path, name: str):
     (run / "checkpoint" / name).write_bytes(np.random.default_rng(2).bytes(300))
     _rehash(run)
-    _refused(run, name, "not an .npz" if name.endswith(".npz") else "not UTF-8")
+    _assert_refused(run, name, "not an .npz" if name.endswith(".npz") else "not UTF-8")
 
 
 def test_a_newer_format_version_is_refused(run: Path):
@@ -105,7 +105,7 @@ def test_a_newer_format_version_is_refused(run: Path):
     manifest = json.loads(path.read_text())
     manifest["format"] = files.FORMAT_VERSION + 1
     path.write_text(json.dumps(manifest))
-    _refused(run, f"format version {files.FORMAT_VERSION + 1} is newer")
+    _assert_refused(run, f"format version {files.FORMAT_VERSION + 1} is newer")
 
 
 def test_a_changed_byte_is_a_hash_mismatch(run: Path):
@@ -113,7 +113,7 @@ def test_a_changed_byte_is_a_hash_mismatch(run: Path):
     text = path.read_text()
     path.write_text(text.replace('"dim": 2', '"dim": 3', 1))
     assert path.read_text() != text
-    _refused(run, "maps.json", "sha256 does not match")
+    _assert_refused(run, "maps.json", "sha256 does not match")
 
 
 def test_a_map_array_of_the_wrong_shape_is_refused(run: Path):
@@ -124,14 +124,14 @@ def test_a_map_array_of_the_wrong_shape_is_refused(run: Path):
     arrays[key] = np.zeros((arrays[key].shape[0] + 1, arrays[key].shape[1]))
     _npz(path, **arrays)
     _rehash(run)
-    _refused(run, "shape", key.split("/")[1])
+    _assert_refused(run, "shape", key.split("/")[1])
 
 
 def test_a_body_array_of_the_wrong_shape_is_refused(run: Path):
     path = run / "checkpoint" / "body.npz"
     _npz(path, pose=np.zeros(3), actuated=np.zeros(2))
     _rehash(run)
-    _refused(run, "body.pose", "shape (4,)")
+    _assert_refused(run, "body.pose", "shape (4,)")
 
 
 def test_nan_in_json_is_refused(run: Path):
@@ -140,14 +140,14 @@ def test_nan_in_json_is_refused(run: Path):
     agent["prev_eval"] = float("nan")
     path.write_text(json.dumps(agent))  # json writes NaN unless told not to
     _rehash(run)
-    _refused(run, "agent.json", "NaN")
+    _assert_refused(run, "agent.json", "NaN")
 
 
 def test_nan_in_an_array_is_refused(run: Path):
     path = run / "checkpoint" / "body.npz"
     _npz(path, pose=np.array([0.0, np.nan, 0.0, 0.0]), actuated=np.zeros(2))
     _rehash(run)
-    _refused(run, "body.npz", "NaN")
+    _assert_refused(run, "body.npz", "NaN")
 
 
 class _Trap:
@@ -165,7 +165,7 @@ def test_a_pickled_object_in_an_npz_is_refused_and_never_run(run: Path, tmp_path
     path = run / "checkpoint" / "body.npz"
     np.savez(path, pose=np.array([_Trap()], dtype=object), actuated=np.zeros(2))
     _rehash(run)
-    _refused(run, "body.npz", "pickled")
+    _assert_refused(run, "body.npz", "pickled")
     assert not marker.exists()
 
 
@@ -175,7 +175,7 @@ def test_a_value_of_the_wrong_type_is_refused_by_name(run: Path):
     agent["contexts"]["explore"]["firing"] = "north"
     path.write_text(json.dumps(agent))
     _rehash(run)
-    _refused(run, "agent.contexts.explore.firing", "expected an integer")
+    _assert_refused(run, "agent.contexts.explore.firing", "expected an integer")
 
 
 def _replay_state(run: Path) -> tuple[Path, dict]:
@@ -188,7 +188,7 @@ def test_a_replay_sample_of_the_wrong_shape_is_refused_by_name(run: Path):
     observers["ReplayRecorder"]["samples"][3]["pose"] = [0.0, 1.0]
     path.write_text(json.dumps(observers))
     _rehash(run)
-    _refused(run, "observers.ReplayRecorder.samples[3].pose", "list of 3 finite numbers")
+    _assert_refused(run, "observers.ReplayRecorder.samples[3].pose", "list of 3 finite numbers")
 
 
 def test_replay_samples_out_of_cycle_order_are_refused(run: Path):
@@ -197,7 +197,7 @@ def test_replay_samples_out_of_cycle_order_are_refused(run: Path):
     samples[1], samples[2] = samples[2], samples[1]
     path.write_text(json.dumps(observers))
     _rehash(run)
-    _refused(run, "observers.ReplayRecorder.samples", "not in cycle order")
+    _assert_refused(run, "observers.ReplayRecorder.samples", "not in cycle order")
 
 
 def test_a_replay_field_of_the_wrong_shape_is_refused(run: Path):
@@ -208,7 +208,7 @@ def test_a_replay_field_of_the_wrong_shape_is_refused(run: Path):
     arrays[key] = np.zeros((3, 3))
     _npz(path, **arrays)
     _rehash(run)
-    _refused(run, "observers.ReplayRecorder.fields[0].values", "shape (41, 41)")
+    _assert_refused(run, "observers.ReplayRecorder.fields[0].values", "shape (41, 41)")
 
 
 def test_a_replay_map_copy_with_fractional_node_ids_is_refused(run: Path):
@@ -219,7 +219,7 @@ def test_a_replay_map_copy_with_fractional_node_ids_is_refused(run: Path):
     arrays[key] = arrays[key] + np.array([0.5, 0.0, 0.0])
     _npz(path, **arrays)
     _rehash(run)
-    _refused(run, "nodes: node ids are not integers")
+    _assert_refused(run, "nodes: node ids are not integers")
 
 
 def test_a_missing_checkpoint_is_refused(tmp_path: Path):
@@ -291,10 +291,10 @@ def test_a_runner_state_that_does_not_add_up_is_refused(run: Path):
     manifest = json.loads(path.read_text())
     manifest["runner"]["iteration_start"] += 1
     path.write_text(json.dumps(manifest))
-    _refused(run, "runner.iteration_start", "is not the cycles of its iterations")
+    _assert_refused(run, "runner.iteration_start", "is not the cycles of its iterations")
 
 
 def test_a_huge_integer_is_refused_without_a_traceback(run: Path):
     path = run / "checkpoint" / "manifest.json"
     path.write_text(path.read_text().replace('"cycle": ', '"cycle": ' + "9" * 5000, 1))
-    _refused(run, "manifest.json", "not valid JSON")
+    _assert_refused(run, "manifest.json", "not valid JSON")
