@@ -77,6 +77,19 @@ def _npz(path: Path, **arrays: np.ndarray) -> None:
     path.write_bytes(buf.getvalue())
 
 
+def _change_array(run: Path, pick, change) -> str:
+    """Replace the first array of arrays.npz whose key ``pick`` accepts by ``change(array)``,
+    rehash, and return the key."""
+    path = run / "checkpoint" / "arrays.npz"
+    with np.load(path) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    key = next(k for k in arrays if pick(k))
+    arrays[key] = change(arrays[key])
+    _npz(path, **arrays)
+    _rehash(run)
+    return key
+
+
 @pytest.mark.parametrize("damage", ["empty", "truncated", "random"])
 @pytest.mark.parametrize("name", FILES)
 def test_each_damaged_file_is_refused(run: Path, name: str, damage: str):
@@ -117,13 +130,8 @@ def test_a_changed_byte_is_a_hash_mismatch(run: Path):
 
 
 def test_a_map_array_of_the_wrong_shape_is_refused(run: Path):
-    path = run / "checkpoint" / "arrays.npz"
-    with np.load(path) as npz:
-        arrays = {k: npz[k] for k in npz.files}
-    key = next(k for k in arrays if k.endswith("/vectors"))
-    arrays[key] = np.zeros((arrays[key].shape[0] + 1, arrays[key].shape[1]))
-    _npz(path, **arrays)
-    _rehash(run)
+    key = _change_array(run, lambda k: k.endswith("/vectors"),
+                        lambda a: np.zeros((a.shape[0] + 1, a.shape[1])))
     _assert_refused(run, "shape", key.split("/")[1])
 
 
@@ -201,24 +209,14 @@ def test_replay_samples_out_of_cycle_order_are_refused(run: Path):
 
 
 def test_a_replay_field_of_the_wrong_shape_is_refused(run: Path):
-    path = run / "checkpoint" / "arrays.npz"
-    with np.load(path) as npz:
-        arrays = {k: npz[k] for k in npz.files}
-    key = next(k for k in arrays if k.startswith("observers/") and k.endswith("/values"))
-    arrays[key] = np.zeros((3, 3))
-    _npz(path, **arrays)
-    _rehash(run)
+    _change_array(run, lambda k: k.startswith("observers/") and k.endswith("/values"),
+                  lambda a: np.zeros((3, 3)))
     _assert_refused(run, "observers.ReplayRecorder.fields[0].values", "shape (41, 41)")
 
 
 def test_a_replay_map_copy_with_fractional_node_ids_is_refused(run: Path):
-    path = run / "checkpoint" / "arrays.npz"
-    with np.load(path) as npz:
-        arrays = {k: npz[k] for k in npz.files}
-    key = next(k for k in arrays if k.startswith("observers/") and k.endswith("/nodes"))
-    arrays[key] = arrays[key] + np.array([0.5, 0.0, 0.0])
-    _npz(path, **arrays)
-    _rehash(run)
+    _change_array(run, lambda k: k.startswith("observers/") and k.endswith("/nodes"),
+                  lambda a: a + np.array([0.5, 0.0, 0.0]))
     _assert_refused(run, "nodes: node ids are not integers")
 
 
