@@ -3,25 +3,17 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError
 from cogarch.levels.context import Context, HandMadeContexts
 from cogarch.levels.motor import MotorLevel
+from cogarch.levels.signal import Feedback
+from cogarch.levels.snapshot import AgentView, Detail, FieldView, LevelView, map_view, wanted
 from cogarch.rng import RandomStream
 
 __all__ = ["Feedback", "Agent"]
-
-
-@dataclass(frozen=True)
-class Feedback:
-    """What the world tells the agent each cycle: the current task and any discrete evaluation."""
-
-    task: str
-    value: float = 0.0
-    ended: str | None = None  # the task that just ended and earned ``value``
 
 
 class Agent:
@@ -96,6 +88,35 @@ class Agent:
         self._motor = levels[motor] if motor is not None else None
         self._prev_eval = f.number("prev_eval")
         self._firing = f.integer("firing", -1)
+
+    def snapshot(self, detail: Detail = "all") -> AgentView:
+        """Plain data for viewers: the levels, their maps (content as ``detail`` asks)."""
+        ctx = self._context.name if self._context is not None else None
+        contexts = self.contexts.contexts.values()
+        fields = tuple(
+            FieldView(c.name, tuple(c.points), tuple(c.values), "extrapolated", len(c.points))
+            for c in contexts
+        )
+        space = "body" if self.contexts.params.prototypes == "bearing" else "world"
+        sensor_maps = tuple(
+            map_view(c.sensors, space, c.firing if c.name == ctx else None,
+                     wanted(detail, c.name == ctx))
+            for c in contexts
+        )
+        running = self._motor.map.name if self._motor is not None else None
+        motor_maps = tuple(
+            map_view(m.map, "motor", m.active, wanted(detail, m.map.name == running))
+            for m in self.motor_levels()
+        )
+        return AgentView(
+            levels=(
+                LevelView("context", "hand-made-contexts", context=ctx, fields=fields),
+                LevelView("sensor", "hand-made-sensor", sensor_maps,
+                          f"{ctx}.sensor" if ctx is not None else None),
+                LevelView("motor", "motor", motor_maps, running),
+            ),
+            context=ctx,
+        )
 
     @property
     def active_context(self) -> Context | None:

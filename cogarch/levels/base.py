@@ -1,0 +1,60 @@
+"""The Level protocol: one layer of the agent's stack, owning prototype maps and their rules."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+from cogarch.checkpoint.fields import Fields
+from cogarch.levels.signal import Signal
+from cogarch.levels.snapshot import Detail, LevelView
+from cogarch.rng import RandomStream
+
+__all__ = ["Level", "owners_of"]
+
+
+@runtime_checkable
+class Level(Protocol):
+    """A level of the stack, built from its ``[levels.<name>]`` table.
+
+    A level class is registered under ``cogarch.level`` and called as
+    ``cls(params, name=..., world=..., above=...)``: its parameter object (from the
+    table without ``kind``), its name in the stack, the run's world, and the levels
+    above it, top first. Each cycle ``step`` takes the signal from the level above
+    (the top level gets the percept and feedback only) and returns the signal for the
+    level below; the bottom level sets ``signal.motor``.
+
+    ``needs`` and ``gives`` name the :class:`~cogarch.levels.signal.Signal` fields it
+    reads and sets; the stack is refused when a need is not given above. ``role`` names
+    the level of the default agent (``context``, ``sensor`` or ``motor``) that this kind
+    can stand in for, which ``cogarch plugins`` uses to say how to select it.
+    """
+
+    name: str
+    role: ClassVar[str]
+    needs: ClassVar[tuple[str, ...]]
+    gives: ClassVar[tuple[str, ...]]
+
+    def step(self, signal: Signal, rng: RandomStream) -> Signal:
+        """One cycle: read what the level above set, return what the level below needs."""
+        ...
+
+    def snapshot(self, detail: Detail = "all") -> LevelView:
+        """Plain data for viewers: maps (content as ``detail`` asks), what fired last cycle."""
+        ...
+
+    def state(self) -> dict[str, Any]:
+        """Everything the level carries from one cycle to the next, as JSON-able data."""
+        ...
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state`, read through checked ``f`` (a fresh level)."""
+        ...
+
+
+def owners_of(above: Sequence[object]) -> list[str]:
+    """The maps the level just above will ask for (its ``owners()``), if it says."""
+    if not above:
+        return []
+    owners = getattr(above[-1], "owners", None)
+    return list(owners()) if callable(owners) else []
