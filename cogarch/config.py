@@ -8,6 +8,7 @@ applied to the raw document before validation, so they are checked like the file
 from __future__ import annotations
 
 import copy
+import dataclasses
 import sys
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -17,11 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.errors import ConfigError, shown
-from cogarch.levels.context import ContextParams
-from cogarch.levels.motor import MotorSettings
 from cogarch.params import CYCLE_LIMIT, LENGTH_LIMIT, Params, param
 from cogarch.plugins import registry
-from cogarch.worlds.arena import Arena
+from cogarch.stack import LevelSpec, read_stack
+from cogarch.worlds.base import World
 
 __all__ = [
     "DEFAULT_SOURCE",
@@ -37,7 +37,6 @@ __all__ = [
 DEFAULT_SOURCE = "<embedded thesis default>"
 DEFAULT_WORLD = "arena"
 _TOP = {"run", "body", "world", "levels"}
-_LEVELS = {"sensor", "motor"}
 _TOO_LONG = f"an integer of more than {sys.get_int_max_str_digits()} digits"
 
 
@@ -69,12 +68,15 @@ class AgentConfig:
     run: RunParams
     body: str
     body_params: dict[str, Any]
-    world: Arena
-    sensor: ContextParams
-    motor: MotorSettings
+    world: World
+    levels: tuple[LevelSpec, ...]
     source: str = DEFAULT_SOURCE
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
     sensor_offset: float = 0.0
+
+    def frozen(self) -> AgentConfig:
+        """The same agent with optimisation off in every level that offers it (a baseline)."""
+        return dataclasses.replace(self, levels=tuple(spec.frozen() for spec in self.levels))
 
 
 def default_text() -> str:
@@ -146,9 +148,6 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
         if key not in _TOP:
             raise ConfigError(f"{key}: unknown section (known: {', '.join(sorted(_TOP))})")
     levels = _table(raw, "levels", "levels")
-    for key in levels:
-        if key not in _LEVELS:
-            raise ConfigError(f"levels.{key}: unknown level (known: {', '.join(sorted(_LEVELS))})")
     body = _table(raw, "body", "body")
     kind = body.pop("kind", "dart")
     if not isinstance(kind, str):
@@ -173,10 +172,7 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
         body=kind,
         body_params=_body_params(body, kind, world),
         world=world,
-        sensor=ContextParams.from_mapping(
-            _table(levels, "sensor", "levels.sensor"), "levels.sensor"
-        ),
-        motor=MotorSettings.from_mapping(_table(levels, "motor", "levels.motor"), "levels.motor"),
+        levels=read_stack(levels),
         source=source,
         raw=raw,
         sensor_offset=float(offset),
@@ -241,7 +237,7 @@ def load_world(path: str | Path) -> dict[str, Any]:
     return dict(table)
 
 
-def build_world(table: Mapping[str, Any], path: str = "world") -> Arena:
+def build_world(table: Mapping[str, Any], path: str = "world") -> World:
     """The world named by ``table["kind"]`` (default ``arena``) built from the rest of the table."""
     if not isinstance(table, Mapping):
         raise ConfigError(f"{path}: must be a table (got {shown(table)})")

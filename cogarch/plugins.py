@@ -88,7 +88,11 @@ _OBSERVER = ("on_start", "on_cycle", "on_phase", "on_iteration", "on_end")
 KINDS: dict[str, Kind] = {
     k.name: k
     for k in (
-        Kind("level", "a level of the agent: a prototype map and the rules working on it"),
+        Kind(
+            "level",
+            "a level of the agent's stack: step(signal, rng), snapshot(detail), state(), restore()",
+            members=("step", "snapshot", "state", "restore"),
+        ),
         Kind(
             "specialisation",
             "map rule that picks or grows the next node: successor(pmap, active, probe)",
@@ -409,8 +413,13 @@ class Registry:
         params: Params | Mapping[str, Any] | None = None,
         *,
         where: str = "",
+        context: Mapping[str, Any] | None = None,
     ) -> Any:
-        """Build ``kind:name`` with ``params`` (an object, or a table validated under ``where``)."""
+        """Build ``kind:name`` with ``params`` (an object, or a table validated under ``where``).
+
+        ``context`` goes to the factory as keyword arguments (a level gets its name, the
+        world and the levels above it).
+        """
         obj = self.load(kind, name, where=where)
         k = self.kinds[kind]
         if k.style != "class":
@@ -423,7 +432,9 @@ class Registry:
             factory = getattr(obj, k.table_factory)
             return self._make(spec, factory, table, where or kind, where=where)
         cls = spec.params or NoParams
-        if isinstance(params, Params):
+        if isinstance(params, Params) or (
+            params is not None and cls is not NoParams and isinstance(params, cls)
+        ):
             if not isinstance(params, cls):
                 at = f"{where}: " if where else ""
                 raise PluginError(
@@ -433,13 +444,15 @@ class Registry:
         else:
             value = cls.from_mapping(params, where or f"{kind}.{name}")
         args = (value,) if spec.params is not None else ()
-        return self._make(spec, obj, *args, where=where)
+        return self._make(spec, obj, *args, where=where, **dict(context or {}))
 
-    def _make(self, spec: ComponentSpec, factory: Any, *args: Any, where: str = "") -> Any:
+    def _make(
+        self, spec: ComponentSpec, factory: Any, *args: Any, where: str = "", **context: Any
+    ) -> Any:
         """Call the factory; an exception or a result lacking the protocol is a PluginError."""
         k = self.kinds[spec.kind]
         try:
-            built = factory(*args)
+            built = factory(*args, **context)
         except CogarchError:
             raise
         except Exception as exc:

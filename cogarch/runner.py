@@ -8,10 +8,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any, Protocol
 
-from cogarch.agent import Feedback
 from cogarch.bodies.base import Body, Pose
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, NonFiniteError, ValidationError
+from cogarch.levels.signal import Feedback, Percept
 from cogarch.observers import Observer
 from cogarch.rng import RandomStream
 from cogarch.worlds.arena import Arena
@@ -21,9 +21,9 @@ __all__ = ["Controller", "IterationRecord", "RunResult", "Runner"]
 
 
 class Controller(Protocol):
-    """Anything that maps (sensor vector, feedback) to a motor vector: the agent, baselines."""
+    """Anything that maps (percept, feedback) to a motor vector: the agent, baselines."""
 
-    def step(self, sensor: Sequence[float], feedback: Feedback) -> Sequence[float]: ...
+    def step(self, percept: Percept, feedback: Feedback) -> Sequence[float]: ...
 
 
 @dataclass(frozen=True)
@@ -130,7 +130,7 @@ class Runner:
         feedback = {task: Feedback(task) for task in ("explore", "retreat")}
         body, tasks, controller = self.body, self.tasks, self.controller
         if loop is None:
-            sensor = self._sensed(body.sense(), 0)
+            percept = self._sensed(body, 0)
             fb = feedback[tasks.task]
             start = body.pose[:2]
             iteration_start = 0
@@ -139,7 +139,8 @@ class Runner:
             earlier_s = 0.0
         else:
             result.iterations = list(loop.iterations)
-            sensor, fb, start = loop.sensor, loop.feedback, loop.start
+            percept = self._sensed(body, loop.cycle, loop.sensor)
+            fb, start = loop.feedback, loop.start
             iteration_start, phase, cycle = loop.iteration_start, loop.phase, loop.cycle
             earlier_s = loop.wall_s
         every = self.checkpoint_every if self.checkpoint is not None else 0
@@ -147,11 +148,11 @@ class Runner:
         saved = -1
         done = len(result.iterations) >= iterations
         while cycle < self.max_cycles and not done and self.stop_reason is None:
-            motor = controller.step(sensor, fb)
+            motor = controller.step(percept, fb)
             body.apply(motor)
             cycle += 1
-            sensor = self._sensed(body.sense(), cycle)
-            self.cycle, self.sensor, self.motor = cycle, sensor, motor
+            percept = self._sensed(body, cycle)
+            self.cycle, self.sensor, self.motor = cycle, percept.sensor, motor
             end = tasks.check(body.pose)  # tasks are judged at the chassis, not the sensor
             if end is None:
                 fb = feedback[tasks.task]
@@ -179,7 +180,8 @@ class Runner:
                 o.on_cycle(self)
             if cycle == mark:
                 self._park(
-                    result, cycle, sensor, fb, start, iteration_start, phase, earlier_s, started
+                    result, cycle, percept.sensor, fb, start, iteration_start, phase, earlier_s,
+                    started,
                 )
                 self.checkpoint(self)  # type: ignore[misc]
                 mark, saved = mark + every, cycle
@@ -191,7 +193,8 @@ class Runner:
         result.wall_s = earlier_s + time.perf_counter() - started
         if self.checkpoint is not None and saved != cycle:
             self._park(
-                result, cycle, sensor, fb, start, iteration_start, phase, earlier_s, started
+                result, cycle, percept.sensor, fb, start, iteration_start, phase, earlier_s,
+                started,
             )
             self.checkpoint(self)
         for o in self.observers:
@@ -276,12 +279,23 @@ class Runner:
         self.cycle, self.sensor, self.motor = cycle, tuple(sensor), motor
 
     @staticmethod
-    def _sensed(sensor: Sequence[float], cycle: int) -> tuple[float, ...]:
-        values = tuple(sensor)
-        for i, v in enumerate(values):
-            if not math.isfinite(v):
-                raise NonFiniteError(
-                    f"sensor value {i} is {v!r} at cycle {cycle}: "
-                    "the body produced a non-finite state"
-                )
-        return values
+    def _sensed(
+        body: Body, cycle: int, sensor: Sequence[float] | None = None
+    ) -> Percept:
+        """What ``body`` lets the agent sense now, every channel checked finite.
+
+        ``sensor`` replaces ``body.sense()`` (a restored loop's saved sensor vector).
+        """
+        values = tuple(body.sense() if sensor is None else sensor)
+        channels = {"sensor": values, "heading": (body.pose.heading,)}
+        if hasattr(body, "actuated"):
+            channels["actuated"] = tuple(body.actuated)
+        for name, channel in channels.items():
+            for i, v in enumerate(channel):
+                if not math.isfinite(v):
+                    what = "sensor value" if name == "sensor" else f"{name} value"
+                    raise NonFiniteError(
+                        f"{what} {i} is {v!r} at cycle {cycle}: "
+                        "the body produced a non-finite state"
+                    )
+        return Percept(values, channels)

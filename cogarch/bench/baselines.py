@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
-from cogarch.agent import Feedback
 from cogarch.bodies.base import Body
+from cogarch.levels.signal import Feedback, Percept
 from cogarch.rng import RandomStream
 from cogarch.worlds.arena import Arena
 
@@ -22,7 +21,7 @@ class RandomController:
         self._left = 0
         self._motor = [0.0, 0.0]
 
-    def step(self, sensor: Sequence[float], feedback: Feedback) -> list[float]:
+    def step(self, percept: Percept, feedback: Feedback) -> list[float]:
         if self._left == 0:
             self._motor = [self.rng.uniform() * 2.0 - 1.0, self.rng.uniform() * 2.0 - 1.0]
             self._left = self.hold
@@ -42,10 +41,10 @@ class OracleController:
         self.body = body
         self.gain = gain
 
-    def step(self, sensor: Sequence[float], feedback: Feedback) -> list[float]:
+    def step(self, percept: Percept, feedback: Feedback) -> list[float]:
         points, values = self.contexts[feedback.task]
         gx = gy = 0.0
-        x, y = sensor[0], sensor[1]
+        x, y = percept.sensor[0], percept.sensor[1]
         for (px, py), value in zip(points, values, strict=True):
             dx, dy = x - px, y - py
             d = math.hypot(dx, dy)

@@ -28,9 +28,9 @@ BASELINES = ("random", "frozen", "oracle")
 
 def _controller(kind: str, config: AgentConfig, rng: RandomStream, body: Any) -> Any:
     if kind == "agent":
-        return build_agent(config, rng, body=body)
+        return build_agent(config, rng)
     if kind == "frozen":
-        return build_agent(config, rng, config.motor.frozen(), body=body)
+        return build_agent(config, rng, frozen=True)
     if kind == "random":
         return RandomController(rng)
     if kind == "oracle":

@@ -1,13 +1,21 @@
-"""Levels: a prototype map plus the rules that grow, shrink and fire it."""
+"""Levels: the layers of the agent's stack, each owning prototype maps and their rules."""
 
-from cogarch.levels.context import Context, ContextParams, HandMadeContexts
+from cogarch.levels.base import Level
+from cogarch.levels.hand_made_contexts import HandMadeContexts
+from cogarch.levels.hand_made_sensor import HandMadeSensor
 from cogarch.levels.motor import MotorLevel, MotorParams, MotorSettings
+from cogarch.levels.motor_maps import MotorMaps
+from cogarch.levels.signal import Feedback, Percept, Signal
 
 __all__ = [
-    "Context",
-    "ContextParams",
+    "Feedback",
     "HandMadeContexts",
+    "HandMadeSensor",
+    "Level",
     "MotorLevel",
+    "MotorMaps",
     "MotorParams",
     "MotorSettings",
+    "Percept",
+    "Signal",
 ]

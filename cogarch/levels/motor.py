@@ -3,19 +3,20 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from cogarch.advantage import Advantage, AdvantageParams
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError
+from cogarch.errors import CheckpointError, NonFiniteError
 from cogarch.evaluation import GradientParams, GradientSmoother
-from cogarch.exploration import ExplorationParams, randomise
+from cogarch.exploration import ExplorationParams
+from cogarch.levels.components import choose
 from cogarch.maps import EdgeParams, PrototypeMap
-from cogarch.optimise import optimise
 from cogarch.params import Params, param
-from cogarch.plugins import registry
+from cogarch.plugins import NoParams, registry
 from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation, Specialisation
 from cogarch.rules.generalisation import GeneralisationParams
@@ -24,7 +25,17 @@ from cogarch.rules.specialisation import SpecialisationParams
 __all__ = ["DEFAULT_RULE", "MotorLevel", "MotorParams", "MotorSettings"]
 
 DEFAULT_RULE = "thesis"
-"""The rule of a ``[levels.motor.specialisation]`` (or generalisation) table without ``rule``."""
+"""The rule of a ``[levels.motor.specialisation]`` (or generalisation) table without ``kind``."""
+
+_COMPONENTS = {
+    "specialisation": DEFAULT_RULE,
+    "generalisation": DEFAULT_RULE,
+    "exploration": "thesis",
+    "optimiser": "bidirectional",
+}
+"""The motor level's component tables and the component each selects by default."""
+
+_RULES = ("specialisation", "generalisation")
 
 
 @dataclass(frozen=True)
@@ -81,25 +92,45 @@ class MotorSettings:
 
     motor: MotorParams = field(default_factory=MotorParams)
     gradient: GradientParams = field(default_factory=GradientParams)
-    exploration: ExplorationParams = field(default_factory=ExplorationParams)
+    exploration: Params = field(default_factory=ExplorationParams)
     edges: EdgeParams = field(default_factory=EdgeParams)
     advantage: AdvantageParams = field(default_factory=AdvantageParams)
     specialisation: Params = field(default_factory=SpecialisationParams)
     generalisation: Params = field(default_factory=GeneralisationParams)
     specialisation_rule: str = DEFAULT_RULE
     generalisation_rule: str = DEFAULT_RULE
+    exploration_kind: str = "thesis"
+    optimiser_kind: str = "bidirectional"
+    optimiser_params: Params = field(default_factory=NoParams)
+
+    @property
+    def motor_range(self) -> tuple[float, float]:
+        """Bounds of every motor dimension: the exploration's ``lo`` and ``hi`` ([-1, 1])."""
+        return float(getattr(self.exploration, "lo", -1.0)), float(
+            getattr(self.exploration, "hi", 1.0)
+        )
+
+    def make_exploration(self) -> Callable[..., Sequence[float]]:
+        """The exploration function: ``f(vector, evaluation, params, rng)``."""
+        return registry().build("exploration", self.exploration_kind,
+                                where="levels.motor.exploration")  # type: ignore[no-any-return]
+
+    def make_optimiser(self) -> Callable[..., Sequence[float]]:
+        """The optimiser function: ``f(stored, toward, gain, lo, hi)``."""
+        return registry().build("optimiser", self.optimiser_kind,
+                                where="levels.motor.optimiser")  # type: ignore[no-any-return]
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any] | None, path: str = "motor") -> MotorSettings:
         """Build from a table whose sub-tables name the parts: ``[motor.gradient]`` etc.
 
-        A rule table may name its rule (``rule = "gwr"``, default ``thesis``) beside
-        that rule's own parameters, which are validated by the rule's parameter class.
+        The component tables (specialisation, generalisation, exploration, optimiser)
+        select their component with ``kind`` (default: the thesis's) beside its own
+        parameters, which that component's parameter class validates.
         """
         data = dict(data or {})
         parts: dict[str, type[Params]] = {
             "gradient": GradientParams,
-            "exploration": ExplorationParams,
             "edges": EdgeParams,
             "advantage": AdvantageParams,
         }
@@ -107,18 +138,10 @@ class MotorSettings:
             name: kind.from_mapping(data.pop(name, None), f"{path}.{name}")
             for name, kind in parts.items()
         }
-        for role in ("specialisation", "generalisation"):
-            table = data.pop(role, None)
-            where = f"{path}.{role}"
-            if table is not None and not isinstance(table, Mapping):
-                raise ConfigError(f"{where}: must be a table of parameters (got {table!r})")
-            table = dict(table or {})
-            rule = table.pop("rule", DEFAULT_RULE)
-            if not isinstance(rule, str):
-                raise ConfigError(f"{where}.rule: must be a string (got {rule!r})")
-            kind = registry().params_class(role, rule, where=f"{where}.rule")
-            built[role] = kind.from_mapping(table, where)
-            built[f"{role}_rule"] = rule
+        for role, default in _COMPONENTS.items():
+            choice = choose(role, data.pop(role, None), f"{path}.{role}", default)
+            built[role if role != "optimiser" else "optimiser_params"] = choice.params
+            built[f"{role}_rule" if role in _RULES else f"{role}_kind"] = choice.id
         return cls(motor=MotorParams.from_mapping(data, path), **built)
 
     def make_specialisation(self) -> Specialisation:
@@ -142,10 +165,12 @@ class MotorSettings:
     def to_dict(self) -> dict[str, Any]:
         """Nested plain dict, the shape ``from_mapping`` reads."""
         out: dict[str, Any] = self.motor.to_dict()
-        for name in ("gradient", "exploration", "edges", "advantage"):
+        for name in ("gradient", "edges", "advantage"):
             out[name] = getattr(self, name).to_dict()
-        out["specialisation"] = {"rule": self.specialisation_rule, **self.specialisation.to_dict()}
-        out["generalisation"] = {"rule": self.generalisation_rule, **self.generalisation.to_dict()}
+        out["specialisation"] = {"kind": self.specialisation_rule, **self.specialisation.to_dict()}
+        out["generalisation"] = {"kind": self.generalisation_rule, **self.generalisation.to_dict()}
+        out["exploration"] = {"kind": self.exploration_kind, **self.exploration.to_dict()}
+        out["optimiser"] = {"kind": self.optimiser_kind, **self.optimiser_params.to_dict()}
         return out
 
 
@@ -155,7 +180,8 @@ class MotorLevel:
     Each cycle: update the smoothed gradient; when evaluation declines, move to a
     successor node (or grow one) and learn the transition; optimise the active
     prototype towards or away from the probe just executed; return a new noisy probe.
-    ``actuated`` reads what the body's actuators did last cycle (``toward = "actuated"``).
+    ``actuated``, set before each cycle, is what the body's actuators did in the last one
+    (``toward = "actuated"`` optimises towards it).
     """
 
     def __init__(
@@ -165,7 +191,6 @@ class MotorLevel:
         specialisation: Specialisation | None = None,
         generalisation: Generalisation | None = None,
         name: str = "motor",
-        actuated: Callable[[], Sequence[float]] | None = None,
     ) -> None:
         self.settings = settings
         self.params = settings.motor
@@ -180,7 +205,10 @@ class MotorLevel:
         self.created = 0
         self.transitions = 0
         self.advantage = Advantage(settings.advantage) if self.params.gain == "advantage" else None
-        self._actuated = actuated if self.params.toward == "actuated" else None
+        self.actuated: Sequence[float] | None = None  # set by the owner before each cycle
+        self._explore = settings.make_exploration()
+        self._optimiser = settings.make_optimiser()
+        self._range = settings.motor_range
         self._change = 0.0  # the last change of evaluation credited to this level
         self._fresh = True
         self._wait = self.params.settle
@@ -200,13 +228,12 @@ class MotorLevel:
             return
         self.smoother.update(change)
         self._change = change
-        lo, hi = self.settings.exploration.lo, self.settings.exploration.hi
-        self._optimise(lo, hi)
+        self._optimise(*self._range)
 
     def step(self, delta_eval: float, evaluation: float, rng: RandomStream) -> list[float]:
         """One cycle of the pseudocode: returns the motor activation to execute next."""
         p = self.params
-        lo, hi = self.settings.exploration.lo, self.settings.exploration.hi
+        lo, hi = self._range
         self.clock += 1
         smoother = self.smoother
         pmap = self.map
@@ -225,10 +252,21 @@ class MotorLevel:
             else:
                 self._optimise(lo, hi)
         self.generalisation.touch(pmap, self.active, self.clock)
-        self.executed = randomise(
-            pmap.vector_list(self.active), evaluation, self.settings.exploration, rng
-        )
+        self.executed = self._explored(pmap.vector_list(self.active), evaluation, rng)
         return self.executed
+
+    def _explored(self, vector: list[float], evaluation: float, rng: RandomStream) -> list[float]:
+        """The exploration's probe around ``vector``, checked finite and clipped to the range."""
+        out = self._explore(vector, evaluation, self.settings.exploration, rng)
+        lo, hi = self._range
+        if len(out) != len(vector) or not all(lo <= x <= hi for x in out):
+            if len(out) != len(vector) or not all(math.isfinite(x) for x in out):
+                raise NonFiniteError(
+                    f"levels.motor.exploration: {self.settings.exploration_kind!r} returned "
+                    f"{out!r} for a {len(vector)}-dimensional motor prototype"
+                )
+            out = [hi if x > hi else lo if x < lo else float(x) for x in out]
+        return list(out)
 
     def state(self) -> dict[str, Any]:
         """Everything this level carries from one cycle to the next, its map included.
@@ -293,6 +331,8 @@ class MotorLevel:
             gain = self.advantage.gain(self._change)
         else:
             gain = self.smoother.value * self.params.fac
-        toward = self._actuated() if self._actuated is not None else self.executed
+        toward = self.executed
+        if self.params.toward == "actuated" and self.actuated is not None:
+            toward = self.actuated
         stored = self.map.vector_list(self.active)
-        self.map.set_vector(self.active, optimise(stored, toward, gain, lo, hi))
+        self.map.set_vector(self.active, self._optimiser(stored, toward, gain, lo, hi))

@@ -1,0 +1,220 @@
+"""The thesis's context level: contexts made by hand, one per task, selected by the task.
+
+A context ("explore", "retreat") is the set of evaluated points that count in it
+(the world's ``contexts()``); its evaluation of the sensor vector is extrapolated
+from them by the selected ``evaluation`` component (thesis IX-XI).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError, ConfigError
+from cogarch.levels.components import Choice, choose
+from cogarch.levels.signal import Signal
+from cogarch.levels.snapshot import Detail, FieldView, LevelView
+from cogarch.params import LENGTH_LIMIT, Params, param
+from cogarch.rng import RandomStream
+from cogarch.worlds.base import World
+
+__all__ = ["HandMadeContexts", "HandMadeContextsParams", "numeric_gradient"]
+
+Evaluate = Callable[[Sequence[float], Sequence[Sequence[float]], Sequence[float]], float]
+
+
+@dataclass(frozen=True)
+class ContextReadings(Params):
+    """Readings of the hand-made context level."""
+
+    prefix = "context"
+
+    points: str = param(
+        "supplied",
+        choices=("supplied", "learned"),
+        doc="evaluated points given beforehand by the world (thesis) or memorised on "
+        "unexpected feedback",
+    )
+    learn_tolerance: float = param(
+        0.5, lo=0.0, hi=LENGTH_LIMIT,
+        doc="learned points: feedback within this distance of a known point is expected",
+    )
+
+
+@dataclass(frozen=True)
+class HandMadeContextsParams:
+    """The level's readings and its evaluation component (``[levels.<name>.evaluation]``)."""
+
+    readings: ContextReadings = field(default_factory=ContextReadings)
+    evaluation: Choice | None = None
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any] | None, path: str = "context"
+                     ) -> HandMadeContextsParams:
+        """Build from the level's table (without ``kind``)."""
+        data = dict(data or {})
+        evaluation = data.pop("evaluation", None)
+        if isinstance(evaluation, str):
+            raise ConfigError(
+                f"{path}.evaluation: must be a table such as {{kind = \"extrapolated\"}} "
+                f"(got {evaluation!r}); to learn evaluated points write {path}.points = "
+                f"{evaluation!r}"
+            )
+        return cls(ContextReadings.from_mapping(data, path),
+                   choose("evaluation", evaluation, f"{path}.evaluation", "extrapolated"))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The table this is read from."""
+        choice = self.evaluation or _default_evaluation()
+        return {**self.readings.to_dict(), "evaluation": choice.to_dict()}
+
+
+def _default_evaluation() -> Choice:
+    return choose("evaluation", None, "context.evaluation", "extrapolated")
+
+
+def numeric_gradient(evaluate: Evaluate) -> Callable[..., list[float]]:
+    """Central differences of ``evaluate`` (for evaluation components without a gradient)."""
+
+    def gradient(vs: Sequence[float], points: Sequence[Sequence[float]],
+                 values: Sequence[float]) -> list[float]:
+        out = []
+        for i in range(len(vs)):
+            h = 1e-6 * max(1.0, abs(vs[i]))
+            up, down = list(vs), list(vs)
+            up[i] += h
+            down[i] -= h
+            out.append((evaluate(up, points, values) - evaluate(down, points, values)) / (2 * h))
+        return out
+
+    return gradient
+
+
+class _Context:
+    """One context's evaluated points and values."""
+
+    def __init__(self, points: Sequence[Sequence[float]], values: Sequence[float]) -> None:
+        self.points = [tuple(map(float, p)) for p in points]
+        self.values = [float(v) for v in values]
+
+
+class HandMadeContexts:
+    """Contexts given by the world, one per task; the active one evaluates the sensor vector.
+
+    Gives the active ``context``, its ``evaluation`` of the sensor vector, the change
+    ``delta`` since the last cycle (taken within one context: a change of task gives no
+    spurious gradient) and a ``gradient`` function: where the evaluation rises.
+    """
+
+    role: ClassVar[str] = "context"
+    needs: ClassVar[tuple[str, ...]] = ()
+    gives: ClassVar[tuple[str, ...]] = ("context", "evaluation", "delta", "gradient")
+
+    def __init__(
+        self,
+        params: HandMadeContextsParams | None = None,
+        *,
+        name: str = "context",
+        world: World,
+        above: Sequence[object] = (),
+    ) -> None:
+        self.params = params or HandMadeContextsParams()
+        self.name = name
+        choice = self.params.evaluation or _default_evaluation()
+        self.evaluation_kind = choice.id
+        self._evaluate: Evaluate = choice.build()
+        self._gradient = getattr(self._evaluate, "gradient", None) or numeric_gradient(
+            self._evaluate
+        )
+        supplied = self.params.readings.points == "supplied"
+        self.dims: dict[str, int] = {}
+        self.contexts: dict[str, _Context] = {}
+        for ctx, (points, values) in world.contexts().items():
+            self.dims[ctx] = len(points[0]) if points else 2
+            self.contexts[ctx] = _Context(points, values) if supplied else _Context([], [])
+        self._active: str | None = None
+        self._prev_eval = 0.0
+
+    def owners(self) -> list[str]:
+        """The contexts, by name: what a level below keeps apart."""
+        return list(self.contexts)
+
+    def step(self, signal: Signal, rng: RandomStream) -> Signal:
+        """Learn from a task that ended, select the task's context, evaluate the sensor vector."""
+        fb, vs = signal.feedback, signal.percept.sensor
+        if fb.ended is not None:
+            self._learn(self.contexts[fb.ended], vs, fb.value)
+        name = fb.task
+        context = self.contexts[name]
+        evaluation = self._evaluate(vs, context.points, context.values)
+        same = name == self._active
+        signal.context = name
+        signal.evaluation = evaluation
+        signal.delta = evaluation - self._prev_eval if same else 0.0
+        gradient = self._gradient
+        signal.gradient = lambda: gradient(vs, context.points, context.values)
+        self._active, self._prev_eval = name, evaluation
+        return signal
+
+    def evaluate(self, context: str, vs: Sequence[float]) -> float:
+        """The evaluation of ``vs`` in ``context``."""
+        c = self.contexts[context]
+        return self._evaluate(vs, c.points, c.values)
+
+    def _learn(self, context: _Context, vs: Sequence[float], value: float) -> None:
+        """Learned points: memorise ``vs`` with ``value`` unless a known point explains it."""
+        if self.params.readings.points != "learned" or value == 0.0:
+            return
+        tol = self.params.readings.learn_tolerance
+        for p in context.points:
+            if sum((a - b) ** 2 for a, b in zip(p, vs, strict=True)) <= tol * tol:
+                return
+        context.points.append(tuple(map(float, vs)))
+        context.values.append(float(value))
+
+    def snapshot(self, detail: Detail = "all") -> LevelView:
+        """The contexts' evaluation fields and the active context (this level has no map)."""
+        fields = tuple(
+            FieldView(name, tuple(c.points), tuple(c.values), self.evaluation_kind, len(c.points))
+            for name, c in self.contexts.items()
+        )
+        return LevelView(self.name, "hand-made-contexts", (), None, self._active, fields)
+
+    def state(self) -> dict[str, Any]:
+        """Each context's points and values, the active context and its last evaluation."""
+        return {
+            "contexts": {
+                name: {"points": [list(p) for p in c.points], "values": list(c.values)}
+                for name, c in self.contexts.items()
+            },
+            "active": self._active,
+            "prev_eval": self._prev_eval,
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state`; the checkpoint must hold the same contexts."""
+        contexts = f.sub("contexts")
+        if set(contexts.data) != set(self.contexts):
+            raise CheckpointError(
+                f"checkpoint {f.where}.contexts: contexts {sorted(contexts.data)} are not this "
+                f"agent's {sorted(self.contexts)}"
+            )
+        active = f.optional_text("active")
+        if active is not None and active not in self.contexts:
+            raise CheckpointError(f"checkpoint {f.where}.active: no context {active!r}")
+        restored = {}
+        for name in self.contexts:
+            c = contexts.sub(name)
+            values = c.numbers("values")
+            raw = c.data.get("points")
+            if not isinstance(raw, list) or len(raw) != len(values):
+                raise CheckpointError(f"checkpoint {c.where}.points: expected one point a value")
+            points = [
+                tuple(Fields({"p": p}, f"{c.where}.points").numbers("p", self.dims[name]))
+                for p in raw
+            ]
+            restored[name] = _Context(points, values)
+        self.contexts = restored
+        self._active, self._prev_eval = active, f.number("prev_eval")

@@ -1,0 +1,109 @@
+"""The motor level of the stack: one optimised motor map per owner that the level above names."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import CheckpointError
+from cogarch.levels.base import owners_of
+from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.signal import Signal
+from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
+from cogarch.rng import RandomStream
+from cogarch.worlds.base import World
+
+__all__ = ["MotorMaps"]
+
+
+class MotorMaps:
+    """Motor maps by name; each cycle the one the level above names (``owner``) runs.
+
+    The maps the level above announces (``owners()``) are built up front, others the
+    first time they are named. A map that takes over from another starts afresh
+    (``resume``); the one handing over is credited with the cycle's change plus what the
+    handover is worth, when the level above says (``signal.handover``).
+    """
+
+    role: ClassVar[str] = "motor"
+    needs: ClassVar[tuple[str, ...]] = ("evaluation", "delta")
+    gives: ClassVar[tuple[str, ...]] = ("motor",)
+
+    def __init__(
+        self,
+        params: MotorSettings | None = None,
+        *,
+        name: str = "motor",
+        world: World | None = None,
+        above: Sequence[object] = (),
+    ) -> None:
+        self.settings = params or MotorSettings()
+        self.name = name
+        self.maps: dict[str, MotorLevel] = {}
+        for owner in owners_of(above) or [name]:
+            self._map(owner)
+        self._running: MotorLevel | None = None
+
+    def _map(self, owner: str) -> MotorLevel:
+        level = self.maps.get(owner)
+        if level is None:
+            level = self.maps[owner] = MotorLevel(self.settings, name=owner)
+        return level
+
+    def step(self, signal: Signal, rng: RandomStream) -> Signal:
+        """Run the named motor map for one cycle; its probe is the command for the body."""
+        motor = self._map(signal.owner or self.name)
+        delta = signal.delta or 0.0
+        actuated = signal.percept.channel("actuated")
+        previous = self._running
+        if motor is not previous:
+            if previous is not None and signal.handover is not None and delta != 0.0:
+                previous.actuated = actuated
+                previous.settle(delta + signal.handover)
+            motor.resume()
+            self._running = motor
+        motor.actuated = actuated
+        signal.motor = motor.step(delta, signal.evaluation or 0.0, rng)
+        return signal
+
+    @property
+    def running(self) -> MotorLevel | None:
+        """The motor map that ran the last cycle (None before the first)."""
+        return self._running
+
+    @property
+    def nodes(self) -> int:
+        """Motor prototypes over all maps."""
+        return sum(len(m.map) for m in self.maps.values())
+
+    def snapshot(self, detail: Detail = "all") -> LevelView:
+        """Every motor map (content as ``detail`` asks) and the one that ran."""
+        running = self._running.map.name if self._running is not None else None
+        maps = tuple(
+            map_view(m.map, "motor", m.active, wanted(detail, name == running))
+            for name, m in self.maps.items()
+        )
+        return LevelView(self.name, "motor", maps, running)
+
+    def state(self) -> dict[str, Any]:
+        """Each motor map's state and which ran the last cycle."""
+        return {
+            "maps": {name: m.state() for name, m in self.maps.items()},
+            "running": self._running.map.name if self._running is not None else None,
+        }
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state`: maps named there that this level lacks are made."""
+        maps = f.sub("maps")
+        missing = set(self.maps) - set(maps.data)
+        if missing:
+            raise CheckpointError(
+                f"checkpoint {f.where}.maps: lacks this agent's motor maps {sorted(missing)}"
+            )
+        for name in maps.data:
+            self._map(name).restore(maps.sub(name))
+        running = f.optional_text("running")
+        if running is not None and running not in self.maps:
+            raise CheckpointError(f"checkpoint {f.where}.running: no motor map {running!r}")
+        self._running = self.maps[running] if running is not None else None
