@@ -3,11 +3,10 @@
 import math
 
 import pytest
+from stack_helpers import stack, through
 
 from cogarch.errors import ValidationError
 from cogarch.evaluation import evaluation_gradient, extrapolated_evaluation
-from cogarch.levels.context import Context, ContextParams
-from cogarch.levels.motor import MotorLevel, MotorSettings
 
 POINTS = [(6.0, 6.0), (-6.0, 6.0), (0.0, 8.0)]
 VALUES = [-1.0, 1.0, 1.0]
@@ -36,61 +35,37 @@ def test_gradient_of_one_point_by_hand():
     )
 
 
-def _context(heading: float, sectors: int = 8) -> Context:
-    params = ContextParams(prototypes="bearing", sectors=sectors)
-    return Context(
-        "explore",
-        [(0.0, 10.0)],
-        [1.0],
-        params,
-        lambda name: MotorLevel(MotorSettings(), name=name),
-        lambda: heading,
-    )
+UP = {"explore": ([(0.0, 10.0)], [1.0])}  # the only point lies straight up (+y) from the origin
 
 
 @pytest.mark.parametrize(
-    ("heading", "expected"),
-    [
-        (math.pi / 2, (1.0, 0.0)),
-        (0.0, (0.0, 1.0)),
-        (math.pi, (0.0, -1.0)),
-        (-math.pi / 2, (-1.0, 0.0)),
-    ],
+    ("heading", "sector"),
+    [(math.pi / 2, 0), (0.0, 2), (math.pi, 6), (-math.pi / 2, 4)],
 )
-def test_bearing_is_the_rising_direction_in_the_body_frame(heading, expected):
-    # the only point lies straight up (+y) from the origin
-    assert _context(heading).bearing((0.0, 0.0)) == pytest.approx(expected, abs=1e-12)
+def test_the_sector_of_the_rising_direction_in_the_body_frame_fires(heading, sector):
+    # sector k of 8 points at 2 pi k / 8 in the body's frame: facing +y the target is ahead (0),
+    # facing +x it is at +90 degrees (2), facing -x at -90 degrees (6), facing -y behind (4)
+    levels = stack(UP, prototypes="bearing", sectors=8)
+    assert through(levels[:2], (0.0, 0.0), heading=heading).owner == f"explore.motor{sector}"
 
 
-def test_each_sector_owns_its_motor_map_and_the_nearest_fires():
-    ahead = _context(math.pi / 2).motor((0.0, 0.0))
-    left = _context(0.0)  # target at +90 degrees: the sector at angle 2*pi*2/8
-    ids, _ = left.sensors.vectors()
-    firing = left.motor((0.0, 0.0))
-    node = next(n for n in ids if left.sensors.graph.nodes[n]["motor"] is firing)
-    assert left.sensors.vector(node) == pytest.approx([0.0, 1.0], abs=1e-12)
-    assert len({id(m) for m in left.motor_levels()}) == 8
-    assert ahead is not firing
+def test_each_sector_owns_a_motor_map_built_up_front():
+    _, sense, maps = stack(UP, prototypes="bearing", sectors=8)
+    assert sorted(maps.maps) == sorted(f"explore.motor{k}" for k in range(8))
+    assert sense.owners() == [f"explore.motor{k}" for k in range(8)]
 
 
-def test_bearing_mode_needs_a_heading():
-    params = ContextParams(prototypes="bearing")
-    with pytest.raises(ValidationError, match="bearing"):
-        Context("explore", [(0.0, 10.0)], [1.0], params, lambda n: MotorLevel(MotorSettings()))
+def test_bearing_mode_needs_the_heading_in_the_percept():
+    levels = stack(UP, prototypes="bearing")
+    with pytest.raises(ValidationError, match="heading"):
+        through(levels[:2], (0.0, 0.0), heading=None)
 
 
 def test_hysteresis_keeps_the_firing_prototype_on_a_border():
-    params = ContextParams(prototypes="points", hysteresis=0.5)
-    ctx = Context(
-        "explore",
-        [(0.0, 0.0), (2.0, 0.0)],
-        [1.0, 1.0],
-        params,
-        lambda name: MotorLevel(MotorSettings(), name=name),
-    )
-    first = ctx.motor((0.9, 0.0))  # nearer (0, 0)
-    assert ctx.motor((1.1, 0.0)) is first  # (2, 0) nearer by 0.2 only: no switch
-    second = ctx.motor((1.3, 0.0))  # nearer by 0.6 > 0.5: switch
-    assert second is not first
-    assert ctx.motor((0.9, 0.0)) is second  # and back only past the margin
-    assert ctx.motor((0.7, 0.0)) is first
+    levels = stack({"explore": ([(0.0, 0.0), (2.0, 0.0)], [1.0, 1.0])},
+                   prototypes="points", hysteresis=0.5)[:2]
+    assert through(levels, (0.9, 0.0)).owner == "explore.motor0"  # nearer (0, 0)
+    assert through(levels, (1.1, 0.0)).owner == "explore.motor0"  # (2, 0) nearer by 0.2 only
+    assert through(levels, (1.3, 0.0)).owner == "explore.motor1"  # nearer by 0.6 > 0.5: switch
+    assert through(levels, (0.9, 0.0)).owner == "explore.motor1"  # and back only past the margin
+    assert through(levels, (0.7, 0.0)).owner == "explore.motor0"

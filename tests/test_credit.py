@@ -5,14 +5,15 @@ from __future__ import annotations
 import math
 
 import pytest
+from stack_helpers import percept, stack
 
 from cogarch.advantage import Advantage, AdvantageParams
-from cogarch.agent import Agent, Feedback
+from cogarch.agent import Agent
 from cogarch.bodies.base import Pose
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody
-from cogarch.levels.context import ContextParams, HandMadeContexts
 from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.signal import Feedback
 from cogarch.rng import RandomStream
 
 
@@ -35,7 +36,9 @@ def _level(**motor) -> MotorLevel:
     settings = MotorSettings.from_mapping(
         {"fac": 0.1, "gradient": {"need": 0.0, "ssc": 1.0}, **motor}
     )
-    return MotorLevel(settings, actuated=lambda: [1.0, 1.0])
+    level = MotorLevel(settings)
+    level.actuated = [1.0, 1.0]  # what the body reports its actuators did
+    return level
 
 
 def test_actuated_probe_pulls_towards_what_the_body_did():
@@ -75,37 +78,26 @@ def test_a_settling_level_earns_nothing_from_a_handover():
 
 
 def test_progress_is_a_running_mean_per_sensor_prototype():
-    contexts = HandMadeContexts(
-        {"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])},
-        ContextParams(prototypes="points", handover="progress", progress_rate=0.5),
-        lambda name: MotorLevel(MotorSettings(), name=name),
-    )
-    context = contexts.select("explore")
-    context.observe(0, 0.2)
-    context.observe(0, 0.2)
-    assert context.progress(0) == pytest.approx(0.15)  # 0.1, then 0.1 + 0.5 (0.2 - 0.1)
-    assert context.progress(1) == 0.0
+    _, sense, _ = stack({"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])},
+                        prototypes="points", handover="progress", progress_rate=0.5)
+    cells = sense.cells["explore"]
+    sense._observe(cells, 0, 0.2)
+    sense._observe(cells, 0, 0.2)
+    assert sense.progress(cells, 0) == pytest.approx(0.15)  # 0.1, then 0.1 + 0.5 (0.2 - 0.1)
+    assert sense.progress(cells, 1) == 0.0
 
 
-def test_a_handover_credits_the_old_level_with_the_progress_it_leads_to(monkeypatch):
-    params = ContextParams(
-        prototypes="points", hysteresis=0.0, handover="progress", horizon=10.0, progress_rate=1.0
-    )
-    contexts = HandMadeContexts(
-        {"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])},
-        params,
-        lambda name: MotorLevel(MotorSettings(), name=name),
-    )
-    context = contexts.select("explore")
-    first = context._motors[0]
+def test_a_handover_credits_the_old_map_with_the_progress_it_leads_to(monkeypatch):
+    levels = stack({"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])}, prototypes="points",
+                   hysteresis=0.0, handover="progress", horizon=10.0, progress_rate=1.0)
+    ctx, _, maps = levels
     credited: list[float] = []
-    monkeypatch.setattr(first, "settle", credited.append)
-    agent = Agent(contexts, RandomStream(0))
-    fb = Feedback("explore")
+    monkeypatch.setattr(maps.maps["explore.motor0"], "settle", credited.append)
+    agent = Agent(levels, RandomStream(0))
     path = [(1.0, 0.0), (2.0, 0.0), (8.5, 0.0)]  # nearest point 0, 0, then 1
     for xy in path:
-        agent.step(xy, fb)
-    e = [context.evaluate(xy) for xy in path]
+        agent.step(percept(xy), Feedback("explore"))
+    e = [ctx.evaluate("explore", xy) for xy in path]
     # progress of point 0 after cycle 2: its last change e1 - e0 (rate 1); point 1 never fired
     assert credited == [pytest.approx((e[2] - e[1]) + 10.0 * (0.0 - (e[1] - e[0])))]
 

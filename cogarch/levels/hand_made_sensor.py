@@ -208,9 +208,14 @@ class HandMadeSensor:
         """The sensor vector, or in bearing mode the unit bearing of the rising evaluation."""
         if self.readings.prototypes != "bearing":
             return signal.percept.sensor
-        gx, gy = signal.gradient() if signal.gradient is not None else (0.0, 0.0)
         heading = signal.percept.channel("heading")
-        if heading is None or (gx == 0.0 and gy == 0.0):
+        if heading is None:
+            raise ValidationError(
+                f"levels.{self.name}: prototypes = 'bearing' needs the body's heading, and the "
+                "percept has no heading channel"
+            )
+        gx, gy = signal.gradient() if signal.gradient is not None else (0.0, 0.0)
+        if gx == 0.0 and gy == 0.0:
             return (1.0, 0.0)
         angle = math.atan2(gy, gx) - heading[0]
         return (math.cos(angle), math.sin(angle))
