@@ -74,6 +74,14 @@ class AgentConfig:
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
     sensor_offset: float = 0.0
 
+    def level(self, name: str) -> LevelSpec:
+        """The level called ``name`` in the stack."""
+        for spec in self.levels:
+            if spec.name == name:
+                return spec
+        raise KeyError(f"levels.{name}: the stack has no such level "
+                       f"({', '.join(s.name for s in self.levels)})")
+
     def frozen(self) -> AgentConfig:
         """The same agent with optimisation off in every level that offers it (a baseline)."""
         return dataclasses.replace(self, levels=tuple(spec.frozen() for spec in self.levels))

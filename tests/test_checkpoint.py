@@ -180,10 +180,10 @@ def test_a_pickled_object_in_an_npz_is_refused_and_never_run(run: Path, tmp_path
 def test_a_value_of_the_wrong_type_is_refused_by_name(run: Path):
     path = run / "checkpoint" / "agent.json"
     agent = json.loads(path.read_text())
-    agent["contexts"]["explore"]["firing"] = "north"
+    agent["levels"]["sensor"]["cells"]["explore"]["firing"] = "north"
     path.write_text(json.dumps(agent))
     _rehash(run)
-    _assert_refused(run, "agent.contexts.explore.firing", "expected an integer")
+    _assert_refused(run, "agent.levels.sensor.cells.explore.firing", "expected an integer")
 
 
 def _replay_state(run: Path) -> tuple[Path, dict]:

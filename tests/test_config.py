@@ -22,8 +22,8 @@ def test_embedded_default_is_the_example_file():
     assert default_text() == (ROOT / "examples" / "thesis.toml").read_text(encoding="utf-8")
     from_file = load_config(ROOT / "examples" / "thesis.toml", [KINEMATIC])
     embedded = load_config(None, [KINEMATIC])
-    assert (from_file.run, from_file.world, from_file.motor) == (
-        embedded.run, embedded.world, embedded.motor
+    assert (from_file.run, from_file.world, from_file.level("motor").params) == (
+        embedded.run, embedded.world, embedded.level("motor").params
     )
     assert embedded.source == "<embedded thesis default>"
 
@@ -35,9 +35,10 @@ def test_config_holds_the_values_of_the_file():
     assert c.body == "kinematic"
     assert c.run.to_dict() == {**RunParams().to_dict(), **raw["run"]}
     motor = raw["levels"]["motor"]
-    assert c.motor.gradient.to_dict() == {**GradientParams().to_dict(), **motor["gradient"]}
-    assert c.motor.edges.to_dict() == {**EdgeParams().to_dict(), **motor["edges"]}
-    assert c.sensor.prototypes == raw["levels"]["sensor"]["prototypes"]
+    settings = c.level("motor").params
+    assert settings.gradient.to_dict() == {**GradientParams().to_dict(), **motor["gradient"]}
+    assert settings.edges.to_dict() == {**EdgeParams().to_dict(), **motor["edges"]}
+    assert c.level("sensor").params.readings.prototypes == raw["levels"]["sensor"]["prototypes"]
     assert c.world.to_dict() == {**c.world.to_dict(), **raw["world"]}
 
 
@@ -54,14 +55,15 @@ def test_overrides_are_applied_and_typed():
             "world.bounded=true",
         ]
     )
-    assert c.motor.gradient.ssc == 20.0
-    assert c.motor.gradient.smoothing == "leaky"
-    assert c.sensor.prototypes == "points"
-    assert c.motor.specialisation.origin_update is False
+    assert c.level("motor").params.gradient.ssc == 20.0
+    assert c.level("motor").params.gradient.smoothing == "leaky"
+    assert c.level("sensor").params.readings.prototypes == "points"
+    assert c.level("motor").params.specialisation.origin_update is False
     assert c.run.iterations == 7
     assert c.body_params["max_step"] == 0.25
     assert c.world.bounded is True
-    assert c.motor.gradient.need == load_config(overrides=[KINEMATIC]).motor.gradient.need
+    default = load_config(overrides=[KINEMATIC])
+    assert c.level("motor").params.gradient.need == default.level("motor").params.gradient.need
 
 
 def test_later_override_wins_and_raw_default_is_not_mutated():
@@ -84,8 +86,8 @@ def test_later_override_wins_and_raw_default_is_not_mutated():
         ("levels.motor.gradient=5", ["levels.motor.gradient", "5"]),
         ("levels.motor.generalisation.prune_after=2.5", ["prune_after", "2.5"]),
         ("levels.motor.specialisation.origin_update=1", ["origin_update", "1"]),
-        ("levels.sensor.evaluation=guessed", ["levels.sensor.evaluation", "'guessed'"]),
-        ("levels.planning.depth=3", ["levels.planning", "unknown"]),
+        ("levels.sensor.evaluation=guessed", ["levels.context.points", "'guessed'"]),
+        ("levels.planning.depth=3", ["levels.planning.kind", "missing"]),
         ("levels.motor=3", ["levels.motor", "3"]),
         ("runs.seed=1", ["runs", "unknown section"]),
         ("run.seed=-1", ["run.seed", "-1"]),
@@ -157,7 +159,7 @@ def test_apply_override_builds_missing_tables():
 
 def test_motor_settings_round_trip():
     c = load_config(overrides=[KINEMATIC, "levels.motor.edges.slope=0.375"])
-    assert MotorSettings.from_mapping(c.motor.to_dict()) == c.motor
+    assert MotorSettings.from_mapping(c.level("motor").params.to_dict()) == c.level("motor").params
 
 
 @pytest.mark.parametrize("kind", ["kinematic", "dart"])

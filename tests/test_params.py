@@ -19,7 +19,8 @@ from cogarch.config import RunParams, load_config
 from cogarch.errors import ConfigError, ValidationError
 from cogarch.evaluation import GradientParams
 from cogarch.exploration import ExplorationParams
-from cogarch.levels.context import ContextParams
+from cogarch.levels.hand_made_contexts import ContextReadings
+from cogarch.levels.hand_made_sensor import SensorReadings
 from cogarch.levels.motor import MotorParams
 from cogarch.maps import EdgeParams
 from cogarch.params import Params, describe_params
@@ -225,13 +226,13 @@ _BOUNDS = [
      "levels.motor.edges.centre: must be <= 1000.0 (got 1e+300)"),
     (EdgeParams, "thresh", ["levels.motor.edges.thresh=0.6"],
      "levels.motor.edges.thresh: must be <= 0.5 (got 0.6)"),
-    (ContextParams, "sectors", ["levels.sensor.sectors=100000000"],
+    (SensorReadings, "sectors", ["levels.sensor.sectors=100000000"],
      "levels.sensor.sectors: must be <= 360 (got 100000000)"),
-    (ContextParams, "hysteresis", ['levels.sensor.prototypes="points"',
+    (SensorReadings, "hysteresis", ['levels.sensor.prototypes="points"',
                                    "levels.sensor.hysteresis=2e6"],
      "levels.sensor.hysteresis: must be <= 1000000.0 (got 2000000.0)"),
-    (ContextParams, "learn_tolerance", ["levels.sensor.learn_tolerance=-1"],
-     "levels.sensor.learn_tolerance: must be >= 0.0 (got -1.0)"),
+    (ContextReadings, "learn_tolerance", ["levels.context.learn_tolerance=-1"],
+     "levels.context.learn_tolerance: must be >= 0.0 (got -1.0)"),
     (GeneralisationParams, "prune_after", ["levels.motor.generalisation.prune_after=1e10"],
      "levels.motor.generalisation.prune_after: must be <= 1000000000 (got 10000000000)"),
     (KinematicParams, "max_step", ["body.kinematic.max_step=1e308"],
@@ -279,13 +280,13 @@ _BOUNDS = [
      "levels.motor.advantage.rate: must be > 0.0 (got 0.0)"),
     (AdvantageParams, "rate", ["levels.motor.advantage.rate=1.5"],
      "levels.motor.advantage.rate: must be <= 1.0 (got 1.5)"),
-    (ContextParams, "horizon", ["levels.sensor.horizon=-1"],
+    (SensorReadings, "horizon", ["levels.sensor.horizon=-1"],
      "levels.sensor.horizon: must be >= 0.0 (got -1.0)"),
-    (ContextParams, "horizon", ["levels.sensor.horizon=1e5"],
+    (SensorReadings, "horizon", ["levels.sensor.horizon=1e5"],
      "levels.sensor.horizon: must be <= 10000.0 (got 100000.0)"),
-    (ContextParams, "progress_rate", ["levels.sensor.progress_rate=0"],
+    (SensorReadings, "progress_rate", ["levels.sensor.progress_rate=0"],
      "levels.sensor.progress_rate: must be > 0.0 (got 0.0)"),
-    (ContextParams, "progress_rate", ["levels.sensor.progress_rate=2"],
+    (SensorReadings, "progress_rate", ["levels.sensor.progress_rate=2"],
      "levels.sensor.progress_rate: must be <= 1.0 (got 2.0)"),
     (GWRParams, "rate", ['levels.motor.specialisation={rule="gwr", rate=0}'],
      "levels.motor.specialisation.rate: must be > 0.0 (got 0.0)"),
@@ -339,10 +340,10 @@ def test_a_huge_integer_is_refused_without_converting_it():
          "body.dart",
          "body.dart.time_step: substeps * time_step must equal the cycle of 0.05 s "
          "(got 4 * 0.01 = 0.04)"),
-        (ContextParams, {"hysteresis": 2.0}, {"hysteresis": 1.9}, "levels.sensor",
+        (SensorReadings, {"hysteresis": 2.0}, {"hysteresis": 1.9}, "levels.sensor",
          "levels.sensor.hysteresis: must be < 2 with prototypes = 'bearing': bearings are unit "
          "vectors, never further apart than 2 (got 2.0)"),
-        (ContextParams, {"hysteresis": 2.0}, {"hysteresis": 2.0, "prototypes": "points"},
+        (SensorReadings, {"hysteresis": 2.0}, {"hysteresis": 2.0, "prototypes": "points"},
          "levels.sensor", None),
         # thresh 0.01 is the state 10 + atanh(2 * 0.01 - 1) / 0.5 = 10 - ln(99) = 5.40488
         (EdgeParams, {"s0": 5.4}, {"s0": 5.41}, "levels.motor.edges",

@@ -172,10 +172,11 @@ def test_prefer_syntax_is_checked() -> None:
 
 def test_agent_file_selects_a_plugin_rule_with_its_params(reg: Registry) -> None:
     config = load_config(None, ['levels.motor.specialisation={rule="good", reach=3.0}'])
-    assert config.motor.specialisation_rule == "good"
-    assert config.motor.specialisation.reach == 3.0
-    assert type(config.motor.make_specialisation()).__name__ == "GoodRule"
-    assert config.motor.to_dict()["specialisation"] == {"rule": "good", "reach": 3.0}
+    assert config.level("motor").params.specialisation_rule == "good"
+    assert config.level("motor").params.specialisation.reach == 3.0
+    assert type(config.level("motor").params.make_specialisation()).__name__ == "GoodRule"
+    motor = config.level("motor").params
+    assert motor.to_dict()["specialisation"] == {"kind": "good", "reach": 3.0}
 
 
 @pytest.mark.parametrize(
@@ -204,14 +205,14 @@ def test_agent_file_errors_name_the_key(reg: Registry, override: str, message: s
 
 
 def test_default_agent_keeps_the_thesis_rules(reg: Registry) -> None:
-    from cogarch.bodies import KinematicBody
     from cogarch.build import build_agent
     from cogarch.rng import RandomStream
 
     config = load_config(None)
-    assert config.motor.specialisation_rule == config.motor.generalisation_rule == "thesis"
-    agent = build_agent(config, RandomStream(0), body=KinematicBody())
-    level = agent.motor_levels()[0]
+    motor = config.level("motor").params
+    assert motor.specialisation_rule == motor.generalisation_rule == "thesis"
+    agent = build_agent(config, RandomStream(0))
+    level = next(iter(agent.level("motor").maps.values()))
     assert type(level.specialisation).__name__ == "ThesisSpecialisation"
     assert type(level.generalisation).__name__ == "ThesisGeneralisation"
 

@@ -161,16 +161,36 @@ def test_resuming_with_the_fcl_detector_says_it_may_drift(tmp_path: Path):
     assert "note: the FCL collision detector keeps contact state" in result.output
 
 
+FORMAT_2 = Path(__file__).parent / "data" / "format-2-run"
+"""A run of 3 iterations (kinematic body, seed 5) with its checkpoint, as format 2 saved it."""
+
+
+def _old_run(tmp_path: Path) -> Path:
+    out = tmp_path / "old"
+    shutil.copytree(FORMAT_2, out)
+    assert json.loads((out / "checkpoint" / "manifest.json").read_text())["format"] == 2
+    return out
+
+
+def test_a_format_2_checkpoint_resumes_to_the_straight_run(tmp_path: Path):
+    out, straight = _old_run(tmp_path), tmp_path / "straight"
+    _run(straight, 5, seed=5)
+    result = CliRunner().invoke(cli, ["resume", str(out), "--iterations", "5", "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert (out / "curve.csv").read_text() == (straight / "curve.csv").read_text()
+    assert files.read(out / "checkpoint").manifest["format"] == files.FORMAT_VERSION
+
+
 def test_a_format_1_checkpoint_still_resumes_its_replay_restarting(tmp_path: Path):
-    straight, out = tmp_path / "straight", tmp_path / "run"
-    _run(straight, 3)
-    _run(out, 2)
+    out, straight = _old_run(tmp_path), tmp_path / "straight"
+    _run(straight, 5, seed=5)
     ckpt = out / "checkpoint"
     (ckpt / "observers.json").unlink()  # as cogarch wrote checkpoints before format 2
     manifest = json.loads((ckpt / "manifest.json").read_text())
     manifest["format"] = 1
     del manifest["files"]["observers.json"]
     (ckpt / "manifest.json").write_text(json.dumps(manifest))
-    assert _resume(out, iterations=3).completed
-    assert _differing(out, straight) == ["replay.html"]  # it covers only the cycles since
+    result = CliRunner().invoke(cli, ["resume", str(out), "--iterations", "5", "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert (out / "curve.csv").read_text() == (straight / "curve.csv").read_text()
     assert files.read(ckpt).manifest["format"] == files.FORMAT_VERSION

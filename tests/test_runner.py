@@ -58,8 +58,8 @@ class Recording:
     def __init__(self):
         self.calls: list[tuple[tuple[float, ...], Feedback]] = []
 
-    def step(self, sensor, feedback):
-        self.calls.append((tuple(sensor), feedback))
+    def step(self, percept, feedback):
+        self.calls.append((percept.sensor, feedback))
         return [0.0, 0.0]
 
 
@@ -236,10 +236,10 @@ def test_non_finite_sensor_is_caught_at_its_cycle(bad):
     calls = []
     inner = runner.controller.step
 
-    def counting(sensor, feedback):
-        assert all(math.isfinite(v) for v in sensor)  # the agent never sees the bad value
+    def counting(percept, feedback):
+        assert all(math.isfinite(v) for v in percept.sensor)  # the agent never sees the bad value
         calls.append(1)
-        return inner(sensor, feedback)
+        return inner(percept, feedback)
 
     runner.controller.step = counting  # type: ignore[method-assign]
     with pytest.raises(NonFiniteError, match=r"cycle 37\b") as info:

@@ -55,7 +55,9 @@ def test_a_grid_is_every_combination(tmp_path):
     got = [(p.values["levels.motor.fac"], p.values["levels.sensor.sectors"]) for p in sweep.points]
     assert got == [(5.0, 4), (5.0, 8), (10.0, 4), (10.0, 8), (14.0, 4), (14.0, 8)]
     assert sweep.seeds == (0, 1) and sweep.iterations == 3
-    assert sweep.configs[3].motor.motor.fac == 10.0 and sweep.configs[3].sensor.sectors == 8
+    config = sweep.configs[3]
+    assert config.level("motor").params.motor.fac == 10.0
+    assert config.level("sensor").params.readings.sectors == 8
 
 
 def test_one_at_a_time_varies_each_key_alone(tmp_path):
@@ -66,7 +68,8 @@ def test_one_at_a_time_varies_each_key_alone(tmp_path):
     assert [p.values for p in sweep.points] == [
         {"levels.motor.fac": 5.0}, {"levels.motor.fac": 14.0}, {"levels.sensor.hysteresis": 0.1}
     ]
-    assert sweep.configs[2].motor.motor.fac == 10.0  # the file's value where a point is silent
+    # the file's value where a point is silent
+    assert sweep.configs[2].level("motor").params.motor.fac == 10.0
 
 
 RANDOM = HEAD + """[sweep.random]

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from cogarch.checkpoint.upgrade import upgrade_agent
 from cogarch.errors import CheckpointError
 from cogarch.rundir import OutputError
 
@@ -34,8 +35,10 @@ __all__ = [
     "write",
 ]
 
-FORMAT_VERSION = 2
-"""Version of the checkpoint format this cogarch writes and the newest it reads."""
+FORMAT_VERSION = 3
+"""Version of the checkpoint format this cogarch writes and the newest it reads.
+
+Format 3 saves the agent as a stack of levels by name; 2 added the observers' state."""
 
 DATA_FILES = ("agent.json", "maps.json", "observers.json", "arrays.npz", "body.npz")
 """Every file of a checkpoint besides ``manifest.json``."""
@@ -296,7 +299,10 @@ def read(folder: Path) -> Checkpoint:
         k: _resolve(v, k, resolved_maps, arrays) if k in ("random", "runner", "task") else v
         for k, v in manifest.items()
     }
-    return Checkpoint(folder, manifest, _resolve(agent, "agent", resolved_maps, arrays), body,
+    agent = _resolve(agent, "agent", resolved_maps, arrays)
+    if version < 3:
+        agent = upgrade_agent(agent, "agent")
+    return Checkpoint(folder, manifest, agent, body,
                       _resolve(observers, "observers", resolved_maps, arrays))
 
 

@@ -42,13 +42,13 @@ def choose(kind: str, table: Any, where: str, default: str) -> Choice:
         raise ConfigError(f"{where}: must be a table such as {{kind = {default!r}}} "
                           f"(got {shown(table)})")
     table = dict(table or {})
-    if "rule" in table:
-        if "kind" in table:
-            raise ConfigError(f"{where}: give kind, not both kind and rule")
+    key = "kind"
+    if "rule" in table:  # the older key; it wins over a kind beside it (a --set of the old key)
         deprecated(f"{where}.rule is read as {where}.kind: write kind = {table['rule']!r}")
-        table["kind"] = table.pop("rule")
+        table.pop("kind", None)
+        table["kind"], key = table.pop("rule"), "rule"
     ident = table.pop("kind", default)
     if not isinstance(ident, str):
-        raise ConfigError(f"{where}.kind: must be a string (got {shown(ident)})")
-    cls = registry().params_class(kind, ident, where=f"{where}.kind")
+        raise ConfigError(f"{where}.{key}: must be a string (got {shown(ident)})")
+    cls = registry().params_class(kind, ident, where=f"{where}.{key}")
     return Choice(kind, ident, cls.from_mapping(table, where), where)
