@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import click
 
+from cogarch.deprecation import CogarchDeprecationWarning
 from cogarch.errors import CogarchError, PluginError
 
 if TYPE_CHECKING:
@@ -21,13 +23,30 @@ __all__ = ["cli", "main"]
 
 
 class _Group(click.Group):
-    """A group whose commands turn cogarch errors into one clear line and exit status 1."""
+    """A group whose commands turn cogarch errors into one clear line and exit status 1,
+    and print each deprecation of an old form as one ``warning:`` line."""
 
     def invoke(self, ctx: click.Context) -> object:
-        try:
-            return super().invoke(ctx)
-        except CogarchError as exc:
-            raise click.ClickException(str(exc)) from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("default", CogarchDeprecationWarning)
+            warnings.showwarning = _one_line(warnings.showwarning)
+            try:
+                return super().invoke(ctx)
+            except CogarchError as exc:
+                raise click.ClickException(str(exc)) from None
+
+
+def _one_line(show: Callable[..., None]) -> Callable[..., None]:
+    """``warnings.showwarning`` printing cogarch's own warnings as one line on stderr."""
+
+    def showwarning(message: Warning | str, category: type[Warning], *args: Any,
+                    **kwargs: Any) -> None:
+        if issubclass(category, CogarchDeprecationWarning):
+            click.echo(f"warning: {message}", err=True)
+        else:
+            show(message, category, *args, **kwargs)
+
+    return showwarning
 
 
 class _PluginGroup(_Group):
