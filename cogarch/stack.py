@@ -125,9 +125,10 @@ def check_stack(specs: Sequence[LevelSpec]) -> None:
                     f"{spec.where}: kind {spec.kind!r} needs {need!r} from a level above, and "
                     f"none gives it (levels above: {above})"
                 )
-        given.update(getattr(cls, "gives", ()))
+        gives = getattr(cls, "gives", ())
+        given.update(gives)
     bottom = specs[-1]
-    if "motor" not in given:
+    if "motor" not in gives:
         raise ConfigError(
             f"{bottom.where}: no level gives the motor command (the bottom level, kind "
             f"{bottom.kind!r}, must)"
