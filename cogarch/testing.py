@@ -20,9 +20,10 @@ from typing import Any
 import numpy as np
 
 from cogarch.bodies.base import Pose
+from cogarch.levels.conformance import check_level
 from cogarch.maps import PrototypeMap
 
-__all__ = ["check_body", "check_rule", "check_world"]
+__all__ = ["check_body", "check_level", "check_rule", "check_world"]
 
 _ROLES = {
     "specialisation": ("successor",),

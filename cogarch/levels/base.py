@@ -24,8 +24,10 @@ class Level(Protocol):
     (the top level gets the percept and feedback only) and returns the signal for the
     level below; the bottom level sets ``signal.motor``.
 
-    ``needs`` and ``gives`` name the :class:`~cogarch.levels.signal.Signal` fields it
-    reads and sets; the stack is refused when a need is not given above. ``role`` names
+    ``needs`` names the :class:`~cogarch.levels.signal.Signal` fields it reads, ``gives``
+    those it sets every cycle (a field set only now and then, such as ``handover``, is
+    read where present and listed in neither); the stack is refused when a need is not
+    given above, or when the bottom level does not give ``motor``. ``role`` names
     the level of the default agent (``context``, ``sensor`` or ``motor``) that this kind
     can stand in for, which ``cogarch plugins`` uses to say how to select it.
     """

@@ -118,7 +118,7 @@ class HandMadeSensor:
 
     role: ClassVar[str] = "sensor"
     needs: ClassVar[tuple[str, ...]] = ("context", "delta", "gradient")
-    gives: ClassVar[tuple[str, ...]] = ("owner", "handover")
+    gives: ClassVar[tuple[str, ...]] = ("owner",)  # and handover, when a handover pays
 
     def __init__(
         self,

@@ -1,0 +1,129 @@
+"""``check_level``: drive a level kind in the default agent's stack, in the place of its role.
+
+Used through :mod:`cogarch.testing`; a level author calls it from the plugin's tests.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+from cogarch.agent import Agent
+from cogarch.checkpoint.fields import Fields
+from cogarch.levels.signal import Signal
+from cogarch.levels.snapshot import SPACES, LevelView
+
+__all__ = ["check_level"]
+
+_FIELDS = {f.name for f in dataclasses.fields(Signal)}
+
+
+def check_level(level: type, params: Any = None, *, cycles: int = 300, seed: int = 0) -> None:
+    """Check a level class: its protocol, what it gives, snapshots, determinism, state round trip.
+
+    The class is built as ``level(params, name=role, world=..., above=...)`` in place of
+    the default agent's level called ``role`` (its class attribute), on the kinematic
+    body, and run for ``cycles`` cycles twice with seed ``seed``.
+    """
+    name = getattr(level, "__name__", repr(level))
+    role = getattr(level, "role", None)
+    roles = [spec.name for spec in _config().levels]
+    assert role in roles, f"{name} (level): role must be one of {roles} (got {role!r})"
+    for attr in ("needs", "gives"):
+        value = getattr(level, attr, None)
+        assert isinstance(value, tuple) and all(isinstance(v, str) for v in value), (
+            f"{name} (level): {attr} must be a tuple of signal field names (got {value!r})"
+        )
+    for member in ("step", "snapshot", "state", "restore"):
+        assert callable(getattr(level, member, None)), f"{name} (level): lacks {member}()"
+    first = _drive(level, params, cycles, seed, name)
+    again = _drive(level, params, cycles, seed, name)
+    assert first[0] == again[0], f"{name} (level): two runs with seed {seed} differ"
+    fresh = _stack(level, params)[1]
+    fresh.restore(Fields(first[1], "level"))
+    assert _plain(fresh.state()) == _plain(first[1]), (
+        f"{name} (level): restore(state()) does not give back the same state"
+    )
+
+
+def _config() -> Any:
+    from cogarch.config import load_config
+
+    return load_config(None, ['body.kind="kinematic"'])
+
+
+def _stack(level: type, params: Any) -> tuple[Any, Any, list[Any]]:
+    """The default agent's levels with ``level`` in the place of its role."""
+    from cogarch.plugins import registry
+
+    config = _config()
+    built: list[Any] = []
+    mine = None
+    for spec in config.levels:
+        context = {"name": spec.name, "world": config.world, "above": tuple(built)}
+        if spec.name == level.role:  # type: ignore[attr-defined]
+            mine = level(params, **context)
+            built.append(mine)
+        else:
+            built.append(registry().build("level", spec.kind, spec.params, where=spec.where,
+                                          context=context))
+    return config, mine, built
+
+
+def _drive(level: type, params: Any, cycles: int, seed: int, name: str) -> tuple[list[Any], Any]:
+    from cogarch.build import build_body
+    from cogarch.rng import RandomStream
+    from cogarch.runner import Runner
+
+    config, mine, built = _stack(level, params)
+    step = mine.step
+
+    def checked(signal: Signal, rng: Any) -> Signal:
+        out = step(signal, rng)
+        assert isinstance(out, Signal), f"{name} (level): step() returned {out!r}, not a Signal"
+        for field in type(mine).gives:
+            value = getattr(out, field) if field in _FIELDS else out.extra.get(field)
+            assert value is not None, f"{name} (level): gives {field!r} but left it unset"
+        return out
+
+    mine.step = checked
+    rng = RandomStream(seed)
+    body = build_body("kinematic", config.body_params)
+    runner = Runner(Agent(built, rng), body, config.world, rng, max_cycles=cycles)
+    result = runner.run(config.run.iterations)
+    motors = [result.cycles, [r.cycles for r in result.iterations], list(runner.motor)]
+    for detail in ("all", "active", "none"):
+        _check_view(mine.snapshot(detail), name, detail)
+    state = mine.state()
+    try:
+        json.dumps(_plain(state), allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise AssertionError(f"{name} (level): state() is not plain finite data ({exc})") from None
+    return motors, state
+
+
+def _check_view(view: Any, name: str, detail: str) -> None:
+    assert isinstance(view, LevelView), (
+        f"{name} (level): snapshot({detail!r}) returned {type(view).__name__}, not a LevelView"
+    )
+    for m in view.maps:
+        assert m.space in SPACES, f"{name} (level): map {m.name!r} has space {m.space!r}"
+        for node, vector in m.nodes or ():
+            assert all(math.isfinite(x) for x in vector), (
+                f"{name} (level): node {node} of map {m.name!r} is not finite: {vector!r}"
+            )
+
+
+def _plain(tree: Any) -> Any:
+    """``tree`` with arrays as lists, for comparing and serialising."""
+    if isinstance(tree, np.ndarray):
+        return tree.tolist()
+    if isinstance(tree, dict):
+        return {str(k): _plain(v) for k, v in tree.items()}
+    if isinstance(tree, (list, tuple)):
+        return [_plain(v) for v in tree]
+    return tree
