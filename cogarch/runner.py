@@ -14,7 +14,7 @@ from cogarch.errors import CheckpointError, NonFiniteError, ValidationError
 from cogarch.levels.signal import Feedback, Percept
 from cogarch.observers import Observer
 from cogarch.rng import RandomStream
-from cogarch.worlds.arena import Arena
+from cogarch.worlds.base import World
 from cogarch.worlds.tasks import ExploreRetreat, PhaseEnd
 
 __all__ = ["Controller", "IterationRecord", "RunResult", "Runner"]
@@ -88,7 +88,7 @@ class Runner:
         self,
         controller: Controller,
         body: Body,
-        arena: Arena,
+        arena: World,
         rng: RandomStream,
         observers: Sequence[Observer] = (),
         max_cycles: int = 500_000,

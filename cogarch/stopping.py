@@ -11,7 +11,10 @@ import contextlib
 import signal
 import sys
 from types import FrameType, TracebackType
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from cogarch.runner import Runner
 
 __all__ = ["StopSignals"]
 
@@ -24,7 +27,7 @@ class StopSignals:
 
     def __init__(self) -> None:
         self.signum: int | None = None
-        self._runner: Any = None
+        self._runner: Runner | None = None
         self._old: dict[int, Any] = {}
 
     @property
@@ -32,7 +35,7 @@ class StopSignals:
         """``"interrupted (SIGINT)"`` once a signal came, else None."""
         return None if self.signum is None else f"interrupted ({signal.Signals(self.signum).name})"
 
-    def attach(self, runner: Any) -> None:
+    def attach(self, runner: Runner) -> None:
         """Stop ``runner`` on a signal (at once if one already came)."""
         self._runner = runner
         runner.stop_reason = self.reason

@@ -7,7 +7,7 @@ import math
 from cogarch.bodies.base import Body
 from cogarch.levels.signal import Feedback, Percept
 from cogarch.rng import RandomStream
-from cogarch.worlds.arena import Arena
+from cogarch.worlds.base import World
 
 __all__ = ["RandomController", "OracleController"]
 
@@ -36,7 +36,7 @@ class OracleController:
     gradient of XI) and shows how close to the straight-line limit driving can get.
     """
 
-    def __init__(self, arena: Arena, body: Body, gain: float = 2.0) -> None:
+    def __init__(self, arena: World, body: Body, gain: float = 2.0) -> None:
         self.contexts = arena.contexts()
         self.body = body
         self.gain = gain

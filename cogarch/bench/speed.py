@@ -89,8 +89,8 @@ def speed_benchmark(cycles: int = 10_000, repeats: int = 5, seed: int = 0) -> di
         timers[f"{kind}_physics_cps"] = _physics_timer(body, seed, recorder)
         timers[f"{kind}_agent_cps"] = _agent_timer(config, body)
         if kind == "dart":
-            setup = {"substeps": body.params.substeps, "time_step": body.params.time_step,
-                     "detector": body.params.detector}
+            p = body.params  # type: ignore[attr-defined]  # the DART body's parameters
+            setup = {"substeps": p.substeps, "time_step": p.time_step, "detector": p.detector}
     rounds: dict[str, list[float]] = {key: [] for key in _KEYS}
     for r in range(repeats):
         order = _KEYS if r % 2 == 0 else _KEYS[::-1]

@@ -8,7 +8,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -16,6 +16,9 @@ from cogarch.agent import Agent
 from cogarch.checkpoint.fields import Fields
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import SPACES, LevelView
+
+if TYPE_CHECKING:
+    from cogarch.config import AgentConfig
 
 __all__ = ["check_level"]
 
@@ -50,7 +53,7 @@ def check_level(level: type, params: Any = None, *, cycles: int = 300, seed: int
     )
 
 
-def _config() -> Any:
+def _config() -> AgentConfig:
     from cogarch.config import load_config
 
     return load_config(None, ['body.kind="kinematic"'])

@@ -331,7 +331,7 @@ class MotorLevel:
             gain = self.advantage.gain(self._change)
         else:
             gain = self.smoother.value * self.params.fac
-        toward = self.executed
+        toward: Sequence[float] = self.executed
         if self.params.toward == "actuated" and self.actuated is not None:
             toward = self.actuated
         stored = self.map.vector_list(self.active)

@@ -9,10 +9,12 @@ from __future__ import annotations
 
 from typing import Any
 
+from cogarch.worlds.base import World
+
 __all__ = ["bounded", "size_of"]
 
 
-def size_of(world: Any) -> float:
+def size_of(world: World) -> float:
     """The side of the square, centred on the origin, that the world is drawn in."""
     size = getattr(world, "size", None)
     if isinstance(size, (int, float)) and not isinstance(size, bool) and size > 0:
@@ -21,6 +23,6 @@ def size_of(world: Any) -> float:
     return 2.0 * (reach + 4.0 * float(world.radius))
 
 
-def bounded(world: Any) -> bool:
+def bounded(world: World | Any) -> bool:
     """Whether the world is walled in at the edges of its square (default: the open plane)."""
     return bool(getattr(world, "bounded", False))
