@@ -132,9 +132,18 @@ set_option = click.option(
     metavar="KEY=VALUE",
     help="Override a parameter of the agent file, e.g. levels.motor.fac=5 (repeatable).",
 )
-body_option = click.option(
-    "--body", default=None, help="Body to use: dart or kinematic (default: the agent file's)."
-)
+class _BodyOption(click.Option):
+    """``--body``, whose help lists the bodies registered when the help is shown."""
+
+    def get_help_record(self, ctx: click.Context) -> tuple[str, str] | None:
+        from cogarch.plugins import registry
+
+        names = ", ".join(registry().names("body")) or "none registered"
+        self.help = f"Body to use: {names} (default: the agent file's)."
+        return super().get_help_record(ctx)
+
+
+body_option = click.option("--body", cls=_BodyOption, default=None, metavar="NAME")
 
 
 @cli.command()

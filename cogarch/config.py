@@ -190,12 +190,20 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
 def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, Any]:
     """The ``[body.<kind>]`` table; a bounded world walls the body in unless it says otherwise.
 
-    Walls the body sets itself (``bound``) must hold the world's home and targets.
+    Only a body whose parameters have a ``bound`` can be walled in: a bounded world gives
+    it ``bound`` = half the world's size (the square centred on the origin); other bodies'
+    tables are left as they are. Walls the body sets itself must hold home and targets.
     """
+    from dataclasses import fields, is_dataclass
+
+    from cogarch.worlds.shape import bounded, size_of
+
     params = dict(body.get(kind, {}))
     bound = params.get("bound")
-    if getattr(world, "bounded", False):
-        params.setdefault("bound", world.size / 2.0)  # the square arena, centred on the origin
+    if bounded(world):
+        cls = registry().params_class("body", kind, where="body.kind")
+        if is_dataclass(cls) and "bound" in {f.name for f in fields(cls)}:
+            params.setdefault("bound", size_of(world) / 2.0)
     if _positive(bound):
         points = [("world.home", world.home)]
         points += [(f"world.targets[{i}].at", (t.x, t.y)) for i, t in enumerate(world.targets)]

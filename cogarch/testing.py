@@ -13,6 +13,7 @@ Call them from a plugin's own tests::
 from __future__ import annotations
 
 import copy
+import json
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -20,8 +21,11 @@ from typing import Any
 import numpy as np
 
 from cogarch.bodies.base import Pose
+from cogarch.checkpoint.fields import Fields
+from cogarch.errors import PluginError
 from cogarch.levels.conformance import check_level
 from cogarch.maps import PrototypeMap
+from cogarch.worlds.tasks import tasks_of
 
 __all__ = ["check_body", "check_level", "check_rule", "check_world"]
 
@@ -268,12 +272,19 @@ def _drive_body(body: Any, cycles: int, seed: int, name: str) -> list[Any]:
 
 
 def check_world(world: Any) -> None:
-    """Check a world instance: home, targets and radius, its contexts, optimal cycles, round trip.
+    """Check a built world (an instance: ``MyWorld.from_mapping(table)``, not the class).
 
-    Contexts ``explore`` and ``retreat`` must list finite points with one value
-    each; ``optimal_cycles`` must be finite and non-negative, and repeat itself;
-    ``type(world).from_mapping(world.to_dict())`` must give an equal world.
+    Home, targets and radius must be finite; every task of the world (``explore`` and
+    ``retreat`` for a world without ``tasks()``) needs a context of finite points with
+    one value each; ``optimal_cycles`` must be finite and non-negative, and repeat
+    itself; ``type(world).from_mapping(world.to_dict())`` must give an equal world; the
+    tasks must start on their first name and give back their state.
     """
+    if isinstance(world, type):
+        raise AssertionError(
+            f"{world.__name__} (world): check_world takes a built world, not its class; "
+            f"pass {world.__name__}.from_mapping(table) with a [world] table"
+        )
     name = type(world).__name__
     for m in ("home", "targets", "radius", "contexts", "optimal_cycles", "to_dict"):
         assert hasattr(world, m), f"{name} (world): lacks '{m}' of the World protocol"
@@ -285,9 +296,15 @@ def check_world(world: Any) -> None:
     assert math.isfinite(world.radius) and world.radius > 0, (
         f"{name} (world): radius must be positive and finite (got {world.radius!r})"
     )
+    try:
+        tasks = tasks_of(world)
+    except PluginError as exc:
+        raise AssertionError(str(exc)) from None
     contexts = world.contexts()
-    assert set(contexts) >= {"explore", "retreat"}, (
-        f"{name} (world): contexts() must include explore and retreat (got {sorted(contexts)})"
+    missing = [t for t in tasks.names if t not in contexts]
+    assert not missing, (
+        f"{name} (world): contexts() must include every task, {', '.join(tasks.names)} "
+        f"(got {sorted(contexts)})"
     )
     for ctx, pair in contexts.items():
         points, values = pair
@@ -309,3 +326,35 @@ def check_world(world: Any) -> None:
     assert again == world, (
         f"{name} (world): from_mapping(to_dict()) gives {again!r}, not the same world"
     )
+    _check_tasks(world, tasks, name)
+
+
+def _check_tasks(world: Any, tasks: Any, name: str) -> None:
+    """Reset starts on the first task; phase ends are well formed; state survives JSON.
+
+    The tasks are checked at home and at every target in turn, which takes the thesis's
+    explore/retreat through both tasks; after each check a fresh copy restored from
+    ``state()`` (through JSON, as a checkpoint stores it) must have the same task on.
+    """
+    tasks.reset()
+    assert tasks.task == tasks.names[0], (
+        f"{name} (world): after reset() the task is {tasks.task!r}, not the first of "
+        f"{list(tasks.names)}"
+    )
+    places = [world.home, *((t.x, t.y) for t in world.targets)]
+    for _ in range(2):
+        for x, y in places:
+            before = tasks.task
+            end = tasks.check(Pose(float(x), float(y), 0.0))
+            at = f"{name} (world): tasks.check at ({x:g}, {y:g}) during {before!r}"
+            if end is not None:
+                for m in ("task", "target", "value", "ends_iteration"):
+                    assert hasattr(end, m), f"{at}: gave {end!r}, which lacks '{m}' of PhaseEnd"
+                assert end.task == before, f"{at}: ended task {end.task!r}, not the one on"
+                _finite([end.value], f"{at}: the value of the phase end")
+            assert tasks.task in tasks.names, f"{at}: put on {tasks.task!r}, not one of its names"
+            fresh = tasks_of(world)
+            fresh.restore(Fields(json.loads(json.dumps(tasks.state())), "tasks"))
+            assert fresh.task == tasks.task, (
+                f"{at}: restore(state()) put on {fresh.task!r}, not {tasks.task!r}"
+            )

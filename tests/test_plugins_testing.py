@@ -151,7 +151,7 @@ class _NaNCycles(Arena):
 @pytest.mark.parametrize(
     ("kind", "message"),
     [
-        (_NoRetreat, "must include explore and retreat"),
+        (_NoRetreat, "must include every task, explore, retreat"),
         (_NaNCycles, "must be finite and >= 0"),
     ],
 )

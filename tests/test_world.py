@@ -169,7 +169,8 @@ def test_explore_ends_at_any_target_and_retreat_at_home():
     assert end == PhaseEnd("explore", 1, -1.0)
     assert tasks.task == "retreat"
     assert tasks.check((3.0, 4.0)) is None  # a target does not end retreat
-    assert tasks.check((0.3, -0.4)) == PhaseEnd("retreat", -1, 1.0)  # 0.5 from home: inside
+    # 0.5 from home: inside, and retreat completes the iteration
+    assert tasks.check((0.3, -0.4)) == PhaseEnd("retreat", -1, 1.0, ends_iteration=True)
     assert tasks.task == "explore"
 
 

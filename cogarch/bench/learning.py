@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch import metrics
-from cogarch.bench.baselines import OracleController, RandomController
+from cogarch.bench.baselines import OracleController, RandomController, misfit
 from cogarch.build import build_agent, build_body
 from cogarch.config import AgentConfig
 from cogarch.errors import ValidationError
@@ -24,6 +24,9 @@ THESIS_TABLE3 = {"first_iteration_mean": 6117, "first10_median": 1411, "last10_m
 """The thesis's Table 3 (5 runs x 50 iterations in Simbad)."""
 
 BASELINES = ("random", "frozen", "oracle")
+
+_FITTED = {"random": RandomController, "oracle": OracleController}
+"""Baselines that fit only some bodies (their ``drives``); the agent and frozen fit any."""
 
 
 def _controller(kind: str, config: AgentConfig, rng: RandomStream, body: Any) -> Any:
@@ -120,8 +123,10 @@ def learning_benchmark(
 ) -> dict[str, Any]:
     """Run the agent and each baseline on seeds ``0..seeds-1``; return one report dict.
 
-    Baselines are capped at ``baseline_cycles`` (default: the agent's cap). With
-    ``progress``, one line per controller and seed goes to stderr as each finishes.
+    Baselines are capped at ``baseline_cycles`` (default: the agent's cap). A baseline
+    that does not fit the body (the oracle steers wheels) is skipped, and ``skipped``
+    says why. With ``progress``, one line per controller and seed goes to stderr as
+    each finishes.
     """
     config = prepare_config(
         agent_file, body=body, overrides=overrides, world=world, max_cycles=max_cycles
@@ -131,6 +136,14 @@ def learning_benchmark(
             raise ValidationError(
                 f"--baselines: unknown controller {kind!r} (known: {', '.join(BASELINES)})"
             )
+    probe = build_body(config.body, config.body_params, config.sensor_offset)
+    skipped = {
+        kind: f"skipped: {why}"
+        for kind in baselines
+        if kind in _FITTED and (why := misfit(_FITTED[kind], probe)) is not None
+    }
+    for kind, note in skipped.items():
+        _say(progress, f"{kind}: {note}")
     started = time.perf_counter()
 
     capped = config.run.max_cycles if baseline_cycles is None else baseline_cycles
@@ -157,7 +170,8 @@ def learning_benchmark(
         "baseline_max_cycles": capped,
         "windows": _windows(iterations),
         **run_all("agent"),
-        "baselines": {kind: run_all(kind) for kind in baselines},
+        "baselines": {kind: run_all(kind) for kind in baselines if kind not in skipped},
+        "skipped": skipped,
         "thesis_table3": THESIS_TABLE3,
     }
     report["wall_s"] = round(time.perf_counter() - started, 1)
@@ -207,6 +221,7 @@ def text_report(report: dict[str, Any]) -> str:
     )
     for name, column in columns.items():
         lines += [f"{name} {key}: {why}" for key, why in column["notes"].items()]
+    lines += [f"{name}: {note}" for name, note in report["skipped"].items()]
     t = report["thesis_table3"]
     lines.append(
         f"thesis Table 3: first iteration mean {t['first_iteration_mean']}, "

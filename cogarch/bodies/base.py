@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple, Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
-__all__ = ["Pose", "Body", "CYCLE_SECONDS"]
+from cogarch.errors import PluginError, shown
+
+__all__ = ["Pose", "Body", "CYCLE_SECONDS", "DIFFERENTIAL", "drive_of"]
 
 CYCLE_SECONDS = 0.05
 """Simulated time of one control cycle (Simbad's control step in the thesis)."""
+
+DIFFERENTIAL = "differential"
+"""The drive of a body whose motor vector is ``(left, right)`` wheel speeds, each in [-1, 1]
+of full speed forward; what a body that declares no ``drive`` is taken to be."""
 
 
 class Pose(NamedTuple):
@@ -21,7 +27,7 @@ class Pose(NamedTuple):
 
 @runtime_checkable
 class Body(Protocol):
-    """A differential-drive body: ``apply`` one cycle of wheel commands, then ``sense``."""
+    """A body: ``apply`` one cycle of motor commands, then ``sense`` (see ``drive``, below)."""
 
     max_step: float
     """Largest distance (world units) the body can travel in one cycle."""
@@ -31,18 +37,41 @@ class Body(Protocol):
         ...
 
     def apply(self, motor: Sequence[float]) -> None:
-        """Run one control cycle with wheel commands ``motor`` in [-1, 1]^2."""
+        """Run one control cycle with the motor vector ``motor`` in [-1, 1]^2.
+
+        For a differential drive, ``(left, right)`` wheel speeds as fractions of full speed.
+        """
         ...
 
     def sense(self) -> tuple[float, ...]:
-        """The sensor vector: the planar position ``(x, y)``."""
+        """The sensor vector, finite floats: the sensed planar position ``(x, y)``.
+
+        The default agent compares it with the world's 2-D points, so it must be exactly
+        ``(x, y)`` there; it may be ahead of the pose (a sensor on the nose).
+        """
         ...
 
     @property
     def pose(self) -> Pose:
-        """The current planar pose."""
+        """The current planar pose of the chassis; tasks are judged at it."""
         ...
 
 
+def drive_of(body: Any) -> str:
+    """What the motor vector of ``body`` drives: its ``drive`` attribute, else a differential drive.
+
+    Controllers that steer with wheel commands (the oracle of ``bench learning``) fit only
+    bodies whose drive is :data:`DIFFERENTIAL`.
+    """
+    drive = getattr(body, "drive", DIFFERENTIAL)
+    if not isinstance(drive, str) or not drive:
+        raise PluginError(
+            f"body {type(body).__name__}: drive must be a name such as {DIFFERENTIAL!r} "
+            f"(got {shown(drive)})"
+        )
+    return drive
+
+
+# Optional: ``drive`` (a string, see :func:`drive_of`), what the motor vector commands.
 # Optional: ``actuated`` (a property), the motor vector the actuators executed during the
 # last cycle, in command units; motor levels with ``toward = "actuated"`` optimise towards it.

@@ -22,7 +22,7 @@ from typing import NamedTuple
 import dartpy as dart
 import numpy as np
 
-from cogarch.bodies.base import CYCLE_SECONDS, Pose
+from cogarch.bodies.base import CYCLE_SECONDS, DIFFERENTIAL, Pose
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import NonFiniteError
 from cogarch.params import Params, param
@@ -152,6 +152,7 @@ class DartBody:
 
     Params = DartParams
     cycle_seconds = CYCLE_SECONDS
+    drive = DIFFERENTIAL
 
     def __init__(self, params: DartParams | None = None) -> None:
         self.params = params or DartParams()

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cogarch.bodies.base import CYCLE_SECONDS, Pose
+from cogarch.bodies.base import CYCLE_SECONDS, DIFFERENTIAL, Pose
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import NonFiniteError
 from cogarch.params import LENGTH_LIMIT, Params, param
@@ -56,6 +56,7 @@ class KinematicBody:
 
     Params = KinematicParams
     cycle_seconds = CYCLE_SECONDS
+    drive = DIFFERENTIAL
 
     def __init__(self, params: KinematicParams | None = None) -> None:
         self.params = params or KinematicParams()

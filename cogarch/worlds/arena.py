@@ -9,6 +9,7 @@ from typing import Any
 
 from cogarch.errors import ConfigError, shown
 from cogarch.params import LENGTH_LIMIT
+from cogarch.worlds.tasks import ExploreRetreat
 
 __all__ = ["MAX_TARGETS", "MAX_VALUE", "Target", "Arena"]
 
@@ -103,6 +104,10 @@ class Arena:
             "explore": ([(t.x, t.y) for t in self.targets], [t.value for t in self.targets]),
             "retreat": ([self.home], [1.0]),
         }
+
+    def tasks(self) -> ExploreRetreat:
+        """The thesis's tasks: explore until a target is reached, then retreat home."""
+        return ExploreRetreat(self)
 
     def optimal_cycles(self, start: Sequence[float], max_step: float) -> float:
         """Cycles of the shortest straight iteration: start -> a good target's edge -> home's edge.

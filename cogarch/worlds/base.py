@@ -1,4 +1,17 @@
-"""The World protocol every world implements (the thesis arena, plugins)."""
+"""The World protocol every world implements (the thesis arena, plugins).
+
+It names everything the core and the viewers read of a world. Three members are
+optional, read through defaults where a world lacks them:
+
+- ``size: float``, the side of the square centred on the origin that the world is drawn
+  in (default: the square holding home and targets with a margin of four radii);
+- ``bounded: bool``, walls at the edges of that square (default ``False``, the open
+  plane); a bounded world walls in a body whose parameters have a ``bound``;
+- ``tasks() -> Tasks``, the world's tasks and when a phase ends (default: the thesis's
+  explore/retreat, :class:`cogarch.worlds.tasks.ExploreRetreat`).
+
+:mod:`cogarch.worlds.shape` and :func:`cogarch.worlds.tasks.tasks_of` apply the defaults.
+"""
 
 from __future__ import annotations
 
@@ -14,6 +27,7 @@ class TargetLike(Protocol):
     x: float
     y: float
     value: float
+    """What reaching it earns: > 0 desirable, < 0 harmful."""
 
 
 @runtime_checkable
@@ -21,8 +35,11 @@ class World(Protocol):
     """A plane with a home and evaluated targets, built from its ``[world]`` table."""
 
     home: tuple[float, float]
+    """Where each run starts, and where retreat ends."""
     targets: Sequence[TargetLike]
+    """The evaluated points (at least one with a positive value)."""
     radius: float
+    """Distance within which a target or home counts as reached (> 0)."""
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], path: str = "world") -> Self:
@@ -30,13 +47,14 @@ class World(Protocol):
         ...
 
     def to_dict(self) -> dict[str, Any]:
-        """The table this world is read from."""
+        """The table this world is read from: ``from_mapping(to_dict())`` gives an equal world."""
         ...
 
     def contexts(self) -> dict[str, tuple[list[tuple[float, float]], list[float]]]:
-        """The hand-made contexts, ``explore`` and ``retreat``: their points and values."""
+        """The hand-made contexts by task name: each a list of ``(x, y)`` points and a list
+        of their values, one value a point (the thesis: ``explore`` and ``retreat``)."""
         ...
 
     def optimal_cycles(self, start: Sequence[float], max_step: float) -> float:
-        """Cycles of the shortest iteration from ``start`` at ``max_step`` per cycle."""
+        """Cycles of the shortest iteration from ``start`` (x, y) at ``max_step`` per cycle."""
         ...
