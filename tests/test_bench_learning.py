@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import importlib.metadata as metadata
 import json
+import sys
+from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
+from plugin_fixtures import write_fixtures
 
+from cogarch import plugins
 from cogarch.cli import cli
 
 ARGS = ["bench", "learning", "--body", "kinematic", "--seeds", "2", "--iterations", "3",
@@ -51,3 +57,35 @@ def test_seeds_and_iterations_beyond_their_caps_are_refused_before_running():
         result = CliRunner().invoke(cli, args)
         assert result.exit_code == 2
         assert option in result.output and cap in result.output.replace(",", "")
+
+
+@pytest.fixture
+def slider(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The fixture plugins installed, serving as the global registry (body ``slider``)."""
+    root = write_fixtures(tmp_path)
+    monkeypatch.syspath_prepend(str(root))
+    monkeypatch.delenv(plugins.PREFER_ENV, raising=False)
+    registry = plugins.Registry(metadata.distributions(path=[str(root), *sys.path]))
+    monkeypatch.setattr(plugins, "_REGISTRY", registry)
+
+
+def test_a_controller_that_does_not_fit_the_body_is_skipped_with_a_note(slider: None):
+    args = ["bench", "learning", "--body", "slider", "--seeds", "1", "--iterations", "1",
+            "--max-cycles", "300", "--baselines", "random,oracle"]
+    note = "skipped: it fits differential drives only, and the body's drive is 'holonomic'"
+    result = CliRunner().invoke(cli, [*args, "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert report["skipped"] == {"oracle": note}
+    assert list(report["baselines"]) == ["random"]  # random commands fit any body
+    assert f"oracle: {note}" in result.stderr.splitlines()
+    text = CliRunner().invoke(cli, args)
+    assert f"oracle: {note}" in text.stdout.splitlines()
+
+
+def test_the_oracle_fits_the_differential_drives():
+    result = CliRunner().invoke(cli, [*ARGS, "--baselines", "oracle", "--iterations", "1",
+                                      "--seeds", "1", "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert report["skipped"] == {} and report["baselines"]["oracle"]["seeds_completed"] == 1

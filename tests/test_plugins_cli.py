@@ -129,3 +129,12 @@ def test_every_command_help_has_examples(name: str, command: click.Command) -> N
     res = CliRunner().invoke(cli, [*name.split(), "--help"])
     assert res.exit_code == 0
     assert "Example" in res.output, f"cogarch {name} --help shows no example"
+
+
+@pytest.mark.parametrize("command", [["run"], ["bench", "learning"]])
+def test_body_help_lists_the_registered_bodies(env: dict[str, str], command: list[str]) -> None:
+    res = _run(env, *command, "--help")
+    assert res.returncode == 0, res.stderr
+    help_text = " ".join(res.stdout.split())  # unwrapped
+    assert "--body NAME Body to use: dart, kinematic, slider (default: the agent file's)." \
+        in help_text
