@@ -6,6 +6,7 @@ import math
 import random
 
 import pytest
+from world_helpers import Tour, Visit
 
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody
@@ -159,3 +160,57 @@ def test_broken_worlds_are_caught(kind: type, message: str) -> None:
     world = kind.from_mapping(load_config(None).raw["world"])
     with pytest.raises(AssertionError, match=message):
         check_world(world)
+
+
+def test_check_world_wants_a_built_world_not_its_class() -> None:
+    with pytest.raises(AssertionError, match=r"^Arena \(world\): check_world takes a built world, "
+                       r"not its class; pass Arena.from_mapping\(table\) with a \[world\] table$"):
+        check_world(Arena)
+
+
+_TOUR = {"targets": [{"at": [3.0, 0.0]}, {"at": [0.0, 3.0], "value": -1.0}]}
+
+
+def test_a_world_with_its_own_tasks_conforms() -> None:
+    check_world(Tour.from_mapping(_TOUR))
+
+
+class _ExploreOnly(Tour):
+    def contexts(self):
+        return {"explore": super().contexts()["target0"]}
+
+
+class _Forgets(Visit):
+    def restore(self, fields):
+        self.task = self.names[0]
+
+
+class _Forgetful(Tour):
+    def tasks(self):
+        return _Forgets(self)
+
+
+class _Wanders(Visit):
+    def check(self, pose):
+        end = super().check(pose)
+        self.task = "lost" if end is not None else self.task
+        return end
+
+
+class _Wandering(Tour):
+    def tasks(self):
+        return _Wanders(self)
+
+
+@pytest.mark.parametrize(
+    ("kind", "message"),
+    [
+        (_ExploreOnly,
+         r"contexts\(\) must include every task, target0, target1 \(got \['explore'\]\)"),
+        (_Forgetful, r"during 'target0': restore\(state\(\)\) put on 'target0', not 'target1'"),
+        (_Wandering, r"during 'target0': put on 'lost', not one of its names"),
+    ],
+)
+def test_worlds_whose_tasks_misbehave_are_caught(kind: type, message: str) -> None:
+    with pytest.raises(AssertionError, match=message):
+        check_world(kind.from_mapping(_TOUR))

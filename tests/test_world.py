@@ -5,10 +5,13 @@ from __future__ import annotations
 import math
 
 import pytest
+from world_helpers import Tour
 
+from cogarch.bodies.base import Pose
+from cogarch.checkpoint.fields import Fields
 from cogarch.config import load_config
-from cogarch.errors import ConfigError
-from cogarch.worlds import Arena, ExploreRetreat, PhaseEnd, Target
+from cogarch.errors import CheckpointError, ConfigError, PluginError
+from cogarch.worlds import Arena, ExploreRetreat, PhaseEnd, Target, tasks_of
 
 
 def _arena(**extra) -> Arena:
@@ -184,3 +187,66 @@ def test_reach_radius_is_inclusive_and_first_listed_target_wins():
     assert tasks.task == "explore"
     assert tasks.check((2.25, 0.0)).target == 0  # inside both discs
     assert ExploreRetreat(a).check((0.99, 0.0)) is None
+
+
+class _Plain:
+    """A world written to the World protocol alone: no size, no bounded, no tasks()."""
+
+    home = (0.0, 0.0)
+    radius = 0.5
+    targets = (Target(2.0, 0.0, 1.0),)
+
+
+def test_explore_retreat_runs_on_any_world_and_is_the_default_tasks():
+    tasks = tasks_of(_Plain())
+    assert tasks.names == ("explore", "retreat") and tasks.task == "explore"
+    assert tasks.check(Pose(1.6, 0.0, 0.0)) == PhaseEnd("explore", 0, 1.0)  # 0.4 from (2, 0)
+    assert tasks.check(Pose(0.0, 0.6, 0.0)) is None  # 0.6 from home: outside
+    assert tasks.check(Pose(0.0, 0.5, 0.0)) == PhaseEnd("retreat", -1, 1.0, ends_iteration=True)
+
+
+def test_the_arena_says_its_tasks():
+    tasks = tasks_of(_arena())
+    assert tasks.names == ("explore", "retreat")
+    assert tasks.check((3.0, 4.0)) == PhaseEnd("explore", 0, 1.0)
+
+
+def test_a_world_with_its_own_tasks_supplies_them():
+    tour = Tour.from_mapping({"targets": [{"at": [3.0, 0.0]}, {"at": [0.0, 3.0]}]})
+    tasks = tasks_of(tour)
+    assert tasks.names == ("target0", "target1")
+    assert tasks.check((0.0, 3.0)) is None  # not the target of the task on
+    assert tasks.check((3.0, 0.0)) == PhaseEnd("target0", 0, 1.0)
+    assert tasks.check((0.0, 3.0)) == PhaseEnd("target1", 1, 1.0, ends_iteration=True)
+
+
+class _NoTasks(Arena):
+    def tasks(self):
+        return "explore"
+
+
+class _NoNames(Arena):
+    def tasks(self):
+        tasks = ExploreRetreat(self)
+        tasks.names = ()
+        return tasks
+
+
+@pytest.mark.parametrize(
+    ("kind", "message"),
+    [
+        (_NoTasks, r"^world _NoTasks: tasks\(\) gave a str, which lacks names, task, reset, check, "
+                   r"state, restore of the Tasks protocol"),
+        (_NoNames, r"^world _NoNames: tasks\(\) must name its tasks \(strings\) and have one of "
+                   r"them on \(got names \(\), task 'explore'\)"),
+    ],
+)
+def test_tasks_that_are_not_tasks_are_refused_naming_the_world(kind: type, message: str):
+    with pytest.raises(PluginError, match=message):
+        tasks_of(kind.from_mapping({"targets": [{"at": [3.0, 0.0]}]}))
+
+
+def test_restoring_an_unknown_task_is_refused():
+    tasks = ExploreRetreat(_arena())
+    with pytest.raises(CheckpointError, match=r"checkpoint manifest.task: .rest. is not explore"):
+        tasks.restore(Fields({"task": "rest"}, "manifest"))
