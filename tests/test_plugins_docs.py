@@ -1,13 +1,28 @@
-"""docs/plugins.md documents every component kind the registry knows."""
+"""docs/plugins.md documents every component kind, and its tutorial plugins work as written.
+
+Each tutorial gives its files as a line naming the path (`` `/tmp/<folder>/<path>`: ``)
+followed by a fenced block; the tests write them out, register the entry points of the
+tutorial's pyproject.toml (as ``pip install -e`` would) and run what the docs say.
+"""
 
 from __future__ import annotations
 
+import os
 import re
+import subprocess
+import sys
+import tomllib
 from pathlib import Path
+
+import pytest
 
 from cogarch.plugins import KINDS, Registry
 
 DOC = Path(__file__).parents[1] / "docs" / "plugins.md"
+COGARCH = str(Path(sys.executable).with_name("cogarch"))
+FILE = re.compile(
+    r"^`/tmp/(?P<folder>[\w-]+)/(?P<path>[^`]+)`:\n\n```[a-z]*\n(?P<text>.*?)^```$", re.M | re.S
+)
 
 
 def test_every_kind_has_a_section() -> None:
@@ -21,3 +36,104 @@ def test_every_builtin_is_registered_by_entry_point() -> None:
     ours = {s.qualified for s in Registry().specs() if s.distribution == "cogarch"}
     assert {"body:kinematic", "body:dart", "world:arena", "specialisation:thesis",
             "generalisation:thesis", "command:plugins"} <= ours
+
+
+def _tutorials() -> dict[str, dict[str, str]]:
+    """The files of each tutorial plugin, by folder under /tmp, then by path in it."""
+    found: dict[str, dict[str, str]] = {}
+    for m in FILE.finditer(DOC.read_text(encoding="utf-8")):
+        found.setdefault(m["folder"], {})[m["path"]] = m["text"]
+    return found
+
+
+def _install(folder: str, root: Path) -> dict[str, str]:
+    """Write tutorial ``folder`` under ``root`` with its entry points; the env that finds it."""
+    files = _tutorials()[folder]
+    for path, text in files.items():
+        (root / path).parent.mkdir(parents=True, exist_ok=True)
+        (root / path).write_text(text, encoding="utf-8")
+    project = tomllib.loads(files["pyproject.toml"])["project"]
+    info = root / f"{project['name'].replace('-', '_')}-{project['version']}.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(
+        f"Metadata-Version: 2.1\nName: {project['name']}\nVersion: {project['version']}\n",
+        encoding="utf-8",
+    )
+    groups = [
+        f"[{group}]\n" + "".join(f"{name} = {value}\n" for name, value in points.items())
+        for group, points in project["entry-points"].items()
+    ]
+    (info / "entry_points.txt").write_text("\n".join(groups), encoding="utf-8")
+    env = {k: v for k, v in os.environ.items() if k != "COGARCH_PREFER"}
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(root), env.get("PYTHONPATH")) if p)
+    return env
+
+
+def _run(env: dict[str, str], cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(args, env=env, cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+def test_the_docs_hold_two_tutorial_plugins_with_their_tests() -> None:
+    tutorials = _tutorials()
+    assert set(tutorials) == {"newplugin", "pointplugin"}
+    for files in tutorials.values():
+        assert "pyproject.toml" in files and any(p.startswith("tests/") for p in files)
+
+
+@pytest.mark.parametrize("folder", ["newplugin", "pointplugin"])
+def test_each_tutorial_plugin_passes_its_own_tests(folder: str, tmp_path: Path) -> None:
+    env = _install(folder, tmp_path)
+    res = _run(env, tmp_path, sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+               "tests")
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_the_radius_rule_is_listed_and_described_as_the_docs_say(tmp_path: Path) -> None:
+    env = _install("newplugin", tmp_path)
+    doc = DOC.read_text(encoding="utf-8")
+    for command, shown in (
+        (["plugins", "--kind", "specialisation"],
+         "radius cogarch-radius 0.1.0 cogarch_radius:RadiusSpecialisation"),
+        (["describe", "radius"], "radius (float, default 0.5, > 0.0, <= 1000000.0)"),
+    ):
+        res = _run(env, tmp_path, COGARCH, *command)
+        assert res.returncode == 0, res.stderr
+        assert shown in " ".join(doc.split()) and shown in " ".join(res.stdout.split())
+
+
+@pytest.fixture(scope="module")
+def point(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, str], Path]:
+    root = tmp_path_factory.mktemp("pointplugin")
+    return _install("pointplugin", root), root
+
+
+@pytest.mark.xfail(reason="scene.py size", strict=True)
+def test_the_point_body_and_ring_world_run_with_every_output(
+    point: tuple[dict[str, str], Path]
+) -> None:
+    env, root = point
+    res = _run(env, root, COGARCH, "run", "ring.toml", "--quiet", "--out", "run")
+    assert res.returncode == 0, res.stderr
+    written = {p.name for p in (root / "run").iterdir()}
+    assert {"curve.csv", "summary.json", "curve.png", "replay.html"} <= written  # replay: scene
+
+
+def test_the_ring_world_names_a_bad_key(point: tuple[dict[str, str], Path]) -> None:
+    env, root = point
+    res = _run(env, root, COGARCH, "run", "ring.toml", "--quiet", "--set", "world.count=0")
+    assert (res.returncode, res.stderr) == (1, "Error: world.count: must be >= 1 (got 0)\n")
+
+
+def test_the_point_body_is_listed_and_the_oracle_skipped_as_the_docs_say(
+    point: tuple[dict[str, str], Path]
+) -> None:
+    env, root = point
+    helped = _run(env, root, COGARCH, "run", "--help")
+    assert "Body to use: dart, kinematic, point " in " ".join(helped.stdout.split())
+    res = _run(env, root, COGARCH, "bench", "learning", "--agent", "ring.toml", "--seeds", "1",
+               "--iterations", "1", "--max-cycles", "2000", "--baselines", "oracle,random")
+    assert res.returncode == 0, res.stderr
+    note = ("oracle: skipped: it fits differential drives only, and the body's drive is "
+            "'holonomic'")
+    assert f"`{note}`" in DOC.read_text(encoding="utf-8")
+    assert note in res.stdout.splitlines()
