@@ -24,22 +24,39 @@ __all__ = ["TargetLike", "World"]
 class TargetLike(Protocol):
     """An evaluated point: reaching it within the world's ``radius`` ends the explore task."""
 
-    x: float
-    y: float
-    value: float
-    """What reaching it earns: > 0 desirable, < 0 harmful."""
+    @property
+    def x(self) -> float: ...
+
+    @property
+    def y(self) -> float: ...
+
+    @property
+    def value(self) -> float:
+        """What reaching it earns: > 0 desirable, < 0 harmful."""
+        ...
 
 
 @runtime_checkable
 class World(Protocol):
-    """A plane with a home and evaluated targets, built from its ``[world]`` table."""
+    """A plane with a home and evaluated targets, built from its ``[world]`` table.
 
-    home: tuple[float, float]
-    """Where each run starts, and where retreat ends."""
-    targets: Sequence[TargetLike]
-    """The evaluated points (at least one with a positive value)."""
-    radius: float
-    """Distance within which a target or home counts as reached (> 0)."""
+    ``home``, ``targets`` and ``radius`` may be attributes, dataclass fields or properties.
+    """
+
+    @property
+    def home(self) -> tuple[float, float]:
+        """Where each run starts, and where retreat ends."""
+        ...
+
+    @property
+    def targets(self) -> Sequence[TargetLike]:
+        """The evaluated points (at least one with a positive value)."""
+        ...
+
+    @property
+    def radius(self) -> float:
+        """Distance within which a target or home counts as reached (> 0)."""
+        ...
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], path: str = "world") -> Self:

@@ -44,8 +44,15 @@ class Tasks(Protocol):
     and only counts what it returns.
     """
 
-    names: tuple[str, ...]
-    task: str
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The task names, in the order they take turns."""
+        ...
+
+    @property
+    def task(self) -> str:
+        """The task on now, one of :attr:`names`."""
+        ...
 
     def reset(self) -> None:
         """Start again with the first task."""
@@ -73,7 +80,7 @@ class ExploreRetreat:
     Retreat ends the iteration. Works on any :class:`~cogarch.worlds.base.World`.
     """
 
-    names = ("explore", "retreat")
+    names: tuple[str, ...] = ("explore", "retreat")
 
     def __init__(self, world: World) -> None:
         self.world = world
