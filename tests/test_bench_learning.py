@@ -12,7 +12,10 @@ from click.testing import CliRunner
 from plugin_fixtures import write_fixtures
 
 from cogarch import plugins
+from cogarch.bench.baselines import OracleController, misfit
+from cogarch.bodies.base import drive_of
 from cogarch.cli import cli
+from cogarch.errors import PluginError
 
 ARGS = ["bench", "learning", "--body", "kinematic", "--seeds", "2", "--iterations", "3",
         "--max-cycles", "20000"]
@@ -89,3 +92,19 @@ def test_the_oracle_fits_the_differential_drives():
     assert result.exit_code == 0, result.output
     report = json.loads(result.stdout)
     assert report["skipped"] == {} and report["baselines"]["oracle"]["seeds_completed"] == 1
+
+
+class _Undeclared:
+    """A body written before bodies declared their drive."""
+
+
+class _Misdeclared:
+    drive = 3
+
+
+def test_a_body_that_declares_no_drive_is_a_differential_drive_and_a_bad_one_is_refused():
+    assert drive_of(_Undeclared()) == "differential"
+    assert misfit(OracleController, _Undeclared()) is None
+    with pytest.raises(PluginError, match=r"^body _Misdeclared: drive must be a name such as "
+                       r"'differential' \(got 3\)$"):
+        misfit(OracleController, _Misdeclared())
