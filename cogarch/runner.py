@@ -15,7 +15,7 @@ from cogarch.levels.signal import Feedback, Percept
 from cogarch.observers import Observer
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
-from cogarch.worlds.tasks import ExploreRetreat, PhaseEnd
+from cogarch.worlds.tasks import PhaseEnd, tasks_of
 
 __all__ = ["Controller", "IterationRecord", "RunResult", "Runner"]
 
@@ -28,7 +28,8 @@ class Controller(Protocol):
 
 @dataclass(frozen=True)
 class IterationRecord:
-    """One explore + retreat: cycles spent, the physical limit, the target reached, map size."""
+    """One iteration of the world's tasks (thesis: explore + retreat): cycles spent, the physical
+    limit, the last target reached in it, map size."""
 
     iteration: int
     cycles: int
@@ -54,9 +55,6 @@ class RunResult:
     def unfinished_cycles(self) -> int:
         """Cycles of the last iteration that did not finish before the cap."""
         return self.cycles - sum(r.cycles for r in self.iterations)
-
-
-_TASKS = ("explore", "retreat")
 
 
 @dataclass
@@ -101,7 +99,7 @@ class Runner:
         self.rng = rng
         self.observers = list(observers)
         self.max_cycles = max_cycles
-        self.tasks = ExploreRetreat(arena)
+        self.tasks = tasks_of(arena)
         self.cycle = 0
         self.sensor: tuple[float, ...] = ()
         self.motor: Sequence[float] = ()
@@ -111,7 +109,8 @@ class Runner:
         self._loop: _Loop | None = None  # restored, or parked for a checkpoint
 
     def run(self, iterations: int) -> RunResult:
-        """Run until ``iterations`` explore+retreat pairs are done or ``max_cycles`` are spent.
+        """Run until ``iterations`` iterations of the world's tasks are done or ``max_cycles``
+        are spent (a phase whose end says ``ends_iteration`` completes one).
 
         After :meth:`restore` the run goes on from the restored cycle instead of starting.
         """
@@ -127,7 +126,7 @@ class Runner:
         watchers = [o for o in self.observers if type(o).on_cycle is not Observer.on_cycle]
         for o in self.observers:
             o.on_start(self)
-        feedback = {task: Feedback(task) for task in ("explore", "retreat")}
+        feedback = {task: Feedback(task) for task in self.tasks.names}
         body, tasks, controller = self.body, self.tasks, self.controller
         if loop is None:
             percept = self._sensed(body, 0)
@@ -160,9 +159,9 @@ class Runner:
                 fb = Feedback(tasks.task, end.value, end.task)
                 for o in self.observers:
                     o.on_phase(self, end)
-                if end.task == "explore":
+                if end.target >= 0:  # the iteration's target: the last one reached in it
                     phase = end
-                else:
+                if end.ends_iteration:
                     record = IterationRecord(
                         iteration=len(result.iterations) + 1,
                         cycles=cycle - iteration_start,
@@ -174,7 +173,7 @@ class Runner:
                     result.iterations.append(record)
                     for o in self.observers:
                         o.on_iteration(self, record)
-                    iteration_start, start = cycle, body.pose[:2]
+                    iteration_start, start, phase = cycle, body.pose[:2], None
                     done = len(result.iterations) == iterations
             for o in watchers:
                 o.on_cycle(self)
@@ -243,12 +242,14 @@ class Runner:
         sensor, motor = f.numbers("sensor"), f.numbers("motor")
         fb = f.sub("feedback")
         feedback = Feedback(fb.text("task"), fb.number("value"), fb.optional_text("ended"))
-        if feedback.task not in _TASKS or feedback.ended not in (*_TASKS, None):
+        names = self.tasks.names
+        if feedback.task not in names or feedback.ended not in (*names, None):
             raise CheckpointError(f"checkpoint {f.where}.feedback: unknown task {fb.data!r}")
         phase = None
         if f.data.get("phase") is not None:
             ph = f.sub("phase")
-            phase = PhaseEnd(ph.text("task"), ph.integer("target", -1), ph.number("value"))
+            ends = ph.flag("ends_iteration") if "ends_iteration" in ph.data else False
+            phase = PhaseEnd(ph.text("task"), ph.integer("target", -1), ph.number("value"), ends)
         records = f.data.get("iterations")
         if not isinstance(records, list):
             raise CheckpointError(f"checkpoint {f.where}.iterations: expected a list")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -303,3 +304,24 @@ def test_a_capped_run_says_so():
     result, _, _ = _run(1, iterations=3, max_cycles=200)
     assert result.stopped == "stopped at the cycle cap (200 cycles)"
     assert _run(1, iterations=1)[0].stopped is None
+
+
+def test_the_world_supplies_its_tasks_and_the_runner_only_counts():
+    from world_helpers import Tour
+
+    config = load_config(overrides=[*KINEMATIC, "run.max_cycles=60000"])
+    tour = Tour.from_mapping({"targets": [{"at": [0.0, 4.0], "value": 1.0},
+                                          {"at": [4.0, 4.0], "value": 1.0}]})
+    config = dataclasses.replace(config, world=tour)
+    seen: list[tuple[str, int]] = []
+
+    class Phases(Observer):
+        def on_phase(self, runner, end):
+            seen.append((end.task, end.target))
+
+    result = build_runner(config, seed=0, observers=[Phases()]).run(2)
+    assert result.completed
+    # the tour's own tasks, in its order; each second phase completes an iteration
+    assert seen == [("target0", 0), ("target1", 1), ("target0", 0), ("target1", 1)]
+    assert [r.target for r in result.iterations] == [1, 1]  # the last target reached in each
+    assert sum(r.cycles for r in result.iterations) == result.cycles
