@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError
+from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, FieldView, LevelView
@@ -145,9 +145,9 @@ class HandMadeContexts:
         """Learn from a task that ended, select the task's context, evaluate the sensor vector."""
         fb, vs = signal.feedback, signal.percept.sensor
         if fb.ended is not None:
-            self._learn(self.contexts[fb.ended], vs, fb.value)
+            self._learn(self._context(fb.ended), vs, fb.value)
         name = fb.task
-        context = self.contexts[name]
+        context = self._context(name)
         evaluation = self._evaluate(vs, context.points, context.values)
         same = name == self._active
         signal.context = name
@@ -157,6 +157,15 @@ class HandMadeContexts:
         signal.gradient = lambda: gradient(vs, context.points, context.values)
         self._active, self._prev_eval = name, evaluation
         return signal
+
+    def _context(self, task: str) -> _Context:
+        context = self.contexts.get(task)
+        if context is None:
+            raise ValidationError(
+                f"levels.{self.name}: the world's task {task!r} has no context (world.contexts() "
+                f"gives {', '.join(self.contexts)})"
+            )
+        return context
 
     def evaluate(self, context: str, vs: Sequence[float]) -> float:
         """The evaluation of ``vs`` in ``context``."""
