@@ -97,6 +97,19 @@ class Fields:
             raise self._bad(key, f"a list of {size}finite numbers", value)
         return [float(v) for v in value]
 
+    def integers(self, key: str, length: int | None = None, lo: int | None = None) -> list[int]:
+        """A list of ints, of ``length`` if given, each at least ``lo`` if given."""
+        value = self._get(key)
+        ok = isinstance(value, list) and (length is None or len(value) == length)
+        if not ok or not all(
+            isinstance(v, int) and not isinstance(v, bool) and (lo is None or v >= lo)
+            for v in value
+        ):
+            size = f"{length} " if length is not None else ""
+            least = f" >= {lo}" if lo is not None else ""
+            raise self._bad(key, f"a list of {size}integers{least}", value)
+        return list(value)
+
     def array(self, key: str, shape: tuple[int, ...]) -> np.ndarray:
         """A float array of exactly ``shape`` (-1: any length on that axis)."""
         value = self._get(key)

@@ -18,6 +18,7 @@ from cogarch.params import Params, param
 from cogarch.plugins import registry
 from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation, Specialisation
+from cogarch.rules.decisions import apply_prune, apply_successor
 from cogarch.rules.generalisation import GeneralisationParams
 from cogarch.rules.specialisation import SpecialisationParams
 
@@ -276,15 +277,15 @@ class MotorLevel:
 
     def _switch(self, pmap: PrototypeMap) -> None:
         probe = self.executed if self.params.probe == "executed" else pmap.vector(self.active)
-        node, created = self.specialisation.successor(pmap, self.active, probe)
+        decision = self.specialisation.successor(pmap, self.active, probe)
+        node, created = apply_successor(pmap, self.active, decision, rule=self.specialisation)
         if created:
             self.smoother.reset()
             self.created += 1
-        else:
-            pmap.transition(self.active, node)
         self.transitions += 1
         self.active = node
-        self.generalisation.prune(pmap, node, self.clock)
+        apply_prune(pmap, node, self.generalisation.prune(pmap, node, self.clock),
+                    rule=self.generalisation)
 
     def _optimise(self, lo: float, hi: float) -> None:
         if not self.params.optimise:

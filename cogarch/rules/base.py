@@ -1,26 +1,31 @@
-"""The protocols a map rule implements; plugins provide their own classes of these shapes."""
+"""The protocols a map rule implements; plugins provide their own classes of these shapes.
+
+Rules read a map and return a decision (:mod:`cogarch.rules.decisions`); the level that
+owns the map applies it. State a rule keeps is its own, saved by ``state()`` and put back
+by ``restore(fields)`` when it has any; one rule object serves one map.
+"""
 
 from __future__ import annotations
 
 from typing import Protocol, runtime_checkable
 
 from cogarch.maps import PrototypeMap, Vector
+from cogarch.rules.decisions import Remove, Successor
 
 __all__ = ["Activation", "Generalisation", "Specialisation"]
 
 
 @runtime_checkable
 class Specialisation(Protocol):
-    """Picks the next node when the active one stops paying off, creating one if none fits."""
+    """Picks the next node when the active one stops paying off, growing one if none fits."""
 
-    def successor(
-        self, pmap: PrototypeMap, active: int, probe: Vector
-    ) -> tuple[int, bool]:
-        """Return ``(node, created)``: the node to fire next and whether it is new.
+    def successor(self, pmap: PrototypeMap, active: int, probe: Vector) -> Successor:
+        """Return ``Fire(node, origin=None)`` or ``Grow(vector, origin)``: what fires next.
 
         ``probe`` is the vector the level uses for the search (for motor maps, the
-        executed activation of this cycle). A new node is already added to ``pmap``
-        and connected from ``active``; an existing node is returned unconnected.
+        executed activation of this cycle). The level sets a fired node's new origin,
+        or adds the grown node, and learns the transition from ``active``; the rule
+        leaves ``pmap`` as it found it.
         """
         ...
 
@@ -29,12 +34,15 @@ class Specialisation(Protocol):
 class Generalisation(Protocol):
     """Removes what the map no longer needs, never the active node."""
 
-    def prune(self, pmap: PrototypeMap, active: int, clock: int) -> list[int]:
-        """Remove nodes (never ``active``) and return their ids; ``clock`` counts map cycles."""
+    def prune(self, pmap: PrototypeMap, active: int, clock: int) -> Remove:
+        """Return ``Remove(ids)``: the nodes (never ``active``) the level is to remove, in order.
+
+        ``clock`` counts map cycles. The rule leaves ``pmap`` as it found it.
+        """
         ...
 
     def touch(self, pmap: PrototypeMap, node: int, clock: int) -> None:
-        """Record that ``node`` fired at ``clock``."""
+        """Record that ``node`` fired at ``clock`` (in the rule's own state, not on ``pmap``)."""
         ...
 
 

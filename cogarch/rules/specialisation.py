@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from cogarch.maps import PrototypeMap, Vector
 from cogarch.params import Params, param
+from cogarch.rules.decisions import Fire, Grow, Successor
 
 __all__ = ["SpecialisationParams", "ThesisSpecialisation"]
 
@@ -30,22 +31,16 @@ class ThesisSpecialisation:
     """Fire the node whose ``origin`` is nearest the probe; if that is the active node, grow one.
 
     The new node starts with activation zero and ``origin`` equal to the active
-    node's current activation, connected from the active node with state ``s0``.
+    node's current activation; the level connects it from the active node (state ``s0``).
     """
 
     def __init__(self, params: SpecialisationParams | None = None) -> None:
         self.params = params or SpecialisationParams()
 
-    def successor(
-        self, pmap: PrototypeMap, active: int, probe: Vector
-    ) -> tuple[int, bool]:
+    def successor(self, pmap: PrototypeMap, active: int, probe: Vector) -> Successor:
         p = self.params
         found = pmap.nearest(probe, key="origin" if p.query == "origin" else "vector")
         current = pmap.vector(active)
         if found == active:
-            new = pmap.add_node([0.0] * pmap.dim, origin=current)
-            pmap.transition(active, new)
-            return new, True
-        if p.origin_update:
-            pmap.set_origin(found, current)
-        return found, False
+            return Grow([0.0] * pmap.dim, origin=current)
+        return Fire(found, origin=current if p.origin_update else None)

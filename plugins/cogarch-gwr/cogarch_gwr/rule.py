@@ -15,11 +15,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from cogarch.checkpoint.fields import Fields
 from cogarch.maps import PrototypeMap
 from cogarch.params import Params, param
+from cogarch.rules.decisions import Fire, Grow
 
 __all__ = ["GWRParams", "GWRSpecialisation"]
 
@@ -65,23 +68,24 @@ class GWRParams(Params):
 class GWRSpecialisation:
     """Grow a node where the map is poorly matched and well trained; else fire the best match.
 
-    State (each node's ``habituation``) lives on the map's nodes, so one rule object
-    can serve any number of maps of any dimension.
+    Its state (each node's ``habituation``, 1 until it first declines or wins) is its
+    own, so one rule object serves one map; the map is only read.
     """
 
     Params = GWRParams
 
     def __init__(self, params: GWRParams | None = None) -> None:
         self.params = params or GWRParams()
+        self._habituation: dict[int, float] = {}
 
-    def successor(
-        self, pmap: PrototypeMap, active: int, probe: Sequence[float]
-    ) -> tuple[int, bool]:
-        """Return ``(node, created)`` for the active node ``active`` leaving on a decline."""
+    def successor(self, pmap: PrototypeMap, active: int, probe: Sequence[float]) -> Fire | Grow:
+        """What fires after ``active``, which is leaving on a decline of evaluation."""
         p = self.params
-        nodes = pmap.graph.nodes
-        h_active = nodes[active].get("habituation", 1.0) * (1.0 - p.rate)
-        nodes[active]["habituation"] = h_active
+        habituation = self._habituation
+        for node in [n for n in habituation if n not in pmap]:  # forget removed nodes
+            del habituation[node]
+        h_active = habituation.get(active, 1.0) * (1.0 - p.rate)
+        habituation[active] = h_active
         current = pmap.vector(active)
         ids, keys = pmap.origins() if p.query == "origin" else pmap.vectors()
         diff = keys - np.asarray(probe, dtype=float)
@@ -89,29 +93,32 @@ class GWRSpecialisation:
         dist[ids.index(active)] = math.inf
         row = int(np.argmin(dist))
         if not math.isfinite(dist[row]):  # the active node is alone: nothing else can fire
-            return self._insert(pmap, active, current, None, current)
+            return self._grow(pmap, current, None, current)
         best = ids[row]
         if math.exp(-dist[row]) < p.activity and h_active < p.habituation:
-            return self._insert(pmap, active, current, best, keys[row])
-        h_best = nodes[best].get("habituation", 1.0)
-        if p.adapt:
-            origin = pmap.origin(best)
-            pmap.set_origin(best, origin + p.adapt * h_best * (current - origin))
-        nodes[best]["habituation"] = h_best * (1.0 - p.winner_rate)
-        return best, False
+            return self._grow(pmap, current, best, keys[row])
+        h_best = habituation.get(best, 1.0)
+        habituation[best] = h_best * (1.0 - p.winner_rate)
+        if not p.adapt:
+            return Fire(best)
+        origin = pmap.origin(best)
+        return Fire(best, origin=origin + p.adapt * h_best * (current - origin))
 
-    def _insert(
-        self,
-        pmap: PrototypeMap,
-        active: int,
-        current: np.ndarray,
-        best: int | None,
-        best_key: np.ndarray,
-    ) -> tuple[int, bool]:
-        """Add a node reached from ``active``, its origin between the activation and the match."""
+    def _grow(
+        self, pmap: PrototypeMap, current: np.ndarray, best: int | None, best_key: np.ndarray
+    ) -> Grow:
+        """A new node, its origin between the activation and the best match's key."""
         p = self.params
         origin = current + p.blend * (best_key - current)
         vector = pmap.vector(best) if best is not None and p.init == "best" else [0.0] * pmap.dim
-        new = pmap.add_node(vector, origin=origin, habituation=1.0)
-        pmap.transition(active, new)
-        return new, True
+        return Grow(vector, origin=origin)
+
+    def state(self) -> dict[str, Any]:
+        """Each node's habituation, for a checkpoint."""
+        return {"nodes": list(self._habituation), "habituation": list(self._habituation.values())}
+
+    def restore(self, f: Fields) -> None:
+        """Take the state of :meth:`state`, read through checked ``f``."""
+        nodes = f.integers("nodes", lo=0)
+        values = f.numbers("habituation", len(nodes))
+        self._habituation = dict(zip(nodes, values, strict=True))
