@@ -13,6 +13,7 @@ Call them from a plugin's own tests::
 from __future__ import annotations
 
 import copy
+import json
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -20,7 +21,10 @@ from typing import Any
 import numpy as np
 
 from cogarch.bodies.base import Pose
+from cogarch.checkpoint import files
+from cogarch.checkpoint.fields import Fields
 from cogarch.maps import PrototypeMap
+from cogarch.rules.decisions import Fire, Grow, Remove, apply_prune, apply_successor
 
 __all__ = ["check_body", "check_rule", "check_world"]
 
@@ -71,7 +75,11 @@ def check_rule(
 
     The role is taken from the methods it has unless ``kind`` names it. The rule is
     driven ``steps`` times on maps of each dimension in ``dims``, twice from fresh
-    copies with the same seed; both runs must agree exactly.
+    copies with the same seed; both runs must agree exactly. Its decisions are checked
+    and applied as a level applies them, and it must leave the map unchanged. A rule
+    with ``state()``/``restore()`` is driven a third time, handed over halfway to a
+    fresh copy restored from its state as a checkpoint stores it; that run must agree too.
+    An old-style rule (it changes the map itself) passes with a deprecation warning.
     """
     role = _role(rule, kind)
     make = _fresh(rule, _ROLES[role])
@@ -80,9 +88,11 @@ def check_rule(
     name = _name(rule)
     for dim in dims:
         runs = []
-        for _ in range(2):
+        stateful = all(callable(getattr(make(), m, None)) for m in ("state", "restore"))
+        for resumed in (False, False, True)[: 3 if stateful else 2]:
+            rules = _Handover(make, steps // 2 if resumed else None, name)
             try:
-                runs.append(drive(make(), dim, steps, seed, name))
+                runs.append(drive(rules, dim, steps, seed, name))
             except AssertionError:
                 raise
             except Exception as exc:
@@ -93,6 +103,35 @@ def check_rule(
             f"{name} ({role}, dim {dim}): two runs with seed {seed} differ; "
             "draw randomness only from what the rule is given"
         )
+        assert runs[0] == runs[-1], (
+            f"{name} ({role}, dim {dim}): a run handed over halfway to a copy restored from "
+            "state() differs from a straight run; state() must hold everything the rule keeps"
+        )
+
+
+class _Handover:
+    """The rule of a check's run: one from ``make``, replaced at call ``at`` by a restored copy."""
+
+    def __init__(self, make: Callable[[], Any], at: int | None, name: str) -> None:
+        self.rule, self._make, self._at, self._name, self._calls = make(), make, at, name, 0
+
+    def __call__(self) -> Any:
+        """The rule for the next call."""
+        if self._calls == self._at:
+            arrays: dict[str, np.ndarray] = {}
+            try:
+                text = json.dumps(files.encode(self.rule.state(), "rule", {}, arrays),
+                                  allow_nan=False)
+            except (TypeError, ValueError) as exc:
+                raise AssertionError(
+                    f"{self._name}: state() must give JSON data, numbers finite, arrays allowed "
+                    f"({exc})"
+                ) from exc
+            fresh = self._make()
+            fresh.restore(Fields(files.resolve(json.loads(text), "rule", {}, arrays), "rule"))
+            self.rule = fresh
+        self._calls += 1
+        return self.rule
 
 
 def _snapshot(pmap: PrototypeMap) -> tuple[Any, ...]:
@@ -102,39 +141,37 @@ def _snapshot(pmap: PrototypeMap) -> tuple[Any, ...]:
     return tuple(ids), vectors.round(12).tolist(), origins.round(12).tolist(), edges
 
 
-def _drive_specialisation(rule: Any, dim: int, steps: int, seed: int, name: str) -> list[Any]:
+def _whole(pmap: PrototypeMap) -> tuple[Any, ...]:
+    """Everything a rule could change in ``pmap``: to check that it changed nothing."""
+    ids, vectors = pmap.vectors()
+    _, origins = pmap.origins()
+    return (ids, vectors.tolist(), origins.tolist(), list(pmap.graph.edges(data=True)),
+            repr(list(pmap.graph.nodes(data=True))), repr(pmap.graph.graph), pmap.added)
+
+
+def _drive_specialisation(
+    rules: _Handover, dim: int, steps: int, seed: int, name: str
+) -> list[Any]:
     rng = np.random.default_rng(seed)
     pmap = PrototypeMap(dim, name=f"check.{dim}d")
     active = pmap.add_node([0.0] * dim)
     trace: list[Any] = []
     where = f"{name} (specialisation, dim {dim})"
     for step in range(steps):
-        before = set(pmap)
+        before, whole = set(pmap), _whole(pmap)
         probe = tuple(rng.uniform(-1.0, 1.0, dim).tolist())
+        rule = rules()
         out = rule.successor(pmap, active, probe)
         at = f"{where}, call {step}"
-        assert isinstance(out, tuple) and len(out) == 2, (
-            f"{at}: successor() must return (node, created) (got {out!r})"
-        )
-        node, created = out
-        assert isinstance(created, bool), f"{at}: 'created' must be a bool (got {created!r})"
-        assert isinstance(node, (int, np.integer)) and not isinstance(node, bool), (
-            f"{at}: 'node' must be an int node id (got {node!r})"
-        )
-        node = int(node)
-        assert node in pmap, f"{at}: returned node {node} is not in the map"
-        assert active in pmap, f"{at}: the active node {active} was removed"
-        if created:
-            assert node not in before, f"{at}: created=True but node {node} already existed"
-            assert pmap.state(active, node) is not None, (
-                f"{at}: a new node must be connected from the active node {active}"
+        if isinstance(out, Fire | Grow):
+            _check_successor(out, pmap, active, dim, at)
+            assert _whole(pmap) == whole, (
+                f"{at}: successor() changed the map; return its decision and leave the map "
+                "to the level"
             )
         else:
-            assert node in before, f"{at}: created=False but node {node} is new"
-            assert node != active, (
-                f"{at}: an existing successor must differ from the active node {active}"
-            )
-            pmap.transition(active, node)
+            _check_old_successor(out, pmap, active, before, at)
+        node, created = apply_successor(pmap, active, out, rule=rule)
         for n in pmap:
             _finite(pmap.vector(n), f"{at}: vector of node {n}")
             _finite(pmap.origin(n), f"{at}: origin of node {n}")
@@ -143,6 +180,50 @@ def _drive_specialisation(rule: Any, dim: int, steps: int, seed: int, name: str)
         active = int(node)
         trace.append((active, created))
     return [trace, _snapshot(pmap)]
+
+
+def _check_successor(out: Fire | Grow, pmap: PrototypeMap, active: int, dim: int, at: str) -> None:
+    """A decision names a node of the map other than ``active``, or gives finite vectors."""
+    if isinstance(out, Fire):
+        assert out.node in pmap, f"{at}: Fire({out.node}): node {out.node} is not in the map"
+        assert out.node != active, (
+            f"{at}: Fire({out.node}): an existing successor must differ from the active node"
+        )
+    vectors = {"origin": out.origin} if isinstance(out, Fire) else {
+        "vector": out.vector, "origin": out.origin}
+    for what, vector in vectors.items():
+        if vector is not None:
+            assert len(vector) == dim, (
+                f"{at}: {type(out).__name__}'s {what} must have {dim} values (got {len(vector)})"
+            )
+            _finite(vector, f"{at}: {type(out).__name__}'s {what}")
+
+
+def _check_old_successor(
+    out: Any, pmap: PrototypeMap, active: int, before: set[int], at: str
+) -> None:
+    """An old-style ``(node, created)``: a new node connected from ``active``, or an old one."""
+    assert isinstance(out, tuple) and len(out) == 2, (
+        f"{at}: successor() must return Fire or Grow (got {out!r})"
+    )
+    node, created = out
+    assert isinstance(created, bool), f"{at}: 'created' must be a bool (got {created!r})"
+    assert isinstance(node, (int, np.integer)) and not isinstance(node, bool), (
+        f"{at}: 'node' must be an int node id (got {node!r})"
+    )
+    node = int(node)
+    assert node in pmap, f"{at}: returned node {node} is not in the map"
+    assert active in pmap, f"{at}: the active node {active} was removed"
+    if created:
+        assert node not in before, f"{at}: created=True but node {node} already existed"
+        assert pmap.state(active, node) is not None, (
+            f"{at}: a new node must be connected from the active node {active}"
+        )
+    else:
+        assert node in before, f"{at}: created=False but node {node} is new"
+        assert node != active, (
+            f"{at}: an existing successor must differ from the active node {active}"
+        )
 
 
 def _random_map(dim: int, size: int, rng: np.random.Generator) -> PrototypeMap:
@@ -154,7 +235,9 @@ def _random_map(dim: int, size: int, rng: np.random.Generator) -> PrototypeMap:
     return pmap
 
 
-def _drive_generalisation(rule: Any, dim: int, steps: int, seed: int, name: str) -> list[Any]:
+def _drive_generalisation(
+    rules: _Handover, dim: int, steps: int, seed: int, name: str
+) -> list[Any]:
     rng = np.random.default_rng(seed)
     pmap = _random_map(dim, 12, rng)
     where = f"{name} (generalisation, dim {dim})"
@@ -170,31 +253,47 @@ def _drive_generalisation(rule: Any, dim: int, steps: int, seed: int, name: str)
             other = nodes[int(rng.integers(len(nodes)))]
             if other != active:
                 pmap.transition(other, active)
-        before = set(pmap)
+        before, whole = set(pmap), _whole(pmap)
+        rule = rules()
         rule.touch(pmap, active, clock)
-        removed = rule.prune(pmap, active, clock)
-        assert isinstance(removed, list), f"{at}: prune() must return a list (got {removed!r})"
-        assert all(isinstance(n, (int, np.integer)) for n in removed), (
-            f"{at}: prune() must return node ids (got {removed!r})"
-        )
-        assert active not in removed and active in pmap, f"{at}: the active node was removed"
-        assert set(removed) <= before, f"{at}: prune() reports nodes that were not in the map"
-        gone = before - set(pmap)
-        assert gone == set(removed), (
-            f"{at}: prune() returned {sorted(removed)} but removed {sorted(gone)}"
-        )
+        out = rule.prune(pmap, active, clock)
+        if isinstance(out, Remove):
+            assert _whole(pmap) == whole, (
+                f"{at}: touch() or prune() changed the map; return Remove(ids) and leave "
+                "removing them to the level"
+            )
+            assert active not in out.nodes, f"{at}: prune() would remove the active node {active}"
+            unknown = sorted(set(out.nodes) - before)
+            assert not unknown, f"{at}: Remove names nodes {unknown}, which are not in the map"
+        else:
+            _check_old_prune(out, pmap, active, before, at)
+        removed = apply_prune(pmap, active, out, rule=rule)
         trace.append(sorted(int(n) for n in removed))
     return [trace, _snapshot(pmap)]
 
 
-def _drive_activation(rule: Any, dim: int, steps: int, seed: int, name: str) -> list[Any]:
+def _check_old_prune(
+    out: Any, pmap: PrototypeMap, active: int, before: set[int], at: str
+) -> None:
+    """An old-style prune: it removed nodes itself, never ``active``, and lists exactly those."""
+    assert isinstance(out, list), f"{at}: prune() must return Remove(ids) (got {out!r})"
+    assert all(isinstance(n, (int, np.integer)) for n in out), (
+        f"{at}: prune() must return node ids (got {out!r})"
+    )
+    assert active not in out and active in pmap, f"{at}: the active node was removed"
+    assert set(out) <= before, f"{at}: prune() reports nodes that were not in the map"
+    gone = before - set(pmap)
+    assert gone == set(out), f"{at}: prune() returned {sorted(out)} but removed {sorted(gone)}"
+
+
+def _drive_activation(rules: _Handover, dim: int, steps: int, seed: int, name: str) -> list[Any]:
     rng = np.random.default_rng(seed)
     pmap = _random_map(dim, 10, rng)
     where = f"{name} (activation, dim {dim})"
     trace = []
     for step in range(steps):
         x = tuple(rng.uniform(-1.0, 1.0, dim).tolist())
-        node = rule.fire(pmap, x)
+        node = rules().fire(pmap, x)
         at = f"{where}, call {step}"
         assert isinstance(node, (int, np.integer)) and not isinstance(node, bool), (
             f"{at}: fire() must return an int node id (got {node!r})"

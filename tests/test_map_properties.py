@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cogarch.maps import EdgeParams, PrototypeMap, reliability
+from cogarch.rules.decisions import Remove, apply_prune
 from cogarch.rules.generalisation import GeneralisationParams, ThesisGeneralisation
 
 coords = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
@@ -98,7 +99,7 @@ def test_map_invariants_under_random_operations(steps, weak, slope, drop, prune_
         elif kind == "prune" and nodes:
             active = nodes[op[1] % len(nodes)]
             before = set(m)
-            removed = rule.prune(m, active, clock)
+            removed = apply_prune(m, active, rule.prune(m, active, clock), rule=rule)
             ref = {e: s for e, s in ref.items() if e[0] in m and e[1] in m}
             assert active in m  # the active node is never removed
             assert set(removed) == before - set(m)
@@ -125,9 +126,9 @@ def test_prune_is_idempotent_and_history_free(pairs, weak):
             m.transition(u, v)
     active = nodes[pairs[0][0] % 6]
     rule = ThesisGeneralisation()
-    first = rule.prune(m, active, 0)
-    assert rule.prune(m, active, 1) == []
-    assert ThesisGeneralisation().prune(m, active, 2) == []
+    first = apply_prune(m, active, rule.prune(m, active, 0), rule=rule)
+    assert rule.prune(m, active, 1) == Remove()
+    assert ThesisGeneralisation().prune(m, active, 2) == Remove()
     assert set(first).isdisjoint(set(m))
 
 

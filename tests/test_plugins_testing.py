@@ -5,12 +5,15 @@ from __future__ import annotations
 import math
 import random
 
+import numpy as np
 import pytest
 
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody
 from cogarch.config import load_config
+from cogarch.deprecation import CogarchDeprecationWarning
 from cogarch.rules import NearestActivation, ThesisGeneralisation, ThesisSpecialisation
+from cogarch.rules.decisions import Fire, Grow, Remove
 from cogarch.testing import check_body, check_rule, check_world
 from cogarch.worlds.arena import Arena
 
@@ -83,11 +86,92 @@ class _FiresNothing:
         return -1
 
 
+class _FiresActive:
+    def successor(self, pmap, active, probe):
+        return Fire(active)
+
+
+class _FiresAGhost:
+    def successor(self, pmap, active, probe):
+        return Fire(pmap.added + 7)
+
+
+class _GrowsTooShort:
+    def successor(self, pmap, active, probe):
+        return Grow([0.0] * (pmap.dim - 1), origin=[0.0] * pmap.dim)
+
+
+class _GrowsNaN:
+    def successor(self, pmap, active, probe):
+        return Grow([0.0] * pmap.dim, origin=[math.nan] * pmap.dim)
+
+
+class _DecidesAndMeddles:
+    """Returns a decision but also moves the active node's origin itself."""
+
+    def successor(self, pmap, active, probe):
+        pmap.set_origin(active, probe)
+        return Grow([0.0] * pmap.dim, origin=probe)
+
+
+class _AnswersNone:
+    def successor(self, pmap, active, probe):
+        return None
+
+
+class _RemovesActive:
+    def touch(self, pmap, node, clock): ...
+
+    def prune(self, pmap, active, clock):
+        return Remove([active])
+
+
+class _RemovesAGhost:
+    def touch(self, pmap, node, clock): ...
+
+    def prune(self, pmap, active, clock):
+        return Remove([pmap.added + 3])
+
+
+class _TouchesTheMap:
+    def touch(self, pmap, node, clock):
+        pmap.graph.nodes[node]["fired"] = clock
+
+    def prune(self, pmap, active, clock):
+        return Remove()
+
+
+class _Forgetful:
+    """Counts its calls but leaves the count out of its state: a resume would differ."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def successor(self, pmap, active, probe):
+        self.calls += 1
+        others = [n for n in pmap if n != active]
+        if self.calls % 3 or not others:
+            return Grow([0.0] * pmap.dim, origin=probe)
+        return Fire(others[self.calls % len(others)])
+
+    def state(self):
+        return {}
+
+    def restore(self, f): ...
+
+
+class _NumpyState(_Forgetful):
+    """Keeps its count as a numpy integer, which a checkpoint cannot hold."""
+
+    def state(self):
+        return {"calls": np.int64(self.calls)}
+
+
 @pytest.mark.parametrize(
     ("rule", "message"),
     [
         (_Stays, "an existing successor must differ from the active node"),
-        (_Tuple3, r"successor\(\) must return \(node, created\)"),
+        (_Tuple3, r"successor\(\) must return Fire or Grow \(got \(0, False, 0\)\)"),
         (_Liar, "created=False but node .* is new"),
         (_Unlinked, "a new node must be connected from the active node"),
         (_Dice, "two runs with seed 0 differ"),
@@ -96,11 +180,57 @@ class _FiresNothing:
         (_Misreports, r"prune\(\) returned \[\d+\] but removed \[\]"),
         (_FiresNothing, "which is not in the map"),
         (object, "implements none of the rule protocols"),
+        (_FiresActive, r"Fire\(0\): an existing successor must differ from the active node"),
+        (_FiresAGhost, r"Fire\(8\): node 8 is not in the map"),
+        (_GrowsTooShort, "Grow's vector must have 2 values"),
+        (_GrowsNaN, "Grow's origin must be finite"),
+        (_DecidesAndMeddles, r"successor\(\) changed the map; return its decision"),
+        (_AnswersNone, r"successor\(\) must return Fire or Grow \(got None\)"),
+        (_RemovesActive, r"prune\(\) would remove the active node"),
+        (_RemovesAGhost, r"Remove names nodes \[\d+\], which are not in the map"),
+        (_TouchesTheMap, r"touch\(\) or prune\(\) changed the map"),
+        (_Forgetful, r"a run handed over halfway to a copy restored from state\(\) differs"),
+        (_NumpyState, r"state\(\) must give JSON data"),
     ],
 )
+@pytest.mark.filterwarnings("ignore::cogarch.deprecation.CogarchDeprecationWarning")
 def test_broken_rules_are_caught(rule: type, message: str) -> None:
     with pytest.raises(AssertionError, match=message):
         check_rule(rule, steps=30)
+
+
+class _OldGrower:
+    """A rule written before decisions: it adds and connects its node itself."""
+
+    def successor(self, pmap, active, probe):
+        new = pmap.add_node([0.0] * pmap.dim, origin=pmap.vector(active))
+        pmap.transition(active, new)
+        return new, True
+
+
+class _OldPruner:
+    """A generalisation written before decisions: it removes orphans itself."""
+
+    def touch(self, pmap, node, clock): ...
+
+    def prune(self, pmap, active, clock):
+        gone = [n for n in pmap.orphans() if n != active]
+        for n in gone:
+            pmap.remove_node(n)
+        return gone
+
+
+@pytest.mark.parametrize(
+    ("rule", "method"), [(_OldGrower, "successor"), (_OldPruner, "prune")]
+)
+def test_old_style_rules_pass_with_one_warning_saying_what_to_change(rule: type, method: str):
+    with pytest.warns(CogarchDeprecationWarning) as caught:
+        check_rule(rule, steps=30)
+        check_rule(rule, steps=30)
+    assert len(caught) == 1
+    message = str(caught[0].message)
+    assert message.startswith(f"test_plugins_testing.{rule.__name__}: {method}() ")
+    assert "cogarch.rules.decisions." in message and "leave" in message
 
 
 class _NaNBody(KinematicBody):

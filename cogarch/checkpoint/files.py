@@ -31,7 +31,7 @@ from cogarch.rundir import OutputError
 
 __all__ = [
     "FORMAT_VERSION", "DATA_FILES", "Checkpoint", "copy", "data_files", "encode", "find", "read",
-    "write",
+    "resolve", "write",
 ]
 
 FORMAT_VERSION = 2
@@ -206,7 +206,7 @@ def _arrays(folder: Path, name: str, data: bytes) -> dict[str, np.ndarray]:
     return out
 
 
-def _resolve(tree: Any, where: str, maps: dict[str, Any], arrays: dict[str, np.ndarray]) -> Any:
+def resolve(tree: Any, where: str, maps: dict[str, Any], arrays: dict[str, np.ndarray]) -> Any:
     """Put arrays and maps back where :func:`encode` left references."""
     if isinstance(tree, dict):
         if set(tree) == {"$array"}:
@@ -217,9 +217,9 @@ def _resolve(tree: Any, where: str, maps: dict[str, Any], arrays: dict[str, np.n
             if tree["$map"] not in maps:
                 raise CheckpointError(f"checkpoint {where}: map {tree['$map']!r} is missing")
             return maps[tree["$map"]]  # already resolved
-        return {k: _resolve(v, f"{where}.{k}", maps, arrays) for k, v in tree.items()}
+        return {k: resolve(v, f"{where}.{k}", maps, arrays) for k, v in tree.items()}
     if isinstance(tree, list):
-        return [_resolve(v, f"{where}[{i}]", maps, arrays) for i, v in enumerate(tree)]
+        return [resolve(v, f"{where}[{i}]", maps, arrays) for i, v in enumerate(tree)]
     return tree
 
 
@@ -290,14 +290,14 @@ def read(folder: Path) -> Checkpoint:
         raise CheckpointError(f"checkpoint {folder / 'observers.json'}: expected a JSON table")
     resolved_maps = {}
     if isinstance(maps, dict):
-        resolved_maps = {n: _resolve(m, f"maps.{n}", {}, arrays) for n, m in maps.items()}
+        resolved_maps = {n: resolve(m, f"maps.{n}", {}, arrays) for n, m in maps.items()}
     _check_maps(maps if not isinstance(maps, dict) else resolved_maps)
     manifest = {
-        k: _resolve(v, k, resolved_maps, arrays) if k in ("random", "runner", "task") else v
+        k: resolve(v, k, resolved_maps, arrays) if k in ("random", "runner", "task") else v
         for k, v in manifest.items()
     }
-    return Checkpoint(folder, manifest, _resolve(agent, "agent", resolved_maps, arrays), body,
-                      _resolve(observers, "observers", resolved_maps, arrays))
+    return Checkpoint(folder, manifest, resolve(agent, "agent", resolved_maps, arrays), body,
+                      resolve(observers, "observers", resolved_maps, arrays))
 
 
 def copy(source: Path, target: Path) -> None:
