@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import warnings
 
 import numpy as np
 import pytest
 
+from cogarch.checkpoint import files
+from cogarch.checkpoint.fields import Fields
 from cogarch.deprecation import CogarchDeprecationWarning
 from cogarch.errors import ValidationError
 from cogarch.levels.motor import MotorLevel, MotorSettings
@@ -161,3 +164,37 @@ def test_an_old_style_generalisation_still_prunes_with_one_warning():
     assert "return cogarch.rules.decisions.Remove(ids) instead" in str(caught[0].message)
     assert set(level.map.orphans()) <= {level.active}
     assert level.map.graph.nodes[level.active]["fired"] == level.clock  # its touch still works
+
+
+# -- rule state through a level's checkpoint -------------------------------------------
+
+
+def _through_checkpoint(state: dict) -> Fields:
+    """``state`` as a checkpoint writes it (JSON, arrays and maps apart) and reads it back."""
+    maps: dict = {}
+    arrays: dict = {}
+    tree = json.loads(json.dumps(files.encode(state, "agent", maps, arrays)))
+    back = {n: files.resolve(json.loads(json.dumps(m)), n, {}, arrays) for n, m in maps.items()}
+    return Fields(files.resolve(tree, "agent", back, arrays), "agent")
+
+
+@pytest.mark.parametrize("rule", ["thesis", "gwr"])
+def test_a_level_restored_halfway_goes_on_as_the_straight_one(rule: str):
+    settings = MotorSettings.from_mapping(
+        {"specialisation": {"rule": rule}, "generalisation": {"prune_after": 25}}
+    )
+    straight, first = MotorLevel(settings), MotorLevel(settings)
+    rng_a, rng_b = RandomStream(2), RandomStream(2)
+    cycles = [(math.sin(i / 3.0) * (0.05 if i % 7 else -0.15), math.cos(i / 7.0))
+              for i in range(600)]
+    for delta, evaluation in cycles[:300]:
+        straight.step(delta, evaluation, rng_a)
+        first.step(delta, evaluation, rng_b)
+    resumed = MotorLevel(settings)
+    resumed.restore(_through_checkpoint(first.state()))
+    for delta, evaluation in cycles[300:]:
+        straight.step(delta, evaluation, rng_a)
+        resumed.step(delta, evaluation, rng_b)
+    assert straight.map.added > len(straight.map) + 10  # grown and pruned
+    assert _whole(resumed) == _whole(straight)
+    assert resumed.state()["generalisation"] == straight.state()["generalisation"]
