@@ -279,7 +279,7 @@ class PrototypeMap:
         """Become the map of :meth:`snapshot`, read through checked ``f``.
 
         JSON has no tuples: list-valued attributes of the graph, its nodes and edges
-        come back as tuples (the form rules store, e.g. generalisation's ``pruned_at``).
+        come back as tuples (the form old-style rules that keep state on the map store).
         """
         if f.integer("dim") != self.dim:
             raise CheckpointError(
