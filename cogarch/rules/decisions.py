@@ -76,11 +76,11 @@ def _name(rule: object) -> str:
     return f"{kind.__module__}.{kind.__qualname__}"
 
 
-def _old_form(rule: object, message: str) -> None:
-    """Warn, once per class of ``rule``, that it returned the old form ``message`` describes."""
-    if type(rule) not in _WARNED:
-        _WARNED.add(type(rule))
-        deprecated(f"{_name(rule)}: {message}")
+def _first_old_form(rule: object) -> bool:
+    """Whether this is the first old-style result of ``rule``'s class (to warn once per class)."""
+    first = type(rule) not in _WARNED
+    _WARNED.add(type(rule))
+    return first
 
 
 def apply_successor(
@@ -105,11 +105,12 @@ def apply_successor(
         pmap.transition(active, node)
         return node, False
     if isinstance(decision, tuple) and len(decision) == 2:
-        _old_form(rule, (
-            "successor() changed the map and returned (node, created); return "
-            "cogarch.rules.decisions.Fire(node, origin=None) or Grow(vector, origin) instead "
-            "and leave adding and connecting nodes to the level"
-        ))
+        if _first_old_form(rule):
+            deprecated(
+                f"{_name(rule)}: successor() changed the map and returned (node, created); "
+                "return cogarch.rules.decisions.Fire(node, origin=None) or Grow(vector, origin) "
+                "instead and leave adding and connecting nodes to the level"
+            )
         node, created = int(decision[0]), bool(decision[1])
         if not created:
             pmap.transition(active, node)
@@ -138,9 +139,10 @@ def apply_prune(
             pmap.remove_node(node)
         return gone
     if isinstance(decision, list):
-        _old_form(rule, (
-            "prune() removed nodes itself and returned their ids; return "
-            "cogarch.rules.decisions.Remove(ids) instead and leave removing them to the level"
-        ))
+        if _first_old_form(rule):
+            deprecated(
+                f"{_name(rule)}: prune() removed nodes itself and returned their ids; return "
+                "cogarch.rules.decisions.Remove(ids) instead and leave removing them to the level"
+            )
         return decision
     raise ValidationError(f"{_name(rule)}.prune(): must return Remove (got {shown(decision)})")
