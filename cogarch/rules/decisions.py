@@ -67,8 +67,8 @@ class Remove:
 Successor = Fire | Grow
 """What a specialisation rule's ``successor`` returns."""
 
-_WARNED: set[type] = set()
-"""Rule classes already warned about for an old-style result."""
+_WARNED: set[tuple[type, str]] = set()
+"""Rule classes (and method) already warned about for an old-style result."""
 
 
 def _name(rule: object) -> str:
@@ -76,10 +76,11 @@ def _name(rule: object) -> str:
     return f"{kind.__module__}.{kind.__qualname__}"
 
 
-def _first_old_form(rule: object) -> bool:
-    """Whether this is the first old-style result of ``rule``'s class (to warn once per class)."""
-    first = type(rule) not in _WARNED
-    _WARNED.add(type(rule))
+def _first_old_form(rule: object, method: str) -> bool:
+    """Whether this is the first old-style ``method`` result of ``rule``'s class (warn once)."""
+    key = (type(rule), method)
+    first = key not in _WARNED
+    _WARNED.add(key)
     return first
 
 
@@ -105,7 +106,7 @@ def apply_successor(
         pmap.transition(active, node)
         return node, False
     if isinstance(decision, tuple) and len(decision) == 2:
-        if _first_old_form(rule):
+        if _first_old_form(rule, "successor"):
             deprecated(
                 f"{_name(rule)}: successor() changed the map and returned (node, created); "
                 "return cogarch.rules.decisions.Fire(node, origin=None) or Grow(vector, origin) "
@@ -139,7 +140,7 @@ def apply_prune(
             pmap.remove_node(node)
         return gone
     if isinstance(decision, list):
-        if _first_old_form(rule):
+        if _first_old_form(rule, "prune"):
             deprecated(
                 f"{_name(rule)}: prune() removed nodes itself and returned their ids; return "
                 "cogarch.rules.decisions.Remove(ids) instead and leave removing them to the level"
