@@ -19,6 +19,7 @@ from cogarch.params import Params, param
 from cogarch.plugins import NoParams, registry
 from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation, Specialisation
+from cogarch.rules.decisions import apply_prune, apply_successor
 from cogarch.rules.generalisation import GeneralisationParams
 from cogarch.rules.specialisation import SpecialisationParams
 
@@ -271,7 +272,7 @@ class MotorLevel:
     def state(self) -> dict[str, Any]:
         """Everything this level carries from one cycle to the next, its map included.
 
-        Rule objects keep their state in the map; one that keeps more offers ``state``.
+        A rule that carries state keeps it itself and offers ``state``/``restore``.
         """
         out: dict[str, Any] = {
             "map": self.map.snapshot(),
@@ -314,15 +315,15 @@ class MotorLevel:
 
     def _switch(self, pmap: PrototypeMap) -> None:
         probe = self.executed if self.params.probe == "executed" else pmap.vector(self.active)
-        node, created = self.specialisation.successor(pmap, self.active, probe)
+        decision = self.specialisation.successor(pmap, self.active, probe)
+        node, created = apply_successor(pmap, self.active, decision, rule=self.specialisation)
         if created:
             self.smoother.reset()
             self.created += 1
-        else:
-            pmap.transition(self.active, node)
         self.transitions += 1
         self.active = node
-        self.generalisation.prune(pmap, node, self.clock)
+        apply_prune(pmap, node, self.generalisation.prune(pmap, node, self.clock),
+                    rule=self.generalisation)
 
     def _optimise(self, lo: float, hi: float) -> None:
         if not self.params.optimise:
