@@ -91,15 +91,15 @@ def test_habituation_survives_a_checkpoint_and_forgets_removed_nodes() -> None:
 def test_registered_and_selected_from_the_example_agent_file() -> None:
     spec = Registry().spec("specialisation", "gwr")
     assert (spec.distribution, spec.entry_point) == ("cogarch-gwr", "cogarch_gwr:GWRSpecialisation")
-    config = load_config(EXAMPLE)
-    assert config.motor.specialisation_rule == "gwr"
-    assert isinstance(config.motor.specialisation, GWRParams)
-    assert isinstance(config.motor.make_specialisation(), GWRSpecialisation)
+    motor = load_config(EXAMPLE).level("motor").params
+    assert motor.specialisation_rule == "gwr"
+    assert isinstance(motor.specialisation, GWRParams)
+    assert isinstance(motor.make_specialisation(), GWRSpecialisation)
 
 
 def test_example_differs_from_the_default_only_in_the_rule() -> None:
     example = tomllib.loads(EXAMPLE.read_text(encoding="utf-8"))
     default = tomllib.loads(default_text())
-    assert example["levels"]["motor"].pop("specialisation")["rule"] == "gwr"
+    assert example["levels"]["motor"].pop("specialisation")["kind"] == "gwr"
     default["levels"]["motor"].pop("specialisation")
     assert example == default
