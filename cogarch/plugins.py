@@ -12,6 +12,10 @@ groups in its ``pyproject.toml``. The three steps stay apart:
 - building validates the component's parameters and calls its factory, turning
   any exception or a result of the wrong shape into a :class:`PluginError`.
 
+Each loaded component (commands aside) also knows how it is selected on the default
+agent: the ``cogarch run`` arguments of its ``select``. A component that cannot be
+selected (a level whose ``role`` names no level of the default agent) is broken.
+
 A name claimed by two distributions is refused: cogarch's own component keeps
 it, otherwise neither is usable until ``COGARCH_PREFER=kind:name=distribution``
 (comma-separated for several) says which one wins.
@@ -21,13 +25,18 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import importlib.metadata as metadata
+import inspect
+import json
 import os
 import re
+import tomllib
 import types
 import typing
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from importlib import resources
 from typing import Any
 
 from cogarch.errors import CogarchError, ConfigError, PluginError
@@ -45,6 +54,7 @@ __all__ = [
     "parse_prefer",
     "registry",
     "reset_registry",
+    "select_args",
     "suggest",
 ]
 
@@ -65,7 +75,10 @@ class Kind:
     loaded object and on what the factory builds; ``built_members`` only on the latter.
     ``smoke`` kinds are built with default parameters when the registry is validated.
     A ``table_factory`` names a class method called with the raw parameter table and
-    its key path instead (worlds validate their own tables).
+    its key path instead (worlds validate their own tables). ``select`` says how the
+    default agent takes a component of this kind (see :func:`select_args`): a
+    ``cogarch run`` option given its id, or the key path of the agent-file table whose
+    ``kind`` names it (``{role}``: the level class's ``role``); empty for commands.
     """
 
     name: str
@@ -76,6 +89,7 @@ class Kind:
     family: str = ""
     smoke: bool = False
     table_factory: str = ""
+    select: str = ""
 
     @property
     def group(self) -> str:
@@ -88,13 +102,18 @@ _OBSERVER = ("on_start", "on_cycle", "on_phase", "on_iteration", "on_end")
 KINDS: dict[str, Kind] = {
     k.name: k
     for k in (
-        Kind("level", "a level of the agent: a prototype map and the rules working on it"),
+        Kind(
+            "level",
+            "a level of the agent: a prototype map and the rules working on it",
+            select="levels.{role}",
+        ),
         Kind(
             "specialisation",
             "map rule that picks or grows the next node: successor(pmap, active, probe)",
             members=("successor",),
             family="rule",
             smoke=True,
+            select="levels.motor.specialisation",
         ),
         Kind(
             "generalisation",
@@ -102,6 +121,7 @@ KINDS: dict[str, Kind] = {
             members=("prune", "touch"),
             family="rule",
             smoke=True,
+            select="levels.motor.generalisation",
         ),
         Kind(
             "activation",
@@ -109,15 +129,32 @@ KINDS: dict[str, Kind] = {
             members=("fire",),
             family="rule",
             smoke=True,
+            select="levels.sensor.activation",
         ),
-        Kind("evaluation", "function scoring a sensor vector from evaluated points", "function"),
-        Kind("exploration", "function adding noise growing as evaluation falls", "function"),
-        Kind("optimiser", "function moving a stored prototype given the executed one", "function"),
+        Kind(
+            "evaluation",
+            "function scoring a sensor vector from evaluated points",
+            "function",
+            select="levels.context.evaluation",
+        ),
+        Kind(
+            "exploration",
+            "function adding noise growing as evaluation falls",
+            "function",
+            select="levels.motor.exploration",
+        ),
+        Kind(
+            "optimiser",
+            "function moving a stored prototype given the executed one",
+            "function",
+            select="levels.motor.optimiser",
+        ),
         Kind(
             "body",
             "a body: reset(seed, pose), apply(motor), sense(), pose, max_step",
             members=("reset", "apply", "sense", "pose"),
             built_members=("max_step",),
+            select="--body",
         ),
         Kind(
             "world",
@@ -125,11 +162,13 @@ KINDS: dict[str, Kind] = {
             members=("from_mapping", "contexts", "optimal_cycles"),
             built_members=("home", "targets", "radius"),
             table_factory="from_mapping",
+            select="world",
         ),
         Kind(
             "observer",
             "told by the runner what happens (recorders, viewers, checkpointers)",
             members=_OBSERVER,
+            select="--observer",
         ),
         Kind("command", "a click command added to the cogarch CLI", "object", ("name", "main")),
     )
@@ -138,10 +177,11 @@ KINDS: dict[str, Kind] = {
 
 @dataclass(frozen=True)
 class ComponentSpec:
-    """One registered component; ``params``, ``doc`` and ``loaded`` are filled in on load.
+    """One registered component; ``params``, ``doc``, ``select`` and ``loaded`` are filled on load.
 
     ``status`` is ``"ok"``, ``"broken"`` (``error`` says why) or ``"shadowed"``
-    (another distribution's component of the same name was preferred).
+    (another distribution's component of the same name was preferred). ``select``
+    holds the ``cogarch run`` arguments that choose it on the default agent.
     """
 
     id: str
@@ -154,6 +194,7 @@ class ComponentSpec:
     status: str = "ok"
     error: str | None = None
     loaded: bool = False
+    select: tuple[str, ...] | None = None
 
     @property
     def qualified(self) -> str:
@@ -166,9 +207,14 @@ class ComponentSpec:
         return f"{self.distribution} {self.version} ({self.entry_point})"
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain JSON-ready fields (``params`` as the class's dotted name)."""
+        """Plain JSON-ready fields (``params`` as the class's dotted name; no ``select`` for
+        a command, which is not selected: it is a subcommand)."""
         out = dataclasses.asdict(self)
         out["params"] = _qualname(self.params) if self.params else None
+        if self.kind == "command":
+            del out["select"]
+        else:
+            out["select"] = list(self.select) if self.select is not None else None
         return out
 
 
@@ -197,6 +243,47 @@ def _norm(dist: str) -> str:
     return re.sub(r"[-_.]+", "-", dist).lower()
 
 
+@functools.cache
+def default_agent() -> dict[str, Any]:
+    """The embedded default agent file (``cogarch/data/thesis.toml``) as a TOML document."""
+    text = resources.files("cogarch").joinpath("data/thesis.toml").read_text(encoding="utf-8")
+    return tomllib.loads(text)
+
+
+def _table_at(doc: Mapping[str, Any], path: str) -> Any:
+    """The value at the dotted key ``path`` of ``doc`` (None where it is missing)."""
+    node: Any = doc
+    for part in path.split("."):
+        node = node.get(part) if isinstance(node, Mapping) else None
+    return node
+
+
+def _toml_word(ident: str) -> str:
+    """``ident`` as a ``--set`` value: bare when TOML would not read it as something else."""
+    try:
+        tomllib.loads(f"v = {ident}")
+    except tomllib.TOMLDecodeError:
+        if re.fullmatch(r"[A-Za-z0-9_-]+", ident):
+            return ident
+    return json.dumps(ident)
+
+
+def select_args(template: str, ident: str, agent: Mapping[str, Any]) -> tuple[str, ...]:
+    """The ``cogarch run`` arguments that select ``ident`` the way ``template`` says.
+
+    An option template (``--body``) takes the id. A key path names the table to choose in:
+    the component ``agent`` already uses there is named by its ``kind`` alone, keeping the
+    table's parameters (``--set world.kind=arena``); any other replaces the whole table,
+    so it starts from its own defaults (``--set 'world={kind = "other"}'``).
+    """
+    if template.startswith("--"):
+        return (template, ident)
+    table = _table_at(agent, template)
+    if isinstance(table, Mapping) and table.get("kind") == ident:
+        return ("--set", f"{template}.kind={_toml_word(ident)}")
+    return ("--set", f"{template}={{kind = {json.dumps(ident)}}}")
+
+
 def suggest(name: str, known: Iterable[str]) -> str:
     """``"; did you mean 'x'?"`` for the closest known name, or nothing."""
     close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
@@ -208,7 +295,8 @@ class Registry:
 
     Creating a registry only reads metadata; :meth:`load` imports one component,
     :meth:`validate` loads them all, each guarded so that one broken plugin
-    never stops the others.
+    never stops the others. ``agent`` is the agent document that ``select`` is
+    worked out for (default: the embedded default agent).
     """
 
     def __init__(
@@ -217,8 +305,10 @@ class Registry:
         *,
         prefer: Mapping[tuple[str, str], str] | None = None,
         kinds: Mapping[str, Kind] = KINDS,
+        agent: Mapping[str, Any] | None = None,
     ) -> None:
         self.kinds = dict(kinds)
+        self._agent = agent
         env = os.environ.get(PREFER_ENV, "")
         self.prefer = dict(parse_prefer(env) if prefer is None else prefer)
         self._specs: dict[tuple[str, str], ComponentSpec] = {}
@@ -385,13 +475,33 @@ class Registry:
         missing = [m for m in kind.members if not hasattr(obj, m)]
         if missing and (kind.style == "object" or isinstance(obj, type)):
             return self._broken(spec, f"lacks {', '.join(missing)} of the {kind.name} protocol")
+        select = self._select(kind, spec.id, obj)
+        if isinstance(select, str):
+            return self._broken(spec, select)
         self._objects[(spec.kind, spec.id)] = obj
         doc = (getattr(obj, "__doc__", None) or "").strip().splitlines()
         if kind.style == "object":
             doc = (getattr(obj, "help", None) or "").strip().splitlines() or doc
         return dataclasses.replace(
-            spec, params=_params_of(obj), doc=doc[0] if doc else "", loaded=True
+            spec, params=_params_of(obj), doc=doc[0] if doc else "", loaded=True, select=select
         )
+
+    def _select(self, kind: Kind, ident: str, obj: Any) -> tuple[str, ...] | str | None:
+        """The arguments selecting a loaded component, None if its kind has none, or why not."""
+        if not kind.select:
+            return None
+        agent = default_agent() if self._agent is None else self._agent
+        template = kind.select
+        if "{role}" in template:
+            levels = _table_at(agent, "levels")
+            roles = sorted(levels) if isinstance(levels, Mapping) else []
+            role = getattr(obj, "role", None)
+            known = f"the default agent's levels: {', '.join(roles) or 'none'}"
+            if not isinstance(role, str) or role not in roles:
+                what = "has no role" if role is None else f"has role {role!r}, which names no level"
+                return f"cannot be selected: {what} ({known})"
+            template = template.format(role=role)
+        return select_args(template, ident, agent)
 
     def _broken(self, spec: ComponentSpec, error: str) -> ComponentSpec:
         return dataclasses.replace(spec, status="broken", error=error, loaded=False)
@@ -432,14 +542,20 @@ class Registry:
             value = params
         else:
             value = cls.from_mapping(params, where or f"{kind}.{name}")
-        args = (value,) if spec.params is not None else ()
-        return self._make(spec, obj, *args, where=where)
+        if spec.params is None:
+            return self._make(spec, obj, where=where)
+        arg = _param_argument(obj, spec.params)
+        if arg is None:
+            return self._make(spec, obj, value, where=where)
+        return self._make(spec, obj, where=where, **{arg: value})
 
-    def _make(self, spec: ComponentSpec, factory: Any, *args: Any, where: str = "") -> Any:
+    def _make(
+        self, spec: ComponentSpec, factory: Any, *args: Any, where: str = "", **kwargs: Any
+    ) -> Any:
         """Call the factory; an exception or a result lacking the protocol is a PluginError."""
         k = self.kinds[spec.kind]
         try:
-            built = factory(*args)
+            built = factory(*args, **kwargs)
         except CogarchError:
             raise
         except Exception as exc:
@@ -500,6 +616,25 @@ def _params_of(obj: Any) -> type[Any] | None:
                 return t
             if isinstance(t, type) and dataclasses.is_dataclass(t) and _parts(t):
                 return t
+    return None
+
+
+def _param_argument(obj: Any, cls: type) -> str | None:
+    """The argument annotated with ``cls``, when the factory does not take it first.
+
+    A factory takes its parameter object first, or by the name annotated with its class
+    (``ReplayRecorder(path=None, params: ReplayParams | None = None)``).
+    """
+    target = obj.__init__ if isinstance(obj, type) else obj  # type: ignore[misc]
+    try:
+        hints = typing.get_type_hints(target)
+        names = list(inspect.signature(obj).parameters)
+    except Exception:
+        return None
+    for arg in names:
+        hint = hints.get(arg)
+        if hint is cls or cls in typing.get_args(hint):
+            return None if arg == names[0] else arg
     return None
 
 
