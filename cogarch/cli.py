@@ -143,6 +143,10 @@ body_option = click.option(
                    "only; 0.0.0.0 lets any machine that reaches this one watch).")
 @click.option("--view-set", "view_overrides", multiple=True, metavar="KEY=VALUE",
               help="Viewer parameter, e.g. period=0.1 or max_cps=2000 (repeatable).")
+@click.option("--observer", "named", multiple=True, metavar="NAME",
+              help="Attach the observer NAME (repeatable), as the agent file's observers list "
+              "does; cogarch plugins --kind observer lists them. replay writes replay.html into "
+              "--out (needs it), progress is the progress bar, meshcat is --view.")
 @click.pass_context
 def run(
     ctx: click.Context,
@@ -159,6 +163,7 @@ def run(
     keep_open: bool,
     host: str | None,
     view_overrides: tuple[str, ...],
+    named: tuple[str, ...],
 ) -> None:
     """Run an agent file (default: the embedded thesis agent) and write its learning curve.
 
@@ -177,11 +182,14 @@ def run(
       cogarch run --out runs/thesis
       cogarch run examples/thesis.toml --body kinematic --seed 3 --set levels.motor.gradient.ssc=20
       cogarch run --view --keep-open --view-set max_cps=2000
+      cogarch run --out runs/a --observer replay --observer my-logger
     """
     import contextlib
 
     from cogarch.session import run_session
 
+    view = view or "meshcat" in named
+    named = tuple(n for n in named if n != "meshcat")
     watchers: list[Observer] = []
     outputs: Callable[[Path], list[Observer]] | None = None
     if checkpoint_every is not None and out is None:
@@ -203,11 +211,11 @@ def run(
             click.echo(f"viewer: {viewer.url}")
             watchers.insert(0, viewer)
         elif host is not None:
-            raise click.UsageError("--host needs --view")
+            raise click.UsageError("--host needs --view (or --observer meshcat)")
         summary = run_session(
             config, body=body, overrides=overrides, iterations=iterations, seed=seed,
             out=out, overwrite=overwrite, outputs=outputs, progress=not quiet,
-            observers=watchers, checkpoint_every=checkpoint_every or 0,
+            observers=watchers, checkpoint_every=checkpoint_every or 0, named=named,
         )
         click.echo(summary.text())
         if view and keep_open and summary.signal is None:
@@ -384,7 +392,9 @@ def plugins(as_json: bool, kind: str | None) -> None:
     """List every component by kind, with its distribution and version; broken ones marked.
 
     Each component is imported to check it (map rules are also built with their
-    default parameters); one that fails is listed as BROKEN with the cause.
+    default parameters); one that fails is listed as BROKEN with the cause. Each
+    usable one but commands shows the cogarch run arguments that select it on the
+    default agent (select, a list of strings in --json).
 
     \b
     Examples:
@@ -412,6 +422,15 @@ def plugins(as_json: bool, kind: str | None) -> None:
             text = f"{mark}{s.error}" if s.error else s.doc
             if text:
                 click.echo(f"  {'':<14} {text}")
+            if s.select:
+                click.echo(f"  {'':<14} select: {_select_line(s.select)}")
+
+
+def _select_line(select: tuple[str, ...]) -> str:
+    """The command line that selects a component, quoted for a POSIX shell."""
+    import shlex
+
+    return shlex.join(["cogarch", "run", *select])
 
 
 def _kind_order(kind: str) -> int:
@@ -450,6 +469,8 @@ def describe(ident: str, as_json: bool) -> None:
     click.echo(_dedent(doc) or "(no documentation)")
     if spec.kind in _TABLES:
         click.echo(f"\nIn an agent file: {_TABLES[spec.kind].format(id=spec.id)}")
+    if spec.select:
+        click.echo(f"Select it on the default agent: {_select_line(spec.select)}")
     click.echo("\nParameters:" if rows else "\nParameters: none")
     for r in rows:
         click.echo(f"  {r['name']} ({r['type']}, default {r['default']!r}{_bounds(r)})")

@@ -19,6 +19,7 @@ from typing import Any
 from cogarch.errors import ConfigError, shown
 from cogarch.levels.context import ContextParams
 from cogarch.levels.motor import MotorSettings
+from cogarch.observer_config import ObserverChoice, parse_observers
 from cogarch.params import CYCLE_LIMIT, LENGTH_LIMIT, Params, param
 from cogarch.plugins import registry
 from cogarch.worlds.arena import Arena
@@ -36,7 +37,7 @@ __all__ = [
 
 DEFAULT_SOURCE = "<embedded thesis default>"
 DEFAULT_WORLD = "arena"
-_TOP = {"run", "body", "world", "levels"}
+_TOP = {"run", "body", "world", "levels", "observers"}
 _LEVELS = {"sensor", "motor"}
 _TOO_LONG = f"an integer of more than {sys.get_int_max_str_digits()} digits"
 
@@ -75,6 +76,7 @@ class AgentConfig:
     source: str = DEFAULT_SOURCE
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
     sensor_offset: float = 0.0
+    observers: tuple[ObserverChoice, ...] = ()
 
 
 def default_text() -> str:
@@ -180,6 +182,7 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
         source=source,
         raw=raw,
         sensor_offset=float(offset),
+        observers=parse_observers(raw.get("observers", [])),
     )
 
 

@@ -2,17 +2,38 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from cogarch.runner import IterationRecord, Runner, RunResult
     from cogarch.worlds.tasks import PhaseEnd
 
-__all__ = ["Observer", "Recorder"]
+__all__ = ["Observer", "Recorder", "RunSetup"]
+
+
+@dataclass(frozen=True)
+class RunSetup:
+    """What a run tells an observer chosen by name before it starts (``Observer.setup``).
+
+    ``folder`` is where the run's ``--out`` files are being written (None without
+    ``--out``); ``iterations`` is how many the run is to complete in all.
+    """
+
+    iterations: int
+    folder: Path | None = None
 
 
 class Observer:
     """Base class: override what you need. ``on_cycle`` is only called when overridden."""
+
+    def setup(self, run: RunSetup) -> None:
+        """Before the run, for an observer chosen by name: what it needs to know of the run.
+
+        An observer that cannot work in this run (one that writes into the run folder,
+        given no ``--out``) raises a :class:`~cogarch.errors.ConfigError` saying why.
+        """
 
     def on_start(self, runner: Runner) -> None:
         """The run begins; the body is at its start pose."""

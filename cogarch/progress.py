@@ -6,7 +6,7 @@ import sys
 import time
 from typing import TYPE_CHECKING, TextIO
 
-from cogarch.observers import Observer
+from cogarch.observers import Observer, RunSetup
 
 if TYPE_CHECKING:
     from cogarch.runner import IterationRecord, Runner, RunResult
@@ -15,13 +15,20 @@ __all__ = ["ProgressBar"]
 
 
 class ProgressBar(Observer):
-    """Redraws one status line on each iteration; silent when stderr is not a terminal."""
+    """Redraws one status line on each iteration; silent when stderr is not a terminal.
 
-    def __init__(self, iterations: int, stream: TextIO | None = None) -> None:
+    Chosen by name (``--observer progress``) it learns the run's iterations in ``setup``
+    (until then, the iterations done so far stand for them).
+    """
+
+    def __init__(self, iterations: int | None = None, stream: TextIO | None = None) -> None:
         self.iterations = iterations
         self.stream = stream or sys.stderr
         self._t0 = 0.0
         self._c0 = 0
+
+    def setup(self, run: RunSetup) -> None:
+        self.iterations = run.iterations
 
     def on_start(self, runner: Runner) -> None:
         self._t0 = time.perf_counter()
@@ -31,11 +38,12 @@ class ProgressBar(Observer):
         if not self.stream.isatty():
             return
         done = record.iteration
+        total = self.iterations or done
         width = 30
-        filled = int(width * done / self.iterations)
+        filled = int(width * done / total)
         rate = (runner.cycle - self._c0) / max(time.perf_counter() - self._t0, 1e-9)
         self.stream.write(
-            f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{self.iterations} iterations, "
+            f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} iterations, "
             f"{runner.cycle} cycles, {rate:,.0f} cycles/s, {record.motor_nodes} motor nodes"
         )
         self.stream.flush()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import dataclasses
 import io
 import json
 import os
@@ -16,7 +17,8 @@ from cogarch import metrics
 from cogarch.build import build_runner
 from cogarch.checkpoint.capture import Checkpointer, check_capturable
 from cogarch.config import AgentConfig, load_config
-from cogarch.observers import Observer
+from cogarch.observer_config import build_observers, named_observers
+from cogarch.observers import Observer, RunSetup
 from cogarch.progress import ProgressBar
 from cogarch.rundir import OutputError, RunFolder
 from cogarch.runner import Runner, RunResult
@@ -112,15 +114,26 @@ def prepare_config(
     seed: int | None = None,
     world: str | Path | None = None,
     max_cycles: int | None = None,
+    observers: Sequence[str] = (),
 ) -> AgentConfig:
-    """Load an agent file with the CLI's shortcuts applied as overrides (validated alike)."""
+    """Load an agent file with the CLI's shortcuts applied as overrides (validated alike).
+
+    ``observers`` (``--observer`` names) join the file's ``observers`` list, in the
+    config and in the agent file a checkpoint keeps, so a resumed run has them too.
+    """
     extra = list(overrides)
     if body is not None:
         extra.insert(0, f'body.kind="{body}"')
     for key, value in (("iterations", iterations), ("seed", seed), ("max_cycles", max_cycles)):
         if value is not None:
             extra.append(f"run.{key}={value}")
-    return load_config(path, extra, world=world)
+    config = load_config(path, extra, world=world)
+    if not observers:
+        return config
+    raw = {**config.raw, "observers": [*config.raw.get("observers", []), *observers]}
+    return dataclasses.replace(
+        config, observers=(*config.observers, *named_observers(observers)), raw=raw
+    )
 
 
 def run_session(
@@ -136,6 +149,7 @@ def run_session(
     progress: bool = True,
     observers: Sequence[Observer] = (),
     checkpoint_every: int = 0,
+    named: Sequence[str] = (),
 ) -> Summary:
     """Run an agent file; put its files into ``out`` together, even when a signal stops it.
 
@@ -143,8 +157,10 @@ def run_session(
     makes the observers that write the other files into the folder being built. A
     SIGINT/SIGTERM/SIGHUP ends the run at a cycle boundary with what exists. With
     ``out``, a checkpoint is written every ``checkpoint_every`` cycles (0: only at the end).
+    ``observers`` are built already; ``named`` are observers to build by name (``--observer``).
     """
-    config = prepare_config(path, body=body, overrides=overrides, iterations=iterations, seed=seed)
+    config = prepare_config(path, body=body, overrides=overrides, iterations=iterations, seed=seed,
+                            observers=named)
     return execute(
         lambda folder: Plan(config, checkpoint_every=checkpoint_every), out=out,
         overwrite=overwrite, outputs=outputs, progress=progress, observers=observers,
@@ -173,20 +189,26 @@ def execute(
     """Run what ``plan`` gives, writing into ``out`` as :func:`run_session` describes.
 
     ``plan`` is called once ``out`` is locked, so a resume reads its checkpoint under the
-    lock; ``resuming`` keeps an interrupted run's partial folder for it to read.
+    lock; ``resuming`` keeps an interrupted run's partial folder for it to read. The
+    config's observers chosen by name are built last; one of the class of a default
+    observer (the progress bar; with ``out``, the replay) takes that one's place.
     """
     with StopSignals() as stop, (
         RunFolder(out, overwrite, resuming) if out is not None else contextlib.nullcontext()
-    ) as folder:
+    ) as folder, contextlib.ExitStack() as stack:
         planned = plan(folder)
         config, prepare, checkpoint_every = (
             planned.config, planned.prepare, planned.checkpoint_every
         )
-        watchers = list(observers)
+        setup = RunSetup(config.run.iterations, folder.partial if folder is not None else None)
+        chosen = build_observers(config.observers, setup, stack)
+        defaults: list[Observer] = []
         if folder is not None and outputs is not None:
-            watchers += outputs(folder.partial)
+            defaults += outputs(folder.partial)
         if progress:
-            watchers.append(ProgressBar(config.run.iterations))
+            defaults.append(ProgressBar(config.run.iterations))
+        replaced = {type(o) for o in chosen}
+        watchers = [*observers, *(d for d in defaults if type(d) not in replaced), *chosen]
         runner = build_runner(config, observers=watchers)
         if prepare is not None:
             prepare(runner)

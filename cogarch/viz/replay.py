@@ -29,8 +29,8 @@ import meshcat
 import numpy as np
 
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, CogarchError
-from cogarch.observers import Observer
+from cogarch.errors import CheckpointError, CogarchError, ConfigError
+from cogarch.observers import Observer, RunSetup
 from cogarch.params import Params, param
 from cogarch.viz.scene import ROOT, OfflineWindow, Placement, Scene, Snapshot, placement_matrix
 
@@ -63,7 +63,11 @@ class ReplayParams(Params):
 
 
 class ReplayRecorder(Observer):
-    """Records a run for its replay; ``html()`` builds the page, ``on_end`` writes ``path``."""
+    """Records a run for its replay; ``html()`` builds the page, ``on_end`` writes ``path``.
+
+    Chosen by name (``--observer replay``) it writes ``replay.html`` into the run's
+    ``--out`` folder, in place of the one ``--out`` writes with default parameters.
+    """
 
     def __init__(self, path: Path | None = None, params: ReplayParams | None = None,
                  write: Callable[[Path, str], None] | None = None) -> None:
@@ -79,6 +83,11 @@ class ReplayRecorder(Observer):
         self._next_map = 0
         self._map_motor: str | None = None
         self._restored: dict[tuple[str, int], np.ndarray] | None = None  # fields, until on_start
+
+    def setup(self, run: RunSetup) -> None:
+        if run.folder is None:
+            raise ConfigError("the replay is written into the run folder: give --out DIR")
+        self.path = run.folder / "replay.html"
 
     def on_start(self, runner: Any) -> None:
         contexts = getattr(getattr(runner.controller, "contexts", None), "contexts", None)
