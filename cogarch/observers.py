@@ -18,11 +18,18 @@ class RunSetup:
     """What a run tells an observer chosen by name before it starts (``Observer.setup``).
 
     ``folder`` is where the run's ``--out`` files are being written (None without
-    ``--out``); ``iterations`` is how many the run is to complete in all.
+    ``--out``); ``iterations`` is how many the run is to complete in all. An observer's
+    own files go under :attr:`observer_dir`: any other name in the folder makes
+    ``--overwrite`` and ``cogarch resume`` refuse to replace it.
     """
 
     iterations: int
     folder: Path | None = None
+
+    @property
+    def observer_dir(self) -> Path | None:
+        """``folder/observers``, for the files of observers (the observer makes it)."""
+        return self.folder / "observers" if self.folder is not None else None
 
 
 class Observer:

@@ -21,8 +21,11 @@ from cogarch.errors import CogarchError
 
 __all__ = ["OutputError", "RUN_FILES", "RunFolder", "holds_a_run"]
 
-RUN_FILES = ("curve.csv", "summary.json", "curve.png", "map.png", "replay.html", "checkpoint")
-"""What ``cogarch run --out`` writes; a folder with the curve or the summary holds a run."""
+RUN_FILES = (
+    "curve.csv", "summary.json", "curve.png", "map.png", "replay.html", "checkpoint", "observers",
+)
+"""What ``cogarch run --out`` writes (``observers``: the files of observers chosen by name);
+a folder with the curve or the summary holds a run."""
 
 
 class OutputError(CogarchError):

@@ -82,6 +82,72 @@ MODULES = {
 
         not_a_command = 42
     ''',
+    "fixture_observe.py": '''
+        """A plugin observer with parameters and state, and level kinds with and without a role."""
+        import json
+        from dataclasses import dataclass
+
+        from cogarch.observers import Observer
+        from cogarch.params import Params, param
+
+        CALLS = ("on_start", "on_cycle", "on_phase", "on_iteration", "on_end")
+
+
+        @dataclass(frozen=True)
+        class CounterParams(Params):
+            """Parameters of the counting observer."""
+
+            label: str = param("counts", doc="name of the JSON file written into the run folder")
+
+
+        class Counter(Observer):
+            """Counts the runner's calls; writes them into the run folder when the run ends."""
+
+            def __init__(self, params: CounterParams | None = None):
+                self.params = params or CounterParams()
+                self.counts = dict.fromkeys(CALLS, 0)
+                self.run = None
+
+            def setup(self, run):
+                self.run = run
+
+            def _count(self, name):
+                self.counts[name] += 1
+
+            def on_start(self, runner): self._count("on_start")
+            def on_cycle(self, runner): self._count("on_cycle")
+            def on_phase(self, runner, end): self._count("on_phase")
+            def on_iteration(self, runner, record): self._count("on_iteration")
+
+            def on_end(self, runner, result):
+                self._count("on_end")
+                if self.run is not None and self.run.observer_dir is not None:
+                    text = json.dumps({**self.counts, "iterations": self.run.iterations})
+                    self.run.observer_dir.mkdir(exist_ok=True)
+                    (self.run.observer_dir / f"{self.params.label}.json").write_text(text)
+
+            def state(self):
+                return dict(self.counts)
+
+            def restore(self, f):
+                self.counts = {name: f.integer(name) for name in CALLS}
+
+
+        class SensorStandIn:
+            """A level kind that can stand in for the default agent's sensor level."""
+
+            role = "sensor"
+
+
+        class NoRole:
+            """A level kind without a role."""
+
+
+        class Planner:
+            """A level kind whose role names no level of the default agent."""
+
+            role = "planner"
+    ''',
 }
 
 DISTS = {
@@ -109,6 +175,15 @@ DISTS = {
 
         [cogarch.rule]
         typo = fixture_misc:Twin
+    """,
+    "fixture_observe-1.0": """
+        [cogarch.observer]
+        counter = fixture_observe:Counter
+
+        [cogarch.level]
+        sensor-stand-in = fixture_observe:SensorStandIn
+        norole = fixture_observe:NoRole
+        planner = fixture_observe:Planner
     """,
     "fixture_dup-1.0": """
         [cogarch.body]
