@@ -156,6 +156,8 @@ class _NaNCycles(Arena):
     ],
 )
 def test_broken_worlds_are_caught(kind: type, message: str) -> None:
-    world = kind.from_mapping(load_config(None).raw["world"])
+    table = dict(load_config(None).raw["world"])
+    table.pop("kind")  # which class reads the table: not the table's own key
+    world = kind.from_mapping(table)
     with pytest.raises(AssertionError, match=message):
         check_world(world)
