@@ -5,7 +5,9 @@ from __future__ import annotations
 import csv
 import importlib.metadata as metadata
 import json
+import re
 import sys
+import urllib.request
 from pathlib import Path
 
 import pytest
@@ -17,6 +19,7 @@ from cogarch import plugins
 from cogarch.checkpoint import files
 from cogarch.cli import cli
 from cogarch.config import default_text
+from cogarch.observers import Observer
 from cogarch.progress import ProgressBar
 from cogarch.session import run_session
 
@@ -165,3 +168,42 @@ def test_a_bad_observer_option_is_one_line(args: list[str], message: str) -> Non
 def test_the_registry_builds_an_observer_with_its_parameters_by_their_name() -> None:
     replay = plugins.registry().build("observer", "replay", {"fps": 7})
     assert replay.params.fps == 7 and replay.path is None  # path comes from --out (setup)
+
+
+def _served(url: str) -> bool:
+    try:
+        with urllib.request.urlopen(url, timeout=5):
+            return True
+    except OSError:
+        return False
+
+
+class _PageCheck(Observer):
+    """Fetches the viewer's page at the end of the run, while it is still served."""
+
+    def __init__(self) -> None:
+        self.served: list[bool] = []
+
+    def on_end(self, runner, result) -> None:
+        sys.stdout.flush()  # click's runner: what the run printed so far
+        printed = sys.stdout.buffer.getvalue().decode()
+        url = re.search(r"(http://127\.0\.0\.1:\d+/static/)", printed)
+        self.served.append(url is not None and _served(url.group(1)))
+
+
+@pytest.mark.parametrize("how", ["file", "option"])
+def test_meshcat_serves_its_page_while_the_run_lasts(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, how: str
+) -> None:
+    check = _PageCheck()
+    build = cogarch.session.build_runner
+    monkeypatch.setattr(cogarch.session, "build_runner",
+                        lambda config, observers=(): build(config, observers=[*observers, check]))
+    args = ([str(_agent(tmp_path, '[{ kind = "meshcat", period = 0.5 }]'))] if how == "file"
+            else ["--observer", "meshcat"])
+    res = _invoke(*RUN, *args, "--iterations", "1", "--set", "run.max_cycles=200")
+    assert res.exit_code == 3, res.output  # stopped at the cap
+    url = re.search(r"^viewer: (http://127\.0\.0\.1:\d+/static/)$", res.output, re.M)
+    assert url is not None, res.output
+    assert check.served == [True]
+    assert not _served(url.group(1))  # the server stopped with the run
