@@ -470,7 +470,8 @@ def describe(ident: str, as_json: bool) -> None:
     if spec.kind in _TABLES:
         click.echo(f"\nIn an agent file: {_TABLES[spec.kind].format(id=spec.id)}")
     if spec.select:
-        click.echo(f"Select it on the default agent: {_select_line(spec.select)}")
+        gap = "" if spec.kind in _TABLES else "\n"
+        click.echo(f"{gap}Select it on the default agent: {_select_line(spec.select)}")
     click.echo("\nParameters:" if rows else "\nParameters: none")
     for r in rows:
         click.echo(f"  {r['name']} ({r['type']}, default {r['default']!r}{_bounds(r)})")

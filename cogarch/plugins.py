@@ -244,7 +244,7 @@ def _norm(dist: str) -> str:
 
 
 @functools.cache
-def default_agent() -> dict[str, Any]:
+def _default_agent() -> dict[str, Any]:
     """The embedded default agent file (``cogarch/data/thesis.toml``) as a TOML document."""
     text = resources.files("cogarch").joinpath("data/thesis.toml").read_text(encoding="utf-8")
     return tomllib.loads(text)
@@ -490,7 +490,7 @@ class Registry:
         """The arguments selecting a loaded component, None if its kind has none, or why not."""
         if not kind.select:
             return None
-        agent = default_agent() if self._agent is None else self._agent
+        agent = _default_agent() if self._agent is None else self._agent
         template = kind.select
         if "{role}" in template:
             levels = _table_at(agent, "levels")
