@@ -79,6 +79,7 @@ class Kind:
     default agent takes a component of this kind (see :func:`select_args`): a
     ``cogarch run`` option given its id, or the key path of the agent-file table whose
     ``kind`` names it (``{role}``: the level class's ``role``); empty for commands.
+    ``default`` is the id that such a table without ``kind`` selects.
     """
 
     name: str
@@ -90,6 +91,7 @@ class Kind:
     smoke: bool = False
     table_factory: str = ""
     select: str = ""
+    default: str = ""
 
     @property
     def group(self) -> str:
@@ -163,6 +165,7 @@ KINDS: dict[str, Kind] = {
             built_members=("home", "targets", "radius"),
             table_factory="from_mapping",
             select="world",
+            default="arena",
         ),
         Kind(
             "observer",
@@ -268,18 +271,21 @@ def _toml_word(ident: str) -> str:
     return json.dumps(ident)
 
 
-def select_args(template: str, ident: str, agent: Mapping[str, Any]) -> tuple[str, ...]:
+def select_args(
+    template: str, ident: str, agent: Mapping[str, Any], default: str = ""
+) -> tuple[str, ...]:
     """The ``cogarch run`` arguments that select ``ident`` the way ``template`` says.
 
     An option template (``--body``) takes the id. A key path names the table to choose in:
-    the component ``agent`` already uses there is named by its ``kind`` alone, keeping the
-    table's parameters (``--set world.kind=arena``); any other replaces the whole table,
-    so it starts from its own defaults (``--set 'world={kind = "other"}'``).
+    the component ``agent`` already uses there (its ``kind``, else ``default``) is named
+    by its ``kind`` alone, keeping the table's parameters (``--set world.kind=arena``);
+    any other replaces the whole table, so it starts from its own defaults
+    (``--set 'world={kind = "other"}'``).
     """
     if template.startswith("--"):
         return (template, ident)
     table = _table_at(agent, template)
-    if isinstance(table, Mapping) and table.get("kind") == ident:
+    if isinstance(table, Mapping) and table.get("kind", default) == ident:
         return ("--set", f"{template}.kind={_toml_word(ident)}")
     return ("--set", f"{template}={{kind = {json.dumps(ident)}}}")
 
@@ -501,7 +507,7 @@ class Registry:
                 what = "has no role" if role is None else f"has role {role!r}, which names no level"
                 return f"cannot be selected: {what} ({known})"
             template = template.format(role=role)
-        return select_args(template, ident, agent)
+        return select_args(template, ident, agent, kind.default)
 
     def _broken(self, spec: ComponentSpec, error: str) -> ComponentSpec:
         return dataclasses.replace(spec, status="broken", error=error, loaded=False)

@@ -38,9 +38,7 @@ def test_config_holds_the_values_of_the_file():
     assert c.motor.gradient.to_dict() == {**GradientParams().to_dict(), **motor["gradient"]}
     assert c.motor.edges.to_dict() == {**EdgeParams().to_dict(), **motor["edges"]}
     assert c.sensor.prototypes == raw["levels"]["sensor"]["prototypes"]
-    world = {k: v for k, v in raw["world"].items() if k != "kind"}  # the kind: which class
-    assert raw["world"]["kind"] == "arena"
-    assert c.world.to_dict() == {**c.world.to_dict(), **world}
+    assert c.world.to_dict() == {**c.world.to_dict(), **raw["world"]}
 
 
 def test_overrides_are_applied_and_typed():

@@ -156,8 +156,6 @@ class _NaNCycles(Arena):
     ],
 )
 def test_broken_worlds_are_caught(kind: type, message: str) -> None:
-    table = dict(load_config(None).raw["world"])
-    table.pop("kind")  # which class reads the table: not the table's own key
-    world = kind.from_mapping(table)
+    world = kind.from_mapping(load_config(None).raw["world"])
     with pytest.raises(AssertionError, match=message):
         check_world(world)

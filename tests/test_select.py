@@ -15,7 +15,7 @@ from plugin_fixtures import write_fixtures
 
 from cogarch import plugins
 from cogarch.cli import cli
-from cogarch.config import apply_override, default_text
+from cogarch.config import DEFAULT_WORLD, apply_override, default_text
 
 TABLES = {
     "world": "world",
@@ -143,6 +143,8 @@ def test_a_level_role_is_checked_against_the_agent_it_is_selected_on(tmp_path: P
     ("ident", "agent", "expected"),
     [
         ("arena", {"world": {"kind": "arena", "size": 9.0}}, "world.kind=arena"),
+        ("arena", {"world": {"size": 9.0}}, "world.kind=arena"),  # no kind: the default
+        ("other", {"world": {"size": 9.0}}, 'world={kind = "other"}'),
         ("other", {"world": {"kind": "arena"}}, 'world={kind = "other"}'),
         ("true", {"world": {"kind": "true"}}, 'world.kind="true"'),
         ("inf", {"world": {"kind": "inf"}}, 'world.kind="inf"'),
@@ -152,10 +154,14 @@ def test_a_level_role_is_checked_against_the_agent_it_is_selected_on(tmp_path: P
 def test_select_args_keep_the_default_agent_table_only_for_its_own_component(
     ident: str, agent: dict, expected: str
 ) -> None:
-    select = plugins.select_args("world", ident, agent)
+    select = plugins.select_args("world", ident, agent, "arena")
     assert select == ("--set", expected)
     raw = copy.deepcopy(agent)
     apply_override(raw, select[1])
     assert raw["world"]["kind"] == ident  # read back as the very id, a string
-    kept = agent.get("world", {}).get("kind") == ident
-    assert raw["world"] == ({**agent["world"]} if kept else {"kind": ident})
+    kept = agent.get("world", {}).get("kind", "arena") == ident
+    assert raw["world"] == ({**agent["world"], "kind": ident} if kept else {"kind": ident})
+
+
+def test_the_world_a_table_without_kind_selects_is_the_one_the_agent_file_builds() -> None:
+    assert plugins.KINDS["world"].default == DEFAULT_WORLD
