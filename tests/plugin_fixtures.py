@@ -175,17 +175,36 @@ MODULES = {
                 self.counts = {name: f.integer(name) for name in CALLS}
 
 
-        class SensorStandIn:
+        class _Level:
+            """Just the members of the level protocol (never run)."""
+
+            needs = ()
+            gives = ()
+
+            def step(self, signal, rng):
+                return signal
+
+            def snapshot(self, detail="all"):
+                raise NotImplementedError
+
+            def state(self):
+                return {}
+
+            def restore(self, f):
+                return None
+
+
+        class SensorStandIn(_Level):
             """A level kind that can stand in for the default agent's sensor level."""
 
             role = "sensor"
 
 
-        class NoRole:
+        class NoRole(_Level):
             """A level kind without a role."""
 
 
-        class Planner:
+        class Planner(_Level):
             """A level kind whose role names no level of the default agent."""
 
             role = "planner"

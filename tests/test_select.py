@@ -30,12 +30,6 @@ TABLES = {
 
 OPTIONS = {"body": "--body", "observer": "--observer"}
 
-NEEDS_STACK = {"level", "activation", "evaluation", "exploration", "optimiser",
-               "specialisation", "generalisation"}
-"""Kinds chosen by ``kind`` inside the level tables, which the agent build reads once the
-levels are a stack built by name."""
-
-
 def _listing() -> list[dict]:
     res = CliRunner().invoke(cli, ["plugins", "--json"])
     assert res.exit_code == 0, res.output
@@ -84,9 +78,7 @@ def test_select_of_each_usable_component_names_it_where_its_kind_is_chosen(row: 
 
 
 def _case(row: dict):
-    mark = [pytest.mark.xfail(strict=False, reason="needs the level stack")] if (
-        row["kind"] in NEEDS_STACK) else []
-    return pytest.param(row, id=f"{row['kind']}:{row['id']}", marks=mark)
+    return pytest.param(row, id=f"{row['kind']}:{row['id']}")
 
 
 @pytest.mark.parametrize("row", [_case(r) for r in LISTED])
