@@ -24,7 +24,7 @@ from cogarch.bodies.base import Pose
 from cogarch.checkpoint import files
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import PluginError
-from cogarch.levels.conformance import check_level
+from cogarch.level_conformance import check_level
 from cogarch.maps import PrototypeMap
 from cogarch.rules.decisions import Fire, Grow, Remove, apply_prune, apply_successor
 from cogarch.worlds.tasks import tasks_of

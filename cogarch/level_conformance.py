@@ -8,17 +8,19 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from cogarch.agent import Agent
+from cogarch.build import build_body
 from cogarch.checkpoint.fields import Fields
+from cogarch.config import AgentConfig, load_config
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import SPACES, LevelView
-
-if TYPE_CHECKING:
-    from cogarch.config import AgentConfig
+from cogarch.plugins import registry
+from cogarch.rng import RandomStream
+from cogarch.runner import Runner
 
 __all__ = ["check_level"]
 
@@ -54,15 +56,11 @@ def check_level(level: type, params: Any = None, *, cycles: int = 300, seed: int
 
 
 def _config() -> AgentConfig:
-    from cogarch.config import load_config
-
     return load_config(None, ['body.kind="kinematic"'])
 
 
 def _stack(level: type, params: Any) -> tuple[Any, Any, list[Any]]:
     """The default agent's levels with ``level`` in the place of its role."""
-    from cogarch.plugins import registry
-
     config = _config()
     built: list[Any] = []
     mine = None
@@ -78,10 +76,6 @@ def _stack(level: type, params: Any) -> tuple[Any, Any, list[Any]]:
 
 
 def _drive(level: type, params: Any, cycles: int, seed: int, name: str) -> tuple[list[Any], Any]:
-    from cogarch.build import build_body
-    from cogarch.rng import RandomStream
-    from cogarch.runner import Runner
-
     config, mine, built = _stack(level, params)
     step = mine.step
 
