@@ -325,3 +325,19 @@ def test_the_world_supplies_its_tasks_and_the_runner_only_counts():
     assert seen == [("target0", 0), ("target1", 1), ("target0", 0), ("target1", 1)]
     assert [r.target for r in result.iterations] == [1, 1]  # the last target reached in each
     assert sum(r.cycles for r in result.iterations) == result.cycles
+
+
+def test_a_task_without_a_context_is_named():
+    from world_helpers import Tour
+
+    class Half(Tour):
+        def contexts(self):
+            return dict(list(super().contexts().items())[:1])
+
+    config = load_config(overrides=[*KINEMATIC, "run.max_cycles=60000"])
+    half = Half.from_mapping({"targets": [{"at": [0.0, 2.0], "value": 1.0},
+                                          {"at": [4.0, 4.0], "value": 1.0}]})
+    config = dataclasses.replace(config, world=half)
+    with pytest.raises(ValidationError, match=r"levels\.context: the world's task 'target1' has "
+                                              r"no context \(world\.contexts\(\) gives target0\)"):
+        build_runner(config, seed=0).run(1)

@@ -13,7 +13,7 @@ from cogarch import plugins
 from cogarch.build import build_runner
 from cogarch.config import load_config
 from cogarch.deprecation import CogarchDeprecationWarning
-from cogarch.errors import CogarchError, ConfigError
+from cogarch.errors import CogarchError, ConfigError, NonFiniteError
 from cogarch.plugins import Registry
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -43,6 +43,11 @@ class SteadyParams(Params):
 
 
 steady.Params = SteadyParams
+
+
+def broken(vector, evaluation, params, rng):
+    """A probe that is no number."""
+    return [float("nan")] * len(vector)
 
 
 def keep(stored, toward, gain, lo, hi):
@@ -104,6 +109,7 @@ flat = fixture_parts:flat
 
 [cogarch.exploration]
 steady = fixture_parts:steady
+broken = fixture_parts:broken
 
 [cogarch.optimiser]
 keep = fixture_parts:keep
@@ -137,6 +143,12 @@ def test_an_exploration_plugin_makes_every_probe(reg):
     runner = _run(['levels.motor.exploration={kind = "steady", speed = 0.25}'], cycles=50)
     assert list(runner.motor) == [0.25, 0.25]
     assert runner.cycle == 50
+
+
+def test_a_non_finite_probe_is_refused_before_it_reaches_a_map(reg):
+    with pytest.raises(NonFiniteError, match=r"levels\.motor\.exploration: 'broken' returned "
+                                             r"\[nan, nan\] for a 2-dimensional motor prototype"):
+        _run(['levels.motor.exploration={kind = "broken"}'], cycles=5)
 
 
 def test_an_optimiser_plugin_decides_how_prototypes_move(reg):
