@@ -190,12 +190,9 @@ def run(
         from cogarch.viz.outputs import run_outputs as outputs
     with contextlib.ExitStack() as stack:
         if view:
-            from cogarch.viz.live import (
-                exposure_warning,
-                live_viewer,
-                serve_until_interrupted,
-                viewer_params,
-            )
+            from cogarch.viz.live import live_viewer, viewer_params
+            from cogarch.viz.server import exposure_warning
+            from cogarch.viz.signals import serve_until_interrupted
 
             viewer = stack.enter_context(live_viewer(viewer_params(view_overrides), host))
             if warning := exposure_warning(host):
@@ -229,8 +226,8 @@ def replay(folder: Path, port: int) -> None:
     Example:
       cogarch run --out runs/thesis && cogarch replay runs/thesis
     """
-    from cogarch.viz.live import serve_until_interrupted
     from cogarch.viz.replay import serve_replay
+    from cogarch.viz.signals import serve_until_interrupted
 
     with serve_replay(folder, port) as (url, _):
         serve_until_interrupted(f"replay: {url} (Ctrl-C to stop)")

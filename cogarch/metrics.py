@@ -15,6 +15,7 @@ from typing import Protocol, TypeVar
 
 __all__ = [
     "RATIO_MIN_ITERATIONS",
+    "THESIS_TABLE3",
     "Window",
     "first10",
     "last10",
@@ -23,6 +24,9 @@ __all__ = [
     "learning_ratio",
     "path_efficiency",
 ]
+
+THESIS_TABLE3 = {"first_iteration_mean": 6117, "first10_median": 1411, "last10_median": 374}
+"""The thesis's Table 3 (5 runs x 50 iterations in Simbad): what the windows are compared to."""
 
 WINDOW_END = 50
 """The last iteration any window reaches: Table 3's runs are 50 iterations long."""

@@ -391,12 +391,13 @@ RECOLOUR = """(() => {
     else o.material.color.setHex(hex);
     o.material.needsUpdate = true;
   });
-  const maps = Object.keys(root.children.motor.children.maps.children).sort();
-  maps.forEach((name, i) => flat(root.children.motor.children.maps.children[name], PALETTE[i]));
+  const motor = root.children.insets.children.motor;
+  const maps = Object.keys(motor.children.maps.children).sort();
+  maps.forEach((name, i) => flat(motor.children.maps.children[name], PALETTE[i]));
   const labels = Object.keys(root.children.labels.children.context.children).sort();
   labels.forEach((name, i) => flat(root.children.labels.children.context.children[name],
                                    LABELS[i]));
-  root.children.motor.children.firing.object.visible = false;
+  motor.children.firing.object.visible = false;
   return [maps, labels];
 })()"""
 

@@ -12,7 +12,7 @@ from urllib.request import urlopen
 import pytest
 
 from cogarch.errors import CogarchError
-from cogarch.viz.live import MeshcatServer, exposure_warning
+from cogarch.viz.server import MeshcatServer, exposure_warning
 
 CLI = [str(Path(sys.executable).with_name("cogarch"))]
 pytestmark = pytest.mark.skipif(not Path("/proc/self/net/tcp").exists(), reason="needs Linux /proc")

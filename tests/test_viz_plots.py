@@ -8,7 +8,13 @@ from PIL import Image
 
 from cogarch.cli import cli
 from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.snapshot import MapView, map_view
 from cogarch.viz.plots import map_figure, plot_curve, plot_learning_report, plot_maps
+
+
+def view(level: MotorLevel) -> MapView:
+    """The level's map as a snapshot shows it, content included."""
+    return map_view(level.map, "motor", level.active, with_content=True)
 
 RED, GREEN, GOLD = (214, 39, 40), (44, 160, 44), (255, 215, 0)  # tab:red, tab:green, gold
 
@@ -39,7 +45,7 @@ def test_map_picture_marks_the_firing_node(tmp_path: Path):
     second = level.map.add_node([0.8, 0.9])
     level.map.transition(level.active, second)
     level.active = second
-    plot_maps([level, MotorLevel(MotorSettings())], tmp_path / "map.png")
+    plot_maps([view(level), view(MotorLevel(MotorSettings()))], tmp_path / "map.png")
     img = Image.open(tmp_path / "map.png")
     assert img.size == (924, 462)  # two panels of 4.2 inches
     assert _count(img, GOLD) > 20
@@ -56,7 +62,7 @@ def test_bench_learning_plot_option(tmp_path: Path):
 
 
 def _artists(level: MotorLevel) -> int:
-    ax = map_figure([level]).axes[0]
+    ax = map_figure([view(level)]).axes[0]
     return len(ax.get_children())
 
 
@@ -85,7 +91,7 @@ def test_map_picture_draws_its_edges(tmp_path: Path):
     first, second = list(linked.map.vectors()[0])
     for _ in range(20):
         linked.map.transition(first, second)
-    plot_maps([bare], tmp_path / "bare.png")
-    plot_maps([linked], tmp_path / "linked.png")
+    plot_maps([view(bare)], tmp_path / "bare.png")
+    plot_maps([view(linked)], tmp_path / "linked.png")
     assert _bluish(Image.open(tmp_path / "bare.png")) == 0
     assert _bluish(Image.open(tmp_path / "linked.png")) > 100  # a line across a third of the axes

@@ -8,18 +8,17 @@ import socket
 import subprocess
 import sys
 import uuid
-from collections.abc import Iterator
 from pathlib import Path
 from types import SimpleNamespace
 from urllib.error import HTTPError
 from urllib.request import urlopen
 
-import numpy as np
 import pytest
 import umsgpack
 
 from cogarch.config import load_config
 from cogarch.errors import CogarchError
+from cogarch.levels.snapshot import AgentView, Detail, LevelView, MapView, wanted
 from cogarch.viz.replay import ReplayParams, ReplayRecorder, serve_replay
 
 CLI = [str(Path(sys.executable).with_name("cogarch"))]
@@ -152,18 +151,30 @@ class _GrowingMap:
     def __init__(self, name: str) -> None:
         self.name, self.n = name, 1
 
-    def vectors(self) -> tuple[list[int], np.ndarray]:
-        return list(range(self.n)), np.array([[0.001 * i, -0.001 * i] for i in range(self.n)])
+    def view(self, with_content: bool) -> MapView:
+        if not with_content:
+            return MapView(self.name, "motor", 2, 0)
+        nodes = tuple((i, (0.001 * i, -0.001 * i)) for i in range(self.n))
+        edges = tuple((i, i + 1, 0.5) for i in range(self.n - 1))
+        return MapView(self.name, "motor", 2, 0, nodes, edges)
 
-    def edges(self) -> Iterator[tuple[int, int, float]]:
-        return ((i, i + 1, 0.5) for i in range(self.n - 1))
+
+class _GrowingAgent:
+    """A controller whose snapshot has one motor level of three growing maps, one running."""
+
+    def __init__(self, maps: list[_GrowingMap]) -> None:
+        self.maps, self.running = maps, maps[0]
+
+    def snapshot(self, detail: Detail = "all") -> AgentView:
+        views = tuple(m.view(wanted(detail, m is self.running)) for m in self.maps)
+        return AgentView((LevelView("motor", "motor", views, self.running.name),))
 
 
 def _fake_runner(maps: list[_GrowingMap]) -> SimpleNamespace:
-    """Just what the recorder reads: pose, cycle, arena and the active motor map."""
+    """Just what the recorder reads: pose, cycle, world and the controller's snapshot."""
     return SimpleNamespace(
         cycle=0, arena=load_config(None).world, body=SimpleNamespace(pose=(0.0, 0.0, 0.0)),
-        controller=SimpleNamespace(active_motor=SimpleNamespace(map=maps[0], active=0)),
+        controller=_GrowingAgent(maps),
     )
 
 
@@ -180,17 +191,16 @@ def test_what_the_recorder_keeps_stays_bounded_however_long_the_run() -> None:
         runner.cycle = cycle
         for m in maps:
             m.n = 1 + cycle // 100  # 601 nodes and 600 edges at the end
-        runner.controller.active_motor.map = maps[(cycle // 50) % 3]  # another map every 50
+        runner.controller.running = maps[(cycle // 50) % 3]  # another map every 50
         recorder.on_cycle(runner)
         if cycle % 5_000 == 0:
             assert len(recorder.samples) < 2 * params.frames
-            assert not any(s.has_map or s.nodes for s in recorder.samples)
+            assert not any(s.maps for s in recorder.samples)
             assert all(len(kept) < 2 * params.map_frames for kept in recorder.maps.values())
-            held = sum(len(c.nodes) + len(c.edges) for kept in recorder.maps.values()
-                       for c in kept)
+            held = sum(c.size for kept in recorder.maps.values() for _, c in kept)
             assert held <= params.map_entries, (cycle, held)
     recorder.on_end(runner, None)
-    latest = recorder.maps[runner.controller.active_motor.map.name][-1]
-    assert latest.cycle == cycles and len(latest.nodes) == 601  # the end's map is kept
+    cycle, latest = recorder.maps[runner.controller.running.name][-1]
+    assert cycle == cycles and len(latest.nodes) == 601  # the end's map is kept
     assert all(len(kept) >= 2 for kept in recorder.maps.values())
     assert len(pages) == 1 and pages[0].startswith("<!DOCTYPE html>")

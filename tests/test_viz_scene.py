@@ -10,7 +10,9 @@ import meshcat
 import numpy as np
 import umsgpack
 
-from cogarch.viz.scene import COLORS, OfflineWindow, Scene, Snapshot
+from cogarch.viz.frame import Frame
+from cogarch.viz.offline import OfflineWindow
+from cogarch.viz.scene import COLORS, Scene
 from cogarch.worlds.arena import Arena, Target
 
 
@@ -45,7 +47,7 @@ def test_only_a_bounded_world_is_drawn_with_a_rim() -> None:
 
 def robot_in_view(scene: Scene, x: float, y: float) -> tuple[float, float]:
     """Where the robot at (x, y) is drawn, relative to the view's centre."""
-    places, _ = scene.state(Snapshot(cycle=0, pose=(x, y, 0.0)))
+    places, _ = scene.state(Frame(cycle=0, pose=(x, y, 0.0)))
     wx, wy, _ = places["world"].position
     return x + wx, y + wy
 
@@ -67,7 +69,7 @@ def test_the_view_follows_the_robot_on_the_unbounded_plane() -> None:
 
 def test_a_bounded_world_stays_put() -> None:
     scene, _ = built(bounded=True)
-    places, _ = scene.state(Snapshot(cycle=0, pose=(9.0, 9.0, 0.0)))
+    places, _ = scene.state(Frame(cycle=0, pose=(9.0, 9.0, 0.0)))
     assert "world" not in places and places["world/robot"].position[:2] == (9.0, 9.0)
 
 

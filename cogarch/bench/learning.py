@@ -14,14 +14,12 @@ from cogarch.bench.baselines import OracleController, RandomController
 from cogarch.build import build_agent, build_body
 from cogarch.config import AgentConfig
 from cogarch.errors import ValidationError
+from cogarch.metrics import THESIS_TABLE3
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner, RunResult
 from cogarch.session import prepare_config
 
 __all__ = ["BASELINES", "THESIS_TABLE3", "learning_benchmark", "figures", "text_report"]
-
-THESIS_TABLE3 = {"first_iteration_mean": 6117, "first10_median": 1411, "last10_median": 374}
-"""The thesis's Table 3 (5 runs x 50 iterations in Simbad)."""
 
 BASELINES = ("random", "frozen", "oracle")
 

@@ -114,7 +114,7 @@ def speed_benchmark(cycles: int = 10_000, repeats: int = 5, seed: int = 0) -> di
     report["repeats"] = repeats
     report["dart"] = setup
     report["thesis_steps_per_s"] = THESIS_STEPS_PER_S
-    from cogarch.viz.live import viewer_speed  # the only bench part that needs meshcat
+    from cogarch.bench.viewer import viewer_speed  # the only bench part that needs meshcat
 
     report.update(viewer_speed(max(cycles, 20_000), repeats))
     report["targets"] = dict(TARGETS)

@@ -1,8 +1,17 @@
 """Seeing a run: the live meshcat viewer, the offline replay page and the plots.
 
-The only package that imports meshcat and matplotlib; the core never imports it.
-Modules: ``scene`` (what is drawn), ``live`` (the viewer observer and its server),
-``replay`` (the recording observer and ``replay.html``), ``plots`` (``curve.png``,
-``map.png``), ``outputs`` (the observer writing a run's pictures), ``meshcat_server``
-(meshcat's server bound to one address, 127.0.0.1 by default).
+The only package that imports meshcat and matplotlib; the core never imports it, and
+nothing here imports ``cogarch.bench``. Modules, lower first:
+
+- ``ids``: meshcat object ids made name-based (nothing about the host, the same every run);
+- ``frame``: a frame, what is shown at one moment, from the agent's snapshot and the body;
+- ``scene``: what is drawn of a frame (geometry once, then a state per frame);
+- ``offline``: meshcat's scene tree kept in memory and written as one page;
+- ``transport``: meshcat commands sent to its server without waiting for each answer;
+- ``meshcat_server``: the server process (meshcat's, its web port bound to one address);
+- ``server``: starting, checking and stopping that process by its pid;
+- ``signals``: SIGTERM/SIGHUP as a clean exit, serving until Ctrl-C;
+- ``live``: the viewer observer and ``live_viewer``; ``replay``: the recording observer,
+  ``replay.html`` and ``cogarch replay``'s server; ``plots``: ``curve.png`` and
+  ``map.png``; ``outputs``: the observers that write a run's pictures; ``sensitivity``.
 """

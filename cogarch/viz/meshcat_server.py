@@ -15,9 +15,9 @@ from typing import Any
 import tornado.web
 from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
-__all__ = ["LOOPBACK", "BoundBridge", "url_host", "main"]
+from cogarch.viz.server import LOOPBACK
 
-LOOPBACK = "127.0.0.1"
+__all__ = ["BoundBridge", "url_host", "main"]
 
 
 def url_host(host: str) -> str:

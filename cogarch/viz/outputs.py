@@ -6,13 +6,18 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.observers import Observer
+from cogarch.viz.frame import PINNED
 from cogarch.viz.replay import ReplayRecorder
 
 __all__ = ["RunPictures", "run_outputs"]
 
 
 class RunPictures(Observer):
-    """Draws the run's learning curve and its learned motor maps into ``out`` when it ends."""
+    """Draws the run's learning curve and its learned maps into ``out`` when it ends.
+
+    ``map.png`` shows every map of the agent's snapshot in space ``motor`` or
+    ``abstract`` (those drawn in the arena, ``world`` and ``body``, are left out).
+    """
 
     def __init__(self, out: Path) -> None:
         self.out = Path(out)
@@ -23,9 +28,13 @@ class RunPictures(Observer):
         cycles = [r.cycles for r in result.iterations]
         plot_curve([(result.seed, cycles)], self.out / "curve.png",
                    f"seed {result.seed}: {len(cycles)} iterations, {result.cycles:,} cycles")
-        levels = getattr(runner.controller, "motor_levels", None)
-        if levels is not None:
-            plot_maps(levels(), self.out / "map.png")
+        snapshot = getattr(runner.controller, "snapshot", None)  # baselines have none
+        if snapshot is None:
+            return
+        maps = [m for level in snapshot("all").levels for m in level.maps
+                if m.space not in PINNED and m.nodes is not None]
+        if maps:
+            plot_maps(maps, self.out / "map.png")
 
 
 def run_outputs(out: Path) -> list[Observer]:

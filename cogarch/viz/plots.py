@@ -18,7 +18,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
-from cogarch.bench.learning import THESIS_TABLE3
+from cogarch.levels.snapshot import MapView
+from cogarch.metrics import THESIS_TABLE3
 from cogarch.session import write_atomic
 
 __all__ = ["map_figure", "plot_curve", "plot_learning_report", "plot_maps", "save_png"]
@@ -68,43 +69,47 @@ def plot_learning_report(report: Mapping[str, Any], path: Path) -> None:
     plot_curve(runs, path, title)
 
 
-def plot_maps(levels: Sequence[Any], path: Path) -> None:
-    """Each motor map as the thesis drew it, to ``path`` (see ``map_figure``)."""
-    save_png(map_figure(levels), path)
+def plot_maps(maps: Sequence[MapView], path: Path) -> None:
+    """Each map (with its content) as the thesis drew the motor maps, to ``path``."""
+    save_png(map_figure(maps), path)
 
 
-def map_figure(levels: Sequence[Any]) -> Figure:
-    """Each motor map: nodes at their vectors, edges as thick as reliable, arrowheads to the target.
+_AXES = {"motor": ("left wheel", "right wheel")}
 
-    A map's edges are one LineCollection and their heads one quiver, so drawing
-    costs the same few artists whatever the number of edges.
+
+def map_figure(maps: Sequence[MapView]) -> Figure:
+    """Each map: nodes at their vectors, edges as thick as reliable, arrowheads to the target.
+
+    Maps hold their content (``nodes``, ``edges``); a map in space ``motor`` is drawn
+    over the wheels' range, any other over its own. A map's edges are one
+    LineCollection and their heads one quiver, so drawing costs the same few artists
+    whatever the number of edges.
     """
-    n = max(1, len(levels))
+    n = max(1, len(maps))
     cols = min(n, 3)
     rows = math.ceil(n / cols)
     fig = Figure(figsize=(4.2 * cols, 4.2 * rows))
-    for k, level in enumerate(levels):
+    for k, view in enumerate(maps):
         ax = fig.add_subplot(rows, cols, k + 1)
-        ids, vecs = level.map.vectors()
-        at = {i: (float(v[0]), float(v[1]) if len(v) > 1 else 0.0)
-              for i, v in zip(ids, vecs, strict=True)}
-        edges = [(at[u], at[v], rel) for u, v, rel in level.map.edges()]
+        at = {i: (v[0], v[1] if len(v) > 1 else 0.0) for i, v in view.nodes or ()}
+        edges = [(at[u], at[v], rel) for u, v, rel in view.edges or ()]
         if edges:
             _draw_edges(ax, edges)
         if at:
             xs, ys = zip(*at.values(), strict=True)
             ax.scatter(xs, ys, s=28, color="white", edgecolors="black", zorder=3)
-        if level.active in at:
-            ax.scatter(*at[level.active], s=70, color="gold", edgecolors="black", zorder=4)
+        if view.firing in at:
+            ax.scatter(*at[view.firing], s=70, color="gold", edgecolors="black", zorder=4)
         ax.axhline(0, color="grey", lw=0.5)
         ax.axvline(0, color="grey", lw=0.5)
-        ax.set_xlim(-1.15, 1.15)
-        ax.set_ylim(-1.15, 1.15)
+        if view.space == "motor":
+            ax.set_xlim(-1.15, 1.15)
+            ax.set_ylim(-1.15, 1.15)
         ax.set_aspect("equal")
-        ax.set_xlabel("left wheel")
-        ax.set_ylabel("right wheel")
-        ax.set_title(f"{level.map.name}: {len(ids)} nodes, "
-                     f"{level.map.graph.number_of_edges()} edges", fontsize=9)
+        x_label, y_label = _AXES.get(view.space, ("component 1", "component 2"))
+        ax.set_xlabel(x_label)
+        ax.set_ylabel(y_label)
+        ax.set_title(f"{view.name}: {len(at)} nodes, {len(edges)} edges", fontsize=9)
     fig.tight_layout()
     return fig
 

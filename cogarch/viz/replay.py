@@ -1,15 +1,18 @@
 """The replay: a recording observer and the self-contained ``replay.html`` it writes.
 
 Recording is cheap per cycle: the observer looks at the run every ``sample_every``
-cycles (doubling the interval whenever it holds twice the frames it needs) and
-copies the active motor map every ``map_every`` cycles or when another map takes
-over. Samples never hold a map; the copies are kept apart, and a map's copies are
-halved (first and latest kept) when it has ``2 * map_frames`` of them or all copies
-hold more than ``map_entries`` nodes and edges, so what a run of any length keeps
-is bounded. ``state()`` and ``restore()`` carry all of it through a checkpoint, so a
-resumed run's replay is a straight run's. At the end the samples are thinned to ``frames``, each
-shown with its map's latest copy, and turned into a meshcat animation in a page
-that plays from ``file://``; ``serve_replay`` serves it on localhost.
+cycles (doubling the interval whenever it holds twice the frames it needs), reading
+the agent's snapshot without map content, and copies every level's running map
+every ``map_every`` cycles or when another map takes over (a copy equal to the map's
+last is not kept; every map is copied once at the start). Samples never hold a map;
+the copies are kept apart, and a map's copies are halved (first and latest kept) when
+it has ``2 * map_frames`` of them or all copies hold more than ``map_entries`` nodes
+and edges, so what a run of any length keeps is bounded. ``state()`` and
+``restore()`` carry all of it through a checkpoint, so a resumed run's replay is a
+straight run's. At the end the samples are thinned to ``frames``, each shown with
+the latest copy of its running maps and of every pinned map, and turned into a
+meshcat animation in a page that plays from ``file://``; ``serve_replay`` serves it
+on localhost.
 """
 
 from __future__ import annotations
@@ -30,9 +33,12 @@ import numpy as np
 
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, CogarchError
+from cogarch.levels.snapshot import SPACES
 from cogarch.observers import Observer
 from cogarch.params import Params, param
-from cogarch.viz.scene import ROOT, OfflineWindow, Placement, Scene, Snapshot, placement_matrix
+from cogarch.viz.frame import PINNED, Frame, MapFrame, Placement, placement_matrix
+from cogarch.viz.offline import OfflineWindow
+from cogarch.viz.scene import ROOT, Scene
 
 __all__ = ["ReplayParams", "ReplayRecorder", "replay_html", "serve_replay", "check_replay_folder"]
 
@@ -46,10 +52,10 @@ class ReplayParams(Params):
     sample_every: int = param(20, lo=1, hi=1_000_000_000,
                               doc="cycles between samples (doubles as the run grows)")
     map_every: int = param(500, lo=1, hi=1_000_000_000,
-                           doc="cycles between copies of the active motor map")
+                           doc="cycles between copies of the running maps")
     frames: int = param(3000, lo=2, hi=100_000,
                         doc="animation frames at most (sanity limit: about an hour at 30 fps)")
-    map_frames: int = param(400, lo=2, hi=10_000, doc="motor map copies kept per map at most")
+    map_frames: int = param(400, lo=2, hi=10_000, doc="copies kept per map at most")
     map_entries: int = param(
         60_000, lo=1, hi=10_000_000, doc="nodes + edges kept over all map copies (halved past "
         "it; each map keeps at least 2 copies; sanity limit: ten million)",
@@ -71,26 +77,28 @@ class ReplayRecorder(Observer):
         self.params = params or ReplayParams()
         self.write = write or _write_text
         self.scene: Scene | None = None
-        self.samples: list[Snapshot] = []
-        self.maps: dict[str, list[Snapshot]] = {}
+        self.samples: list[Frame] = []
+        self.maps: dict[str, list[tuple[int, MapFrame]]] = {}
         self.every = self.params.sample_every
         self._entries: dict[str, int] = {}
         self._left = 1
         self._next_map = 0
-        self._map_motor: str | None = None
+        self._copied: tuple[tuple[str, str], ...] = ()  # the running maps at the last copy
         self._restored: dict[tuple[str, int], np.ndarray] | None = None  # fields, until on_start
 
     def on_start(self, runner: Any) -> None:
-        contexts = getattr(getattr(runner.controller, "contexts", None), "contexts", None)
         shapes_of = getattr(runner.body, "visual_shapes", None)
         shapes = shapes_of() if shapes_of is not None else None
-        self.scene = Scene(runner.arena, contexts, shapes, self.params.field_cells)
+        self.scene = Scene(runner.arena, shapes, self.params.field_cells)
         if self._restored is not None:  # a resumed run goes on with what was recorded
             self.scene.fields, self._restored = self._restored, None
             return
         self.samples, self.maps = [], {}
         self.every, self._entries = self.params.sample_every, {}
-        self._left, self._next_map, self._map_motor = 1, 0, None
+        self._left, self._next_map, self._copied = 1, 0, ()
+        start = self.scene.frame(runner, "all")  # every map as it starts
+        for content in start.maps:
+            self._keep_map(start.cycle, content)
         self._sample(runner)
 
     def on_cycle(self, runner: Any) -> None:
@@ -106,25 +114,27 @@ class ReplayRecorder(Observer):
             self.write(self.path, self.html())
 
     def _sample(self, runner: Any) -> None:
+        """Keep a frame without map content; copy the running maps when due or when they change."""
         scene = self.scene
         assert scene is not None
-        snap = scene.snapshot(runner, with_map=False)
-        if snap.motor is not None and (snap.motor != self._map_motor
-                                       or runner.cycle >= self._next_map):
-            self._keep_map(scene.snapshot(runner, with_map=True))
-            self._map_motor, self._next_map = snap.motor, runner.cycle + self.params.map_every
-        self.samples.append(snap)  # without its map: the copies alone hold maps
+        frame = scene.frame(runner, "none")
+        if frame.active and (frame.active != self._copied or runner.cycle >= self._next_map):
+            for content in scene.frame(runner, "active").maps:
+                self._keep_map(frame.cycle, content)
+            self._copied, self._next_map = frame.active, runner.cycle + self.params.map_every
+        self.samples.append(frame)  # without content: the copies alone hold maps
         if len(self.samples) >= 2 * self.params.frames:
             self.samples = self.samples[::2]
             self.every *= 2
 
-    def _keep_map(self, copy: Snapshot) -> None:
-        """Keep ``copy`` of its map; halve a map's copies past a bound, its latest kept."""
-        name = copy.motor
-        assert name is not None
+    def _keep_map(self, cycle: int, content: MapFrame) -> None:
+        """Keep a copy of a map unless it is its last copy's; halve a map's copies past a bound."""
+        name = content.name
         kept = self.maps.setdefault(name, [])
-        kept.append(copy)
-        self._entries[name] = self._entries.get(name, 0) + _size(copy)
+        if kept and kept[-1][1] == content:
+            return
+        kept.append((cycle, content))
+        self._entries[name] = self._entries.get(name, 0) + content.size
         if len(kept) >= 2 * self.params.map_frames:
             self._halve(name)
         while sum(self._entries.values()) > self.params.map_entries:
@@ -137,7 +147,7 @@ class ReplayRecorder(Observer):
         """Drop every other copy of map ``name``, keeping its first and latest."""
         kept = self.maps[name]
         kept[:] = kept[::2] if len(kept) % 2 else [*kept[:-1:2], kept[-1]]
-        self._entries[name] = sum(map(_size, kept))
+        self._entries[name] = sum(c.size for _, c in kept)
 
     def state(self) -> dict[str, Any]:
         """Everything recorded so far, for a checkpoint: samples, map copies, fields, counters."""
@@ -146,11 +156,12 @@ class ReplayRecorder(Observer):
             "every": self.every,
             "left": self._left,
             "next_map": self._next_map,
-            "map_motor": self._map_motor,
-            "samples": [_snapshot_state(s) for s in self.samples],
-            "maps": {name: [_snapshot_state(c) for c in kept] for name, kept in self.maps.items()},
-            "fields": [{"context": c, "points": n, "values": grid}
-                       for (c, n), grid in self.scene.fields.items()],
+            "copied": dict(self._copied),
+            "samples": [_frame_state(s) for s in self.samples],
+            "maps": {name: [_copy_state(cycle, c) for cycle, c in kept]
+                     for name, kept in self.maps.items()},
+            "fields": [{"name": name, "version": version, "values": grid}
+                       for (name, version), grid in self.scene.fields.items()],
         }
 
     def restore(self, f: Fields) -> None:
@@ -162,18 +173,18 @@ class ReplayRecorder(Observer):
         side = self.params.field_cells + 1
         fields = {}
         for g in f.tables("fields"):
-            fields[(g.text("context"), g.integer("points", 0))] = g.array("values", (side, side))
-        samples = [_snapshot_of(s, with_map=False) for s in f.tables("samples")]
+            fields[(g.text("name"), g.integer("version"))] = g.array("values", (side, side))
+        samples = [_frame_of(s) for s in f.tables("samples")]
         m = f.sub("maps")
-        maps = {name: [_snapshot_of(c, with_map=True) for c in m.tables(name)] for name in m.data}
-        for where, kept in (("samples", samples), *((f"maps.{n}", k) for n, k in maps.items())):
-            cycles = [s.cycle for s in kept]
+        maps = {name: [_copy_of(c, name) for c in m.tables(name)] for name in m.data}
+        for where, cycles in (("samples", [s.cycle for s in samples]),
+                              *((f"maps.{n}", [c for c, _ in k]) for n, k in maps.items())):
             if cycles != sorted(cycles):
                 raise CheckpointError(f"checkpoint {f.where}.{where}: not in cycle order")
         self.every, self._left = every, left
-        self._next_map, self._map_motor = f.integer("next_map", 0), f.optional_text("map_motor")
+        self._next_map, self._copied = f.integer("next_map", 0), _pairs(f.sub("copied"), "text")
         self.samples, self.maps, self._restored = samples, maps, fields
-        self._entries = {name: sum(map(_size, kept)) for name, kept in maps.items()}
+        self._entries = {name: sum(c.size for _, c in kept) for name, kept in maps.items()}
 
     def html(self) -> str:
         """The replay page of what was recorded."""
@@ -181,36 +192,32 @@ class ReplayRecorder(Observer):
         return replay_html(self.scene, self.samples, self.maps, self.params)
 
 
-def _size(copy: Snapshot) -> int:
-    """Nodes and edges a map copy holds."""
-    return len(copy.nodes) + len(copy.edges)
-
-
-def _snapshot_state(snap: Snapshot) -> dict[str, Any]:
-    """A snapshot as JSON-able data, its map's nodes and edges as arrays."""
-    out: dict[str, Any] = {
-        "cycle": snap.cycle,
-        "pose": list(snap.pose),
-        "links": None if snap.links is None else {
+def _frame_state(frame: Frame) -> dict[str, Any]:
+    """A frame without map content as JSON-able data."""
+    return {
+        "cycle": frame.cycle,
+        "pose": list(frame.pose),
+        "links": None if frame.links is None else {
             name: {"position": list(p.position), "quaternion": list(p.quaternion),
                    "scale": list(p.scale)}
-            for name, p in snap.links.items()
+            for name, p in frame.links.items()
         },
-        "context": snap.context,
-        "field": None if snap.field is None else {"context": snap.field[0],
-                                                  "points": snap.field[1]},
-        "sensor": snap.sensor,
-        "motor": snap.motor,
-        "active": snap.active,
+        "context": frame.context,
+        "field": None if frame.field is None else {"name": frame.field[0],
+                                                  "version": frame.field[1]},
+        "firing": dict(frame.firing),
+        "active": dict(frame.active),
     }
-    if snap.has_map:
-        out["nodes"] = np.array(snap.nodes, dtype=float).reshape(-1, 3)
-        out["edges"] = np.array(snap.edges, dtype=float).reshape(-1, 3)
-    return out
 
 
-def _snapshot_of(f: Fields, with_map: bool) -> Snapshot:
-    """The snapshot :func:`_snapshot_state` gave, every field checked."""
+def _pairs(f: Fields, kind: str) -> tuple[tuple[str, Any], ...]:
+    """A table of names to integers (``kind`` "integer") or to texts, in its order, checked."""
+    read = f.integer if kind == "integer" else f.text
+    return tuple((str(key), read(key)) for key in f.data)
+
+
+def _frame_of(f: Fields) -> Frame:
+    """The frame :func:`_frame_state` gave, every field checked."""
     links = None
     if f.given("links"):
         lf = f.sub("links")
@@ -222,23 +229,37 @@ def _snapshot_of(f: Fields, with_map: bool) -> Snapshot:
     field = None
     if f.given("field"):
         ff = f.sub("field")
-        field = (ff.text("context"), ff.integer("points", 0))
-    nodes: tuple[tuple[int, float, float], ...] = ()
-    edges: tuple[tuple[int, int, float], ...] = ()
-    if with_map:
-        n, e = f.array("nodes", (-1, 3)), f.array("edges", (-1, 3))
-        for key, ids in (("nodes", n[:, :1]), ("edges", e[:, :2])):
-            if not np.array_equal(ids, ids.round()):
-                raise CheckpointError(f"checkpoint {f.where}.{key}: node ids are not integers")
-        nodes = tuple((int(i), float(x), float(y)) for i, x, y in n)
-        edges = tuple((int(u), int(v), float(w)) for u, v, w in e)
-    return Snapshot(
+        field = (ff.text("name"), ff.integer("version"))
+    return Frame(
         cycle=f.integer("cycle", 0), pose=tuple(f.numbers("pose", 3)),  # type: ignore[arg-type]
         links=links, context=f.optional_text("context"), field=field,
-        sensor=f.optional_integer("sensor"), motor=f.optional_text("motor"),
-        active=f.optional_integer("active"), nodes=nodes, edges=edges,
-        has_map=with_map,
+        firing=_pairs(f.sub("firing"), "integer"), active=_pairs(f.sub("active"), "text"),
     )
+
+
+def _copy_state(cycle: int, content: MapFrame) -> dict[str, Any]:
+    """A map copy as JSON-able data: nodes (id, x, y) and edges (u, v, reliability) as arrays."""
+    return {
+        "cycle": cycle,
+        "level": content.level,
+        "space": content.space,
+        "nodes": np.array(content.nodes, dtype=float).reshape(-1, 3),
+        "edges": np.array(content.edges, dtype=float).reshape(-1, 3),
+    }
+
+
+def _copy_of(f: Fields, name: str) -> tuple[int, MapFrame]:
+    """The map copy :func:`_copy_state` gave, every field checked."""
+    n, e = f.array("nodes", (-1, 3)), f.array("edges", (-1, 3))
+    for key, ids in (("nodes", n[:, :1]), ("edges", e[:, :2])):
+        if not np.array_equal(ids, ids.round()):
+            raise CheckpointError(f"checkpoint {f.where}.{key}: node ids are not integers")
+    space = f.text("space")
+    if space not in SPACES:
+        raise CheckpointError(f"checkpoint {f.where}.space: {space!r} is none of {SPACES}")
+    nodes = tuple((int(i), float(x), float(y)) for i, x, y in n)
+    edges = tuple((int(u), int(v), float(w)) for u, v, w in e)
+    return f.integer("cycle", 0), MapFrame(f.text("level"), name, space, nodes, edges)
 
 
 def _write_text(path: Path, text: str) -> None:
@@ -301,27 +322,28 @@ def _thin(items: Sequence[Any], most: int) -> list[Any]:
     return [items[i] for i in idx]
 
 
-def _with_map(snap: Snapshot, maps: dict[str, list[Snapshot]],
-              cycles: dict[str, list[int]]) -> Snapshot:
-    """``snap`` with the nodes and edges of its motor map's latest copy at or before it."""
-    kept = maps.get(snap.motor or "")
-    if snap.has_map or not kept:
-        return snap
-    i = bisect.bisect_right(cycles[snap.motor or ""], snap.cycle) - 1
-    if i < 0:
-        return snap
-    copy = kept[i]
-    return dataclasses.replace(snap, nodes=copy.nodes, edges=copy.edges, has_map=True)
+def _with_maps(frame: Frame, maps: dict[str, list[tuple[int, MapFrame]]],
+               cycles: dict[str, list[int]]) -> Frame:
+    """``frame`` with the latest copy, at or before it, of every pinned map and running map."""
+    running = {name for _, name in frame.active}
+    attached = []
+    for name, kept in maps.items():
+        if kept[0][1].space not in PINNED and name not in running:
+            continue
+        i = bisect.bisect_right(cycles[name], frame.cycle) - 1
+        if i >= 0:
+            attached.append(kept[i][1])
+    return dataclasses.replace(frame, maps=tuple(attached))
 
 
-def replay_html(scene: Scene, samples: Sequence[Snapshot], maps: dict[str, list[Snapshot]],
-                params: ReplayParams) -> str:
+def replay_html(scene: Scene, samples: Sequence[Frame],
+                maps: dict[str, list[tuple[int, MapFrame]]], params: ReplayParams) -> str:
     """Build the scene and its animation from recorded samples; return the page."""
     window = OfflineWindow()
     vis = meshcat.Visualizer(window=window)
     scene.build(vis)
-    cycles = {name: [m.cycle for m in kept] for name, kept in maps.items()}
-    frames = [_with_map(s, maps, cycles) for s in _thin(samples, params.frames)]
+    cycles = {name: [c for c, _ in kept] for name, kept in maps.items()}
+    frames = [_with_maps(s, maps, cycles) for s in _thin(samples, params.frames)]
     tracks: dict[str, dict[str, _Track]] = {}
 
     def track(path: str, prop: str, kind: str) -> _Track:
@@ -330,9 +352,9 @@ def replay_html(scene: Scene, samples: Sequence[Snapshot], maps: dict[str, list[
             props[prop] = _Track(kind)
         return props[prop]
 
-    for f, snap in enumerate(frames):
-        scene.require(vis, snap)  # slots follow the map frame by frame, as live
-        places, visible = scene.state(snap)
+    for f, frame in enumerate(frames):
+        scene.require(vis, frame)  # slots follow the maps frame by frame, as live
+        places, visible = scene.state(frame)
         for path, p in places.items():
             track(path, ".position", "vector3").add(f, p.position)
             track(path, ".quaternion", "quaternion").add(f, p.quaternion)
@@ -362,8 +384,8 @@ def replay_html(scene: Scene, samples: Sequence[Snapshot], maps: dict[str, list[
     return window.html(params.fps)
 
 
-def _trail(scene: Scene, vis: meshcat.Visualizer, samples: Sequence[Snapshot],
-           frames: Sequence[Snapshot], params: ReplayParams,
+def _trail(scene: Scene, vis: meshcat.Visualizer, samples: Sequence[Frame],
+           frames: Sequence[Frame], params: ReplayParams,
            track: Callable[[str, str, str], _Track]) -> None:
     """Trail pieces drawn from every sample, each shown from its last frame for a while."""
     cycles = [s.cycle for s in samples]

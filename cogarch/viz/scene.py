@@ -1,45 +1,41 @@
 """What the viewer and the replay draw: the arena, the robot, the evaluation field, the maps.
 
-A :class:`Scene` sends the geometry once (``build``, then ``require`` for pool
-slots that a growing map needs) and turns a :class:`Snapshot` of the run into a
-*state*: a placement (position, quaternion, scale) or a visibility per scene path.
-The live viewer sends the paths whose state changed; the replay turns the same
-states into animation tracks. Paths are relative to the scene's root node: the
-arena's contents (ground, targets, home, robot, fields, pins, trail) under ``world``,
-which on the unbounded plane moves to keep the robot in view; the labels and the
-motor-map inset stay put.
+Any level is drawn from the agent's snapshot (see :mod:`cogarch.viz.frame`): a map in
+space ``world`` as pins at its vectors, one in space ``body`` as pins on a ring around
+the robot turned by its heading (the firing node's pin large), and each level whose
+maps are in space ``motor`` or ``abstract`` in an inset panel of its own, stacked at
+the right, showing the level's running map with its firing node highlighted.
+
+A :class:`Scene` sends the static geometry once (``build``), creates what a frame
+needs and is not built yet (``require``: pins and panels as maps appear or grow,
+context labels, evaluation surfaces) and turns a :class:`Frame` into a *state*: a
+placement (position, quaternion, scale) or a visibility per scene path. The live
+viewer sends the paths whose state changed; the replay turns the same states into
+animation tracks. Paths are relative to the scene's root node: the arena's contents
+(ground, targets, home, robot, fields, pins, trail) under ``world``, which on the
+unbounded plane moves to keep the robot in view; the labels and the insets stay put.
 """
 
 from __future__ import annotations
 
-import base64
 import io
 import math
-import uuid
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, NamedTuple
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
 
 import meshcat
 import meshcat.geometry as g
 import numpy as np
-import umsgpack
-from meshcat.servers.tree import SceneTree, walk
 from PIL import Image, ImageDraw, ImageFont
 
-from cogarch.worlds.arena import Arena
+from cogarch.levels.snapshot import AgentView, Detail, FieldView
+from cogarch.plugins import registry
+from cogarch.viz.frame import PINNED, Frame, MapFrame, Placement, frame_of, placement_of_matrix
+from cogarch.viz.frame import rounded as _r
+from cogarch.worlds.shape import bounded, size_of
 
-__all__ = [
-    "COLORS",
-    "Placement",
-    "Snapshot",
-    "Scene",
-    "OfflineWindow",
-    "placement_matrix",
-    "placement_of_matrix",
-    "anonymise_ids",
-]
+__all__ = ["COLORS", "ROOT", "Scene"]
 
 COLORS = {
     "good": 0x1FB040,
@@ -60,29 +56,17 @@ COLORS = {
 """Colours of the scene (0xRRGGBB); the browser test looks for good, bad and robot."""
 
 _RING = 1.2
-"""Radius (world units) of the ring of bearing cells drawn around the robot."""
+"""Radius (world units) of the ring on which a body-space map's pins stand around the robot."""
 
 _FOLLOW = 0.35
 """On the unbounded plane the view follows the robot once it is this many arena sizes off centre."""
 
-_CONTEXT_COLORS = (0xFF9F1C, 0x17BECF, 0xE377C2, 0x8C564B)
+_MAP_COLORS = (0xFF9F1C, 0x17BECF, 0xE377C2, 0x8C564B)
+"""Colours of pinned maps and context labels, in the order they first appear."""
 _FIELD_LOW = np.array([0.36, 0.45, 0.60])
 _FIELD_MID = np.array([0.86, 0.86, 0.84])
 _FIELD_HIGH = np.array([0.72, 0.66, 0.38])
 ROOT = "cogarch"
-_MAIN_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
-
-
-class Placement(NamedTuple):
-    """Where a scene node is: position, quaternion (x, y, z, w) and scale, rounded."""
-
-    position: tuple[float, ...]  # x, y, z
-    quaternion: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0)  # x, y, z, w
-    scale: tuple[float, ...] = (1.0, 1.0, 1.0)
-
-
-def _r(values: Sequence[float] | np.ndarray, digits: int = 3) -> tuple[float, ...]:
-    return tuple(round(float(v), digits) for v in values)
 
 
 def _place(x: float, y: float, z: float, yaw: float = 0.0,
@@ -93,45 +77,8 @@ def _place(x: float, y: float, z: float, yaw: float = 0.0,
     )
 
 
-def placement_matrix(p: Placement) -> np.ndarray:
-    """The 4x4 transform of a placement (translation @ rotation @ scale)."""
-    x, y, z, w = p.quaternion
-    rot = np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-    m = np.eye(4)
-    m[:3, :3] = rot * np.asarray(p.scale)
-    m[:3, 3] = p.position
-    return m
-
-
-def placement_of_matrix(m: np.ndarray) -> Placement:
-    """The placement of a rigid 4x4 transform (a DART link's world pose)."""
-    q = meshcat.transformations.quaternion_from_matrix(m)  # (w, x, y, z)
-    return Placement(_r(m[:3, 3]), _r((q[1], q[2], q[3], q[0]), 4))
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    """What the scene shows at one moment of a run."""
-
-    cycle: int
-    pose: tuple[float, float, float]
-    links: dict[str, Placement] | None = None
-    context: str | None = None
-    field: tuple[str, int] | None = None
-    sensor: int | None = None
-    motor: str | None = None
-    active: int | None = None
-    nodes: tuple[tuple[int, float, float], ...] = ()
-    edges: tuple[tuple[int, int, float], ...] = ()
-    has_map: bool = False
-
-
 class Slots:
-    """Stable pool slots of one motor map: a node or edge keeps its slot while it exists."""
+    """Stable pool slots of one map: a node or edge keeps its slot while it exists."""
 
     def __init__(self) -> None:
         self.nodes: dict[int, int] = {}
@@ -173,150 +120,203 @@ def _tf(x: float = 0.0, y: float = 0.0, z: float = 0.0,
     return m
 
 
-class Scene:
-    """The arena, the robot, the active context's field and the active motor map, drawn by meshcat.
+@dataclass
+class _Inset:
+    """One level's panel: its centre, the space of its maps and each map's slots."""
 
-    ``contexts`` maps context names to objects with ``evaluate(vs)``, ``points`` and
-    ``sensors`` (a prototype map); ``shapes`` are a DART body's ``visual_shapes()``.
+    centre: tuple[float, float]
+    space: str
+    maps: dict[str, Slots] = field(default_factory=dict)
+
+
+def _rgb_hex(rgb: Sequence[float]) -> int:
+    r, gg, b = (max(0, min(255, round(c * 255))) for c in rgb)
+    return (r << 16) | (gg << 8) | b
+
+
+def _lambert(color: int, **kw: Any) -> g.MeshLambertMaterial:
+    return g.MeshLambertMaterial(color=color, **kw)
+
+
+_Z_UP = np.array([[1.0, 0, 0, 0], [0, 0, -1.0, 0], [0, 1.0, 0, 0], [0, 0, 0, 1.0]])
+"""Turns meshcat's cylinder axis (local +y) onto +z."""
+
+_INSET_GAP = 3.0
+"""World units between two stacked inset panels (room for the lower one's map label)."""
+
+_AXES = {"motor": "x: left wheel, y: right wheel", "abstract": "x, y: components 1 and 2"}
+
+
+def _tf(x: float = 0.0, y: float = 0.0, z: float = 0.0,
+        base: np.ndarray | None = None) -> np.ndarray:
+    m = np.eye(4) if base is None else base.copy()
+    m[:3, 3] = (x, y, z)
+    return m
+
+
+class Scene:
+    """The world, the robot, the active context's field and every level's maps, drawn by meshcat.
+
+    ``world`` is read through ``cogarch.worlds.shape`` (its size and walls may be
+    absent); ``shapes`` are a DART body's ``visual_shapes()``.
     """
 
-    def __init__(
-        self,
-        arena: Arena,
-        contexts: Mapping[str, Any] | None = None,
-        shapes: Mapping[str, Any] | None = None,
-        field_cells: int = 48,
-    ) -> None:
-        self.arena = arena
-        self.contexts = dict(contexts or {})
+    def __init__(self, world: Any, shapes: Mapping[str, Any] | None = None,
+                 field_cells: int = 48) -> None:
+        self.world = world
+        self.size = size_of(world)
+        self.bounded = bounded(world)
         self.shapes = dict(shapes or {})
         self.field_cells = field_cells
         self.fields: dict[tuple[str, int], np.ndarray] = {}
-        half = arena.size / 2
-        self.half = half
-        self.panel_side = 0.4 * arena.size
-        self.panel_centre = (half + 1.0 + self.panel_side / 2, half - self.panel_side / 2)
+        self.half = self.size / 2
+        self.panel_side = 0.4 * self.size
         self.panel_reach = self.panel_side / 2 - 0.6
-        self.centre = ((1.0 + self.panel_side) / 2, -0.05 * arena.size)
-        self.context_colors = {
-            name: _CONTEXT_COLORS[i % len(_CONTEXT_COLORS)] for i, name in enumerate(self.contexts)
-        }
-        self.maps: dict[str, Slots] = {}
-        self.view = (0.0, 0.0)
-        self._map_cache: tuple[Any, ...] | None = None
-        self.built_fields: set[tuple[str, int]] = set()
+        self.centre = ((1.0 + self.panel_side) / 2, -0.05 * self.size)
+        self._evaluations: dict[str, Callable[..., float]] = {}
+        self._reset()
 
-    # -- snapshots ----------------------------------------------------------------
-    def snapshot(self, runner: Any, with_map: bool = True) -> Snapshot:
-        """What ``runner`` shows now; the motor map's nodes and edges only ``with_map``."""
+    def _reset(self) -> None:
+        """Forget what was built (a new ``build`` starts from nothing)."""
+        self.content: dict[str, MapFrame] = {}
+        self.pins: dict[str, Slots] = {}
+        self.colors: dict[str, int] = {}
+        self.insets: dict[str, _Inset] = {}
+        self.labels: set[str] = set()
+        self.built_fields: set[tuple[str, int]] = set()
+        self.view = (0.0, 0.0)
+        self._inset_cache: dict[str, tuple[MapFrame, dict[str, Placement], dict[str, bool]]] = {}
+
+    # -- frames -------------------------------------------------------------------
+    def frame(self, runner: Any, detail: Detail) -> Frame:
+        """What ``runner`` shows now, its maps' content as ``detail`` asks of the snapshot.
+
+        A controller without ``snapshot`` (a benchmark's baseline) shows the world and body.
+        """
         x, y, h = runner.body.pose
         links = None
         transforms = getattr(runner.body, "transforms", None)
         if self.shapes and transforms is not None:
             links = {name: placement_of_matrix(m) for name, m in transforms().items()}
-        controller = runner.controller
-        context = getattr(controller, "active_context", None)
-        motor = getattr(controller, "active_motor", None)
-        ctx_name = field = sensor = None
-        if context is not None:
-            ctx_name = context.name
-            field = (ctx_name, len(context.points))
-            if field not in self.fields:
-                self.fields[field] = self._field_grid(context)
-            sensor = context.firing
-        nodes: tuple[tuple[int, float, float], ...] = ()
-        edges: tuple[tuple[int, int, float], ...] = ()
-        if motor is not None and with_map:
-            ids, vecs = motor.map.vectors()
-            nodes = tuple((i, float(v[0]), float(v[1]) if len(v) > 1 else 0.0)
-                          for i, v in zip(ids, vecs, strict=True))
-            edges = tuple(motor.map.edges())
-        return Snapshot(
-            has_map=motor is not None and with_map, cycle=int(runner.cycle),
-            pose=(float(x), float(y), float(h)), links=links,
-            context=ctx_name, field=field, sensor=sensor,
-            motor=motor.map.name if motor is not None else None,
-            active=motor.active if motor is not None else None, nodes=nodes, edges=edges,
-        )
+        snapshot = getattr(runner.controller, "snapshot", None)
+        view: AgentView | None = snapshot(detail) if snapshot is not None else None
+        return frame_of(int(runner.cycle), (float(x), float(y), float(h)), links, view,
+                        self._field(view))
 
-    def _field_grid(self, context: Any) -> np.ndarray:
-        """Evaluation of ``context`` at the grid's vertices (computed once per version)."""
+    def _field(self, view: AgentView | None) -> tuple[str, int] | None:
+        """The key of the active context's field, its grid computed once per version.
+
+        Only a field over planar points is drawn: it lies on the world's ground.
+        """
+        if view is None or view.context is None:
+            return None
+        shown = next((f for lv in view.levels for f in lv.fields if f.name == view.context), None)
+        if shown is None or any(len(p) != 2 for p in shown.points):
+            return None
+        key = (shown.name, shown.version)
+        if key not in self.fields:
+            self.fields[key] = self._field_grid(shown)
+        return key
+
+    def _field_grid(self, shown: FieldView) -> np.ndarray:
+        """The field's registered evaluation at the grid's vertices."""
+        evaluate = self._evaluations.get(shown.evaluation)
+        if evaluate is None:
+            evaluate = registry().load("evaluation", shown.evaluation, where="viewer field")
+            self._evaluations[shown.evaluation] = evaluate
         xs = np.linspace(-self.half, self.half, self.field_cells + 1)
-        return np.array([[context.evaluate((float(x), float(y))) for x in xs] for y in xs])
+        return np.array([[evaluate((float(x), float(y)), shown.points, shown.values) for x in xs]
+                         for y in xs])
 
-    # -- geometry, sent once ----------------------------------------------------
+    # -- geometry -------------------------------------------------------------------
     def build(self, vis: meshcat.Visualizer) -> None:
-        """Send the static scene: background, camera, ground, targets, home, labels, robot."""
+        """Send the static scene: background, camera, ground, targets, home, title, robot."""
         vis["/Grid"].set_property("visible", False)
         vis["/Axes"].set_property("visible", False)
         vis["/Background"].set_property("top_color", [0.97, 0.97, 0.98])
         vis["/Background"].set_property("bottom_color", [0.80, 0.82, 0.85])
-        span = self.arena.size
+        span = self.size
         vis["/Cameras/default/rotated/<object>"].set_property(
             "position", [0.0, 0.95 * span, 0.5 * span]
         )
         root = vis[ROOT]
         root.delete()
         root.set_transform(_tf(-self.centre[0], -self.centre[1]))
-        a, half = self.arena, self.half
+        w, half = self.world, self.half
         world = root["world"]
-        if a.bounded:  # a plate with a dark rim: the walls
-            world["ground"].set_object(g.Box([a.size + 0.6, a.size + 0.6, 0.1]),
+        if self.bounded:  # a plate with a dark rim: the walls
+            world["ground"].set_object(g.Box([span + 0.6, span + 0.6, 0.1]),
                                        _lambert(COLORS["rim"]))
             world["ground"].set_transform(_tf(z=-0.06))
         else:  # a light floor under the whole view, without edges: the plane goes on
-            root["floor"].set_object(g.Box([4 * a.size, 4 * a.size, 0.1]),
+            root["floor"].set_object(g.Box([4 * span, 4 * span, 0.1]),
                                      g.MeshBasicMaterial(color=COLORS["floor"]))
             root["floor"].set_transform(_tf(self.centre[0], self.centre[1], -0.07))
-        for i, t in enumerate(a.targets):
+        for i, t in enumerate(w.targets):
             color = COLORS["good" if t.value > 0 else "bad" if t.value < 0 else "neutral"]
             node = world[f"targets/{i}"]
-            node.set_object(g.Cylinder(0.3, a.radius), _lambert(color))
+            node.set_object(g.Cylinder(0.3, w.radius), _lambert(color))
             node.set_transform(_tf(t.x, t.y, 0.15, _Z_UP))
-        world["home"].set_object(g.Cylinder(0.2, a.radius), _lambert(COLORS["home"]))
-        world["home"].set_transform(_tf(a.home[0], a.home[1], 0.1, _Z_UP))
+        world["home"].set_object(g.Cylinder(0.2, w.radius), _lambert(COLORS["home"]))
+        world["home"].set_transform(_tf(w.home[0], w.home[1], 0.1, _Z_UP))
         self._label(root["labels/title"], "arena", -half, half + 0.9, 1.0, anchor="left")
-        for name, context in self.contexts.items():
-            self._label(root[f"labels/context/{name}"], f"context: {name}", -half + 4.5,
-                        half + 0.9, 1.0, anchor="left", color=self.context_colors[name])
-            for node in context.sensors:
-                self._sensor_pin(world[f"sensors/{name}/{node}"], self.context_colors[name])
         self._robot(world)
-        self._panel(root)
-        self.maps, self.built_fields, self._map_cache = {}, set(), None
-        self.view = (0.0, 0.0)
+        self._reset()
 
-    def require(self, vis: meshcat.Visualizer, snap: Snapshot) -> None:
-        """Create what ``snap`` needs and is not built yet: a motor map's slots, a field."""
-        if snap.motor is not None and snap.has_map:
-            self.require_map(vis, snap)
-        if snap.field is not None and snap.field not in self.built_fields:
-            self.require_field(vis, snap.field)
+    def require(self, vis: meshcat.Visualizer, frame: Frame) -> None:
+        """Create what ``frame`` needs and is not built yet; take its maps' content."""
+        for content in frame.maps:
+            if self.content.get(content.name) is not content:
+                self.content[content.name] = content
+                if content.space in PINNED:
+                    self._require_pins(vis, content)
+                else:
+                    self._require_inset_map(vis, content)
+        if frame.context is not None and frame.context not in self.labels:
+            color = _MAP_COLORS[len(self.labels) % len(_MAP_COLORS)]
+            self._label(vis[ROOT][f"labels/context/{_safe(frame.context)}"],
+                        f"context: {frame.context}", -self.half + 4.5, self.half + 0.9, 1.0,
+                        anchor="left", color=color)
+            self.labels.add(frame.context)
+        if frame.field is not None and frame.field not in self.built_fields:
+            self.require_field(vis, frame.field)
 
-    def require_map(self, vis: meshcat.Visualizer, snap: Snapshot) -> None:
-        """Assign ``snap``'s nodes and edges to slots of their map, creating slots as needed."""
-        name = snap.motor
-        assert name is not None
-        group = vis[ROOT][f"motor/maps/{_safe(name)}"]
-        slots = self.maps.get(name)
+    def _require_pins(self, vis: meshcat.Visualizer, content: MapFrame) -> None:
+        """Pins for every node of a world or body map (slots kept while a node exists)."""
+        slots = self.pins.get(content.name)
         if slots is None:
-            slots = self.maps[name] = Slots()
-            cx, cy = self.panel_centre
-            self._label(group["label"], f"motor map: {name}", cx - self.panel_side / 2,
-                        cy + self.panel_side / 2 + 0.9, 0.8, anchor="left")
-        nodes = Slots.assign(slots.nodes, [n for n, _, _ in snap.nodes])
-        edges = Slots.assign(slots.edges, [(u, v) for u, v, _ in snap.edges])
-        for i in range(slots.built_nodes, nodes):  # built hidden: placed and shown per frame
+            slots = self.pins[content.name] = Slots()
+            self.colors[content.name] = _MAP_COLORS[len(self.colors) % len(_MAP_COLORS)]
+        built = Slots.assign(slots.nodes, [n for n, _, _ in content.nodes])
+        for i in range(slots.built_nodes, built):
+            self._pin(vis[ROOT][f"world/pins/{_safe(content.name)}/{i}"],
+                      self.colors[content.name])
+        slots.built_nodes = max(slots.built_nodes, built)
+
+    def _require_inset_map(self, vis: meshcat.Visualizer, content: MapFrame) -> None:
+        """Give a map's nodes and edges slots in its level's panel, creating slots as needed."""
+        inset = self.insets.get(content.level)
+        if inset is None:
+            inset = self._panel(vis, content.level, content.space)
+        group = vis[ROOT][f"insets/{_safe(content.level)}/maps/{_safe(content.name)}"]
+        slots = inset.maps.get(content.name)
+        if slots is None:
+            slots = inset.maps[content.name] = Slots()
+            cx, cy = inset.centre
+            self._label(group["label"], f"{content.level}: {content.name}",
+                        cx - self.panel_side / 2, cy + self.panel_side / 2 + 0.9, 0.8,
+                        anchor="left")
+        nodes = Slots.assign(slots.nodes, [n for n, _, _ in content.nodes])
+        edges = Slots.assign(slots.edges, [(u, v) for u, v, _ in content.edges])
+        for i in range(slots.built_nodes, nodes):
             group[f"nodes/{i}"].set_object(g.Sphere(0.16), _lambert(COLORS["node"]))
-            group[f"nodes/{i}"].set_property("visible", False)
         for i in range(slots.built_edges, edges):
             group[f"edges/{i}"].set_object(g.Cylinder(1.0, 1.0), _lambert(COLORS["edge"]))
-            group[f"edges/{i}"].set_property("visible", False)
         slots.built_nodes = max(slots.built_nodes, nodes)
         slots.built_edges = max(slots.built_edges, edges)
 
     def require_field(self, vis: meshcat.Visualizer, key: tuple[str, int]) -> None:
-        """The coloured evaluation surface of context ``key[0]`` at version ``key[1]``."""
+        """The coloured evaluation surface of field ``key[0]`` at version ``key[1]``."""
         values = self.fields[key]
         n = values.shape[0]
         xs = np.linspace(-self.half, self.half, n)
@@ -367,24 +367,26 @@ class Scene:
         node.set_object(geom, _lambert(_rgb_hex(shape.color)))
         node.set_transform(offset)
 
-    def _panel(self, root: meshcat.Visualizer) -> None:
-        """The motor map's plate with its wheel axes, and the firing node's highlight."""
-        cx, cy = self.panel_centre
+    def _panel(self, vis: meshcat.Visualizer, level: str, space: str) -> _Inset:
+        """A level's plate, below the panels before it, with its axes and the firing highlight."""
         side = self.panel_side
-        root["motor/plate"].set_object(g.Box([side, side, 0.08]), _lambert(COLORS["plate"]))
-        root["motor/plate"].set_transform(_tf(cx, cy, -0.04))
+        cx = self.half + 1.0 + side / 2
+        cy = self.half - side / 2 - len(self.insets) * (side + _INSET_GAP)
+        inset = self.insets[level] = _Inset((cx, cy), space)
+        panel = vis[ROOT][f"insets/{_safe(level)}"]
+        panel["plate"].set_object(g.Box([side, side, 0.08]), _lambert(COLORS["plate"]))
+        panel["plate"].set_transform(_tf(cx, cy, -0.04))
         for name, dims in (("x", [side - 0.4, 0.03, 0.02]), ("y", [0.03, side - 0.4, 0.02])):
-            root[f"motor/axis_{name}"].set_object(g.Box(dims), _lambert(0x6A707C))
-            root[f"motor/axis_{name}"].set_transform(_tf(cx, cy, 0.01))
-        self._label(root["labels/axes"], "x: left wheel, y: right wheel", cx - side / 2,
+            panel[f"axis_{name}"].set_object(g.Box(dims), _lambert(0x6A707C))
+            panel[f"axis_{name}"].set_transform(_tf(cx, cy, 0.01))
+        self._label(panel["axes"], _AXES.get(space, _AXES["abstract"]), cx - side / 2,
                     cy - side / 2 - 0.7, 0.7, anchor="left")
-        root["motor/firing"].set_object(
-            g.Sphere(0.3), _lambert(COLORS["firing"], opacity=0.85)
-        )
+        panel["firing"].set_object(g.Sphere(0.3), _lambert(COLORS["firing"], opacity=0.85))
+        return inset
 
     @staticmethod
-    def _sensor_pin(node: meshcat.Visualizer, color: int) -> None:
-        """A pin standing on a sensor prototype: a pole and a ball in the context's colour."""
+    def _pin(node: meshcat.Visualizer, color: int) -> None:
+        """A pin standing on a prototype: a pole and a ball in its map's colour."""
         node["pole"].set_object(g.Cylinder(1.4, 0.04), _lambert(0x404040))
         node["pole"].set_transform(_tf(z=0.7, base=_Z_UP))
         node["ball"].set_object(g.Sphere(0.28), _lambert(color))
@@ -409,49 +411,59 @@ class Scene:
         node.set_transform(_tf(cx, y, height / 2))
 
     # -- state ------------------------------------------------------------------
-    def state(self, snap: Snapshot) -> tuple[dict[str, Placement], dict[str, bool]]:
-        """Placements and visibilities of every moving or toggled path at ``snap``."""
+    def state(self, frame: Frame) -> tuple[dict[str, Placement], dict[str, bool]]:
+        """Placements and visibilities of every moving or toggled path at ``frame``."""
         places: dict[str, Placement] = {}
         visible: dict[str, bool] = {}
-        x, y, h = snap.pose
-        if not self.arena.bounded:
+        x, y, h = frame.pose
+        if not self.bounded:
             cx, cy = self._follow(x, y)
             places["world"] = _place(-cx, -cy, 0.0)
         places["world/robot"] = _place(x, y, 0.0, h)
-        if snap.links is not None:
-            for name, p in snap.links.items():
+        if frame.links is not None:
+            for name, p in frame.links.items():
                 places[f"world/links/{_safe(name)}"] = p
-        for name, context in self.contexts.items():
-            visible[f"labels/context/{name}"] = name == snap.context
-            bearing = getattr(context.params, "prototypes", "") == "bearing"
-            for node in context.sensors:
-                vx, vy = context.sensors.vector(node)[:2]
-                if bearing:  # a bearing cell stands on a ring around the robot, in its direction
-                    vx, vy = (x + _RING * (vx * math.cos(h) - vy * math.sin(h)),
-                              y + _RING * (vx * math.sin(h) + vy * math.cos(h)))
-                on = name == snap.context and node == snap.sensor
-                size = 1.0 if on else 0.6
-                places[f"world/sensors/{name}/{node}"] = _place(vx, vy, 0.0, scale=(size,) * 3)
+        for name in self.labels:
+            visible[f"labels/context/{_safe(name)}"] = name == frame.context
+        firing, active = dict(frame.firing), dict(frame.active)
+        for name, slots in self.pins.items():
+            self._pin_state(self.content[name], slots, firing.get(name), frame.pose, places,
+                            visible)
         for key in sorted(self.built_fields):
-            visible[f"world/fields/{_safe(key[0])}/{key[1]}"] = key == snap.field
-        for name in self.maps:
-            visible[f"motor/maps/{_safe(name)}"] = name == snap.motor
-        if snap.has_map and snap.motor in self.maps:
-            map_key = (snap.motor, id(snap.nodes), id(snap.edges))
-            if self._map_cache is None or self._map_cache[0] != map_key:
-                drawn: tuple[dict[str, Placement], dict[str, bool]] = ({}, {})
-                self._map_state(snap, self.maps[snap.motor], *drawn)
-                self._map_cache = (map_key, snap.nodes, snap.edges, drawn)  # holds the ids' owners
-            map_places, map_visible = self._map_cache[3]
-            places.update(map_places)
-            visible.update(map_visible)
-            slots = self.maps[snap.motor].nodes
-            slot = -1 if snap.active is None else slots.get(snap.active, -1)
-            at = self._map_cache[3][0].get(f"motor/maps/{_safe(snap.motor)}/nodes/{slot}")
+            visible[f"world/fields/{_safe(key[0])}/{key[1]}"] = key == frame.field
+        for level, inset in self.insets.items():
+            prefix = f"insets/{_safe(level)}"
+            running = active.get(level)
+            for name in inset.maps:
+                visible[f"{prefix}/maps/{_safe(name)}"] = name == running
+            at = None
+            if running is not None and running in inset.maps:
+                map_places, map_visible = self._inset_state(level, inset, self.content[running])
+                places.update(map_places)
+                visible.update(map_visible)
+                slot = inset.maps[running].nodes.get(firing.get(running, -1), -1)
+                at = map_places.get(f"{prefix}/maps/{_safe(running)}/nodes/{slot}")
             if at is not None:
-                places["motor/firing"] = at
-            visible["motor/firing"] = at is not None
+                places[f"{prefix}/firing"] = at
+            visible[f"{prefix}/firing"] = at is not None
         return places, visible
+
+    @staticmethod
+    def _pin_state(content: MapFrame, slots: Slots, firing: int | None,
+                   pose: tuple[float, float, float], places: dict[str, Placement],
+                   visible: dict[str, bool]) -> None:
+        """A map's pins: at its vectors (world), or on the ring turned by the heading (body)."""
+        x, y, h = pose
+        cos, sin = math.cos(h), math.sin(h)
+        prefix = f"world/pins/{_safe(content.name)}"
+        for node, vx, vy in content.nodes:
+            if content.space == "body":
+                vx, vy = x + _RING * (vx * cos - vy * sin), y + _RING * (vx * sin + vy * cos)
+            size = 1.0 if node == firing else 0.6
+            places[f"{prefix}/{slots.nodes[node]}"] = _place(vx, vy, 0.0, scale=(size,) * 3)
+        used = set(slots.nodes.values())
+        for slot in range(slots.built_nodes):
+            visible[f"{prefix}/{slot}"] = slot in used
 
     def _follow(self, x: float, y: float) -> tuple[float, float]:
         """The view's centre after the robot moved to (x, y): moved only as far as keeps it near.
@@ -459,21 +471,29 @@ class Scene:
         The centre stays where it is while the robot is within ``_FOLLOW`` arena sizes
         of it on each axis, so the view is still while the robot is near home.
         """
-        reach = _FOLLOW * self.arena.size
+        reach = _FOLLOW * self.size
         cx, cy = self.view
         cx = min(max(cx, x - reach), x + reach)
         cy = min(max(cy, y - reach), y + reach)
         self.view = (round(cx, 2), round(cy, 2))
         return self.view
 
-    def _map_state(self, snap: Snapshot, slots: Slots, places: dict[str, Placement],
-                   visible: dict[str, bool]) -> None:
-        """The motor panel: nodes at their vectors, edges as thick as they are reliable."""
-        cx, cy = self.panel_centre
+    def _inset_state(self, level: str, inset: _Inset, content: MapFrame
+                     ) -> tuple[dict[str, Placement], dict[str, bool]]:
+        """A panel's map: nodes at their vectors, edges as thick as reliable (cached per copy)."""
+        cached = self._inset_cache.get(content.name)
+        if cached is not None and cached[0] is content:
+            return cached[1], cached[2]
+        places: dict[str, Placement] = {}
+        visible: dict[str, bool] = {}
+        slots = inset.maps[content.name]
+        cx, cy = inset.centre
         reach = self.panel_reach
-        prefix = f"motor/maps/{_safe(snap.motor or '')}"
+        if content.space != "motor":  # abstract vectors may leave [-1, 1]: fit them in
+            reach /= max([1.0] + [max(abs(vx), abs(vy)) for _, vx, vy in content.nodes])
+        prefix = f"insets/{_safe(level)}/maps/{_safe(content.name)}"
         at = {}
-        for node, vx, vy in snap.nodes:
+        for node, vx, vy in content.nodes:
             px = round(cx + reach * max(-1.1, min(1.1, vx)), 2)
             py = round(cy + reach * max(-1.1, min(1.1, vy)), 2)
             at[node] = (px, py)
@@ -481,7 +501,7 @@ class Scene:
         used = set(slots.nodes.values())
         for slot in range(slots.built_nodes):
             visible[f"{prefix}/nodes/{slot}"] = slot in used
-        for u, v, rel in snap.edges:
+        for u, v, rel in content.edges:
             (x0, y0), (x1, y1) = at[u], at[v]
             dx, dy = x1 - x0, y1 - y0
             length = math.hypot(dx, dy)
@@ -498,6 +518,8 @@ class Scene:
         used = set(slots.edges.values())
         for slot in range(slots.built_edges):
             visible[f"{prefix}/edges/{slot}"] = slot in used
+        self._inset_cache[content.name] = (content, places, visible)
+        return places, visible
 
     # -- the trail --------------------------------------------------------------
     @staticmethod
@@ -517,151 +539,3 @@ def _rgb255(color: int) -> tuple[int, int, int]:
 def _safe(name: str) -> str:
     """A scene path element for a name (no slashes)."""
     return name.replace("/", "_")
-
-
-class OfflineWindow:
-    """Stands in for meshcat's viewer window: keeps the scene tree as meshcat's server does.
-
-    ``html()`` renders the tree as one self-contained page, the animation last so
-    that it finds the objects it moves.
-    """
-
-    def __init__(self) -> None:
-        self.tree = SceneTree()
-        self.animation: bytes | None = None
-
-    def send(self, command: Any) -> None:
-        """Apply one meshcat command to the tree (the server's semantics)."""
-        data = command.lower()
-        kind = data["type"]
-        if kind == "set_object":
-            anonymise_ids(data)
-        precision = "single" if kind == "set_animation" else "double"  # halves the page's tracks
-        packed = umsgpack.packb(data, force_float_precision=precision)
-        if kind == "set_animation":
-            self.animation = packed
-            return
-        path = [p for p in data["path"].split("/") if p]
-        if kind == "delete":
-            if path:
-                parent = _find(self.tree, path[:-1])
-                parent.pop(path[-1], None)
-            else:
-                self.tree = SceneTree()
-            return
-        node = _find(self.tree, path)
-        if kind == "set_object":
-            node.object, node.properties = packed, []
-        elif kind == "set_transform":
-            node.transform = packed
-        elif kind == "set_property":
-            node.properties.append(packed)
-
-    def html(self, fps: int = 30) -> str:
-        """The scene as a page that renders from ``file://`` with no server.
-
-        ``replay.html?frame=N`` pauses the animation (``fps`` frames a second) at frame N.
-        """
-        blobs: list[bytes] = []
-        for node in walk(self.tree):
-            if node.object is not None:
-                blobs.append(node.object)
-            blobs.extend(node.properties)
-            if node.transform is not None:
-                blobs.append(node.transform)
-        if self.animation is not None:
-            blobs.append(self.animation)
-        main_js = _MAIN_JS.read_text(encoding="utf-8")
-        commands = ",\n".join(f'"{base64.b64encode(b).decode("ascii")}"' for b in blobs)
-        page = _PAGE.replace("{fps}", str(fps)).replace("{commands}", commands)
-        return page.replace("{main}", main_js)
-
-
-def anonymise_ids(command: dict[str, Any]) -> dict[str, Any]:
-    """Replace a lowered set_object command's object ids (meshcat's uuid1: MAC and time).
-
-    Each id becomes a name-based uuid5 of the command's path and the id's rank in
-    the command, so the ids reveal nothing and one scene always gets the same ids.
-    The command is changed in place and returned.
-    """
-    ids: dict[str, str] = {}
-
-    def collect(value: Any) -> None:
-        if isinstance(value, dict):
-            if isinstance(value.get("uuid"), str) and value["uuid"] not in ids:
-                ids[value["uuid"]] = str(uuid.uuid5(uuid.NAMESPACE_URL,
-                                                    f"cogarch:{command['path']}#{len(ids)}"))
-            for v in value.values():
-                collect(v)
-        elif isinstance(value, list):
-            for v in value:
-                collect(v)
-
-    def rename(value: Any) -> Any:
-        if isinstance(value, dict):
-            return {k: rename(v) for k, v in value.items()}
-        if isinstance(value, list):
-            return [rename(v) for v in value]
-        return ids.get(value, value) if isinstance(value, str) else value
-
-    collect(command["object"])
-    command["object"] = rename(command["object"])
-    return command
-
-
-def _find(tree: Any, path: Sequence[str]) -> Any:
-    node = tree
-    for p in path:
-        node = node[p]
-    return node
-
-
-_PAGE = """<!DOCTYPE html>
-<html>
-<head><meta charset="utf-8"><title>cogarch replay</title>
-<style>body { margin: 0; } #meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }</style>
-</head>
-<body>
-<div id="meshcat-pane"></div>
-<script>{main}</script>
-<script>
-var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-var fps = {fps};
-var loading = 0;  // objects still being parsed (textures load asynchronously)
-const setObjectFromJson = viewer.set_object_from_json.bind(viewer);
-const setObject = viewer.set_object.bind(viewer);
-viewer.set_object_from_json = (path, json) => { loading += 1; setObjectFromJson(path, json); };
-viewer.set_object = (path, object) => { setObject(path, object); loading -= 1; };
-var commands = [
-{commands}
-];
-for (const text of commands) {
-  const bytes = Uint8Array.from(atob(text), c => c.charCodeAt(0));
-  viewer.handle_command_bytearray(bytes);
-}
-// replay.html?frame=N: once every object is loaded, pause at frame N, draw it, and
-// mark the page (title "frame N drawn", <html data-frame="N">) for whoever waits on it.
-const wanted = parseInt(new URLSearchParams(location.search).get("frame"), 10);
-function seekWhenLoaded() {
-  if (loading > 0) {
-    requestAnimationFrame(seekWhenLoaded);
-    return;
-  }
-  viewer.animator.pause();
-  viewer.animator.seek(wanted / fps + 1e-6);  // just past the key: a step track shows it
-  const render = viewer.render.bind(viewer);
-  viewer.render = () => {
-    render();
-    viewer.render = render;
-    document.title = "frame " + wanted + " drawn";
-    document.documentElement.dataset.frame = String(wanted);
-  };
-  viewer.set_dirty();
-}
-if (Number.isInteger(wanted) && wanted >= 0) {
-  seekWhenLoaded();
-}
-</script>
-</body>
-</html>
-"""
