@@ -1,15 +1,18 @@
-"""The scene: walls only for a bounded world, and a view that keeps the robot near on the plane."""
+"""The scene: walls only for a bounded world, a view that keeps the robot near on the plane,
+and any level drawn from the agent's snapshot alone."""
 
 from __future__ import annotations
 
 import base64
 import math
 import re
+from types import SimpleNamespace
 
 import meshcat
 import numpy as np
 import umsgpack
 
+from cogarch.levels.snapshot import AgentView, FieldView, LevelView, MapView
 from cogarch.viz.frame import Frame
 from cogarch.viz.offline import OfflineWindow
 from cogarch.viz.scene import COLORS, Scene
@@ -83,3 +86,70 @@ def test_object_ids_are_the_same_for_the_same_scene_and_not_uuid1() -> None:
                                                            flags=re.M))))
     assert ids[0] == ids[1] and len(ids[0]) > 10
     assert all(i[14] == "5" for i in ids[0])  # the version nibble: name-based, not time + MAC
+
+
+class _PluginAgent:
+    """A controller cogarch has never seen: a motor level and a plugin level of its own kind.
+
+    The plugin level holds a map in world space, one in body space and one in an
+    abstract space (the running one); only its snapshot says so.
+    """
+
+    def __init__(self) -> None:
+        self.motor = MapView("m.motor", "motor", 2, 0, ((0, (0.5, -0.5)),), ())
+        self.world = MapView("p.places", "world", 2, 7, ((4, (3.0, -4.0)), (7, (-5.0, 2.0))), ())
+        self.body = MapView("p.cells", "body", 2, None, ((0, (1.0, 0.0)),), ())
+        self.abstract = MapView("p.plan", "abstract", 3, 9,
+                                ((2, (2.0, -4.0, 0.0)), (9, (-1.0, 1.0, 5.0))), ((2, 9, 1.0),))
+
+    def snapshot(self, detail: str = "all") -> AgentView:
+        field = FieldView("seek", ((0.0, 0.0),), (1.0,), "extrapolated", 1)
+        return AgentView((
+            LevelView("plugin", "my-planner", (self.world, self.body, self.abstract), "p.plan",
+                      fields=(field,)),
+            LevelView("motor", "motor", (self.motor,), "m.motor"),
+        ), context="seek")
+
+
+def drawn(controller: object, heading: float = 0.0) -> tuple[Scene, dict, dict]:
+    """The state of the scene of a runner at (1, 2) with ``controller``, after one frame."""
+    runner = SimpleNamespace(cycle=5, body=SimpleNamespace(pose=(1.0, 2.0, heading)),
+                             controller=controller)
+    scene = Scene(arena(bounded=True))
+    vis = meshcat.Visualizer(window=OfflineWindow())
+    scene.build(vis)
+    frame = scene.frame(runner, "all")
+    scene.require(vis, frame)
+    places, visible = scene.state(frame)
+    return scene, places, visible
+
+
+def test_a_plugin_level_is_drawn_from_its_snapshot() -> None:
+    scene, places, visible = drawn(_PluginAgent(), heading=math.pi / 2)
+    # world map: a pin at each node's vector, the firing node (7) large
+    assert places["world/pins/p.places/0"].position == (3.0, -4.0, 0.0)
+    assert places["world/pins/p.places/1"].position == (-5.0, 2.0, 0.0)
+    assert places["world/pins/p.places/0"].scale == (0.6,) * 3
+    assert places["world/pins/p.places/1"].scale == (1.0,) * 3
+    # body map: the pin stands on the ring (radius 1.2) turned by the heading: (1, 0) -> up
+    assert places["world/pins/p.cells/0"].position == (1.0, 3.2, 0.0)
+    # panels stack in the snapshot's order: the plugin's first (centre (15, 6)), then motor's
+    # (centre (15, -5)); a 3-D abstract map is drawn by its first two components, fitted in
+    # (the largest component 4 at the panel's reach of 3.4)
+    assert places["insets/plugin/maps/p.plan/nodes/0"].position == (16.7, 2.6, 0.2)
+    assert places["insets/plugin/maps/p.plan/nodes/1"].position == (14.15, 6.85, 0.2)
+    assert places["insets/plugin/firing"] == places["insets/plugin/maps/p.plan/nodes/1"]
+    assert "insets/plugin/maps/p.plan/edges/0" in places
+    assert places["insets/motor/maps/m.motor/nodes/0"].position == (16.7, -6.7, 0.2)
+    assert visible["insets/plugin/maps/p.plan"] and visible["insets/motor/maps/m.motor"]
+    assert visible["labels/context/seek"] and visible["world/fields/seek/1"]
+    # the field is the registered evaluation at the grid's vertices: 1 / (1 + distance)
+    grid = scene.fields[("seek", 1)]
+    assert grid.shape == (49, 49)
+    assert grid[24, 24] == 1.0 and math.isclose(grid[0, 0], 1.0 / (1.0 + math.hypot(10, 10)))
+
+
+def test_a_controller_without_a_snapshot_shows_the_world_and_the_robot_only() -> None:
+    _, places, visible = drawn(SimpleNamespace(step=None))
+    assert set(places) == {"world/robot"} and places["world/robot"].position == (1.0, 2.0, 0.0)
+    assert visible == {}

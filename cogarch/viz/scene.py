@@ -488,14 +488,14 @@ class Scene:
         visible: dict[str, bool] = {}
         slots = inset.maps[content.name]
         cx, cy = inset.centre
-        reach = self.panel_reach
+        reach, span = self.panel_reach, 1.0
         if content.space != "motor":  # abstract vectors may leave [-1, 1]: fit them in
-            reach /= max([1.0] + [max(abs(vx), abs(vy)) for _, vx, vy in content.nodes])
+            span = max([1.0] + [max(abs(vx), abs(vy)) for _, vx, vy in content.nodes])
         prefix = f"insets/{_safe(level)}/maps/{_safe(content.name)}"
         at = {}
         for node, vx, vy in content.nodes:
-            px = round(cx + reach * max(-1.1, min(1.1, vx)), 2)
-            py = round(cy + reach * max(-1.1, min(1.1, vy)), 2)
+            px = round(cx + reach * max(-1.1, min(1.1, vx / span)), 2)
+            py = round(cy + reach * max(-1.1, min(1.1, vy / span)), 2)
             at[node] = (px, py)
             places[f"{prefix}/nodes/{slots.nodes[node]}"] = _place(px, py, 0.2)
         used = set(slots.nodes.values())
