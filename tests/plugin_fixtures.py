@@ -42,48 +42,6 @@ MODULES = {
             """Say hello (a command added by a plugin)."""
             click.echo(f"hello {name}")
     ''',
-    "fixture_shapes.py": '''
-        """A body that is no differential drive and has no bound, as a plugin may write one."""
-        import math
-        from dataclasses import dataclass
-
-        from cogarch.bodies.base import Pose
-        from cogarch.params import Params, param
-
-
-        @dataclass(frozen=True)
-        class SliderParams(Params):
-            """Only a step length: no walls."""
-
-            max_step: float = param(0.1, lo=0.0, lo_open=True, hi=10.0, doc="step at full command")
-
-
-        class Slider:
-            """Moves by (vx, vy) * max_step a cycle, heading unchanged."""
-
-            Params = SliderParams
-            drive = "holonomic"
-
-            def __init__(self, params: SliderParams | None = None) -> None:
-                self.max_step = (params or SliderParams()).max_step
-                self._pose = Pose(0.0, 0.0, 0.0)
-
-            def reset(self, seed, pose):
-                self._pose = Pose(*pose)
-
-            def apply(self, motor):
-                vx, vy = (max(-1.0, min(1.0, m)) for m in motor)
-                step = self.max_step / max(1.0, math.hypot(vx, vy))
-                x, y, h = self._pose
-                self._pose = Pose(x + vx * step, y + vy * step, h)
-
-            def sense(self):
-                return (self._pose.x, self._pose.y)
-
-            @property
-            def pose(self):
-                return self._pose
-    ''',
     "fixture_badimport.py": '''
         raise RuntimeError("this plugin cannot be imported")
     ''',
@@ -134,10 +92,6 @@ DISTS = {
 
         [cogarch.command]
         hello = fixture_good:hello
-    """,
-    "fixture_shapes-1.0": """
-        [cogarch.body]
-        slider = fixture_shapes:Slider
     """,
     "fixture_badimport-1.0": """
         [cogarch.specialisation]

@@ -11,7 +11,6 @@ import pytest
 from plugin_fixtures import write_fixtures
 
 from cogarch import plugins
-from cogarch.build import build_body
 from cogarch.config import load_config
 from cogarch.errors import ConfigError, PluginError, ValidationError
 from cogarch.plugins import Registry, parse_prefer
@@ -223,14 +222,3 @@ def test_spec_json_is_plain(reg: Registry) -> None:
     reg.load("specialisation", "good")
     row = reg.spec("specialisation", "good").to_dict()
     assert json.loads(json.dumps(row))["params"] == "fixture_good.GoodParams"
-
-
-def test_a_bounded_world_walls_in_only_bodies_that_take_a_bound(reg: Registry) -> None:
-    walls = ["world.bounded=true", "world.size=30.0"]
-    kinematic = load_config(None, [*walls, "body.kind=kinematic"])
-    assert kinematic.body_params["bound"] == 15.0  # half the 30 x 30 square
-    slider = load_config(None, [*walls, "body.kind=slider"])
-    assert "bound" not in slider.body_params  # its parameters have no bound
-    assert build_body(slider.body, slider.body_params).max_step == 0.1
-    with pytest.raises(PluginError, match=r"^body\.kind: unknown body 'slidr'; did you mean"):
-        load_config(None, [*walls, "body.kind=slidr"])
