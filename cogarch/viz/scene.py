@@ -122,11 +122,13 @@ def _tf(x: float = 0.0, y: float = 0.0, z: float = 0.0,
 
 @dataclass
 class _Inset:
-    """One level's panel: its centre, the space of its maps and each map's slots."""
+    """One level's panel: its centre, the space of its maps, each map's slots and the copy
+    of each map its slots were last given."""
 
     centre: tuple[float, float]
     space: str
     maps: dict[str, Slots] = field(default_factory=dict)
+    built: dict[str, MapFrame] = field(default_factory=dict)
 
 
 def _rgb_hex(rgb: Sequence[float]) -> int:
@@ -264,13 +266,21 @@ class Scene:
         self._reset()
 
     def require(self, vis: meshcat.Visualizer, frame: Frame) -> None:
-        """Create what ``frame`` needs and is not built yet; take its maps' content."""
+        """Create what ``frame`` needs and is not built yet; take its maps' content.
+
+        A map in a panel is built when it first runs, and given new slots when it
+        runs with content newer than its slots'.
+        """
         for content in frame.maps:
             if self.content.get(content.name) is not content:
                 self.content[content.name] = content
                 if content.space in PINNED:
                     self._require_pins(vis, content)
-                else:
+        for _, running in frame.active:  # a panel's map is built once it runs (labels cost)
+            content = self.content.get(running)
+            if content is not None and content.space not in PINNED:
+                inset = self.insets.get(content.level)
+                if inset is None or inset.built.get(running) is not content:
                     self._require_inset_map(vis, content)
         if frame.context is not None and frame.context not in self.labels:
             color = _MAP_COLORS[len(self.labels) % len(_MAP_COLORS)]
@@ -306,6 +316,7 @@ class Scene:
             self._label(group["label"], f"{content.level}: {content.name}",
                         cx - self.panel_side / 2, cy + self.panel_side / 2 + 0.9, 0.8,
                         anchor="left")
+        inset.built[content.name] = content
         nodes = Slots.assign(slots.nodes, [n for n, _, _ in content.nodes])
         edges = Slots.assign(slots.edges, [(u, v) for u, v, _ in content.edges])
         for i in range(slots.built_nodes, nodes):
@@ -437,8 +448,8 @@ class Scene:
             for name in inset.maps:
                 visible[f"{prefix}/maps/{_safe(name)}"] = name == running
             at = None
-            if running is not None and running in inset.maps:
-                map_places, map_visible = self._inset_state(level, inset, self.content[running])
+            if running is not None and running in inset.built:
+                map_places, map_visible = self._inset_state(level, inset, inset.built[running])
                 places.update(map_places)
                 visible.update(map_visible)
                 slot = inset.maps[running].nodes.get(firing.get(running, -1), -1)
