@@ -1,4 +1,5 @@
-"""``cogarch replay`` serves one page and nothing else; replay.html is the same for one seed."""
+"""``cogarch replay`` serves one page and nothing else; replay.html is the same for one seed;
+the recorder stays bounded and reads an older recording."""
 
 from __future__ import annotations
 
@@ -13,9 +14,11 @@ from types import SimpleNamespace
 from urllib.error import HTTPError
 from urllib.request import urlopen
 
+import numpy as np
 import pytest
 import umsgpack
 
+from cogarch.checkpoint.fields import Fields
 from cogarch.config import load_config
 from cogarch.errors import CogarchError
 from cogarch.levels.snapshot import AgentView, Detail, LevelView, MapView, wanted
@@ -204,3 +207,41 @@ def test_what_the_recorder_keeps_stays_bounded_however_long_the_run() -> None:
     assert cycle == cycles and len(latest.nodes) == 601  # the end's map is kept
     assert all(len(kept) >= 2 for kept in recorder.maps.values())
     assert len(pages) == 1 and pages[0].startswith("<!DOCTYPE html>")
+
+
+def test_a_recording_of_the_older_form_is_read_as_frames_of_the_thesis_levels() -> None:
+    nodes, edges = np.array([[0.0, 0.1, 0.2], [3.0, 0.5, -0.5]]), np.array([[0.0, 3.0, 0.25]])
+    old = {
+        "every": 20, "left": 7, "next_map": 500, "map_motor": "explore.motor5",
+        "samples": [
+            {"cycle": 0, "pose": [0.0, 0.0, 0.0], "links": None, "context": None, "field": None,
+             "sensor": None, "motor": None, "active": None},
+            {"cycle": 20, "pose": [0.5, 0.0, 0.1], "links": None, "context": "explore",
+             "field": {"context": "explore", "points": 3}, "sensor": 5,
+             "motor": "explore.motor5", "active": 3},
+        ],
+        "maps": {"explore.motor5": [{"cycle": 20, "pose": [0.5, 0.0, 0.1], "links": None,
+                                     "context": "explore", "field": None, "sensor": 5,
+                                     "motor": "explore.motor5", "active": 3,
+                                     "nodes": nodes, "edges": edges}]},
+        "fields": [{"context": "explore", "points": 3, "values": np.zeros((41, 41))}],
+    }
+    recorder = ReplayRecorder()
+    recorder.restore(Fields(old, "observers.ReplayRecorder"))
+    first, second = recorder.samples
+    assert (first.context, first.firing, first.active) == (None, (), ())
+    assert second.field == ("explore", 3)
+    assert second.firing == (("explore.sensor", 5), ("explore.motor5", 3))
+    assert second.active == (("sensor", "explore.sensor"), ("motor", "explore.motor5"))
+    ((cycle, copy),) = recorder.maps["explore.motor5"]
+    assert (cycle, copy.level, copy.space) == (20, "motor", "motor")
+    assert copy.nodes == ((0, 0.1, 0.2), (3, 0.5, -0.5)) and copy.edges == ((0, 3, 0.25),)
+    # the sensor maps the older form lacked are copied when the run goes on
+    sensor = MapView("explore.sensor", "body", 2, 5, ((5, (1.0, 0.0)),), ())
+    controller = SimpleNamespace(snapshot=lambda detail="all": AgentView(
+        (LevelView("sensor", "hand-made-sensor", (sensor,), "explore.sensor"),), "explore"))
+    runner = SimpleNamespace(cycle=40, arena=load_config(None).world,
+                             body=SimpleNamespace(pose=(0.5, 0.0, 0.1)), controller=controller)
+    recorder.on_start(runner)
+    assert [(c, m.name) for c, m in recorder.maps["explore.sensor"]] == [(40, "explore.sensor")]
+    assert set(recorder.maps) == {"explore.motor5", "explore.sensor"}

@@ -38,6 +38,7 @@ from cogarch.observers import Observer
 from cogarch.params import Params, param
 from cogarch.viz.frame import PINNED, Frame, MapFrame, Placement, placement_matrix
 from cogarch.viz.offline import OfflineWindow
+from cogarch.viz.recording_upgrade import is_old_recording, upgrade_recording
 from cogarch.viz.scene import ROOT, Scene
 
 __all__ = ["ReplayParams", "ReplayRecorder", "replay_html", "serve_replay", "check_replay_folder"]
@@ -85,6 +86,7 @@ class ReplayRecorder(Observer):
         self._next_map = 0
         self._copied: tuple[tuple[str, str], ...] = ()  # the running maps at the last copy
         self._restored: dict[tuple[str, int], np.ndarray] | None = None  # fields, until on_start
+        self._backfill = False  # restored from an older recording: copy the maps it lacks
 
     def on_start(self, runner: Any) -> None:
         shapes_of = getattr(runner.body, "visual_shapes", None)
@@ -92,6 +94,11 @@ class ReplayRecorder(Observer):
         self.scene = Scene(runner.arena, shapes, self.params.field_cells)
         if self._restored is not None:  # a resumed run goes on with what was recorded
             self.scene.fields, self._restored = self._restored, None
+            if self._backfill:
+                start = self.scene.frame(runner, "all")
+                for content in start.maps:
+                    if content.name not in self.maps:
+                        self._keep_map(start.cycle, content)
             return
         self.samples, self.maps = [], {}
         self.every, self._entries = self.params.sample_every, {}
@@ -165,7 +172,14 @@ class ReplayRecorder(Observer):
         }
 
     def restore(self, f: Fields) -> None:
-        """Go on recording from a checkpoint's :meth:`state` (checked; applied at ``on_start``)."""
+        """Go on recording from a checkpoint's :meth:`state` (checked; applied at ``on_start``).
+
+        A recording of the older form is read as this one's; the maps it lacks (the
+        sensor maps) are copied when the resumed run starts.
+        """
+        self._backfill = is_old_recording(f.data)
+        if self._backfill:
+            f = Fields(upgrade_recording(f.data), f.where)
         every = f.integer("every", 1)
         left = f.integer("left", 1)
         if left > every:
