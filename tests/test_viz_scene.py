@@ -133,7 +133,7 @@ def test_a_plugin_level_is_drawn_from_its_snapshot() -> None:
     assert places["world/pins/p.places/1"].scale == (1.0,) * 3
     # body map: the pin stands on the ring (radius 1.2) turned by the heading: (1, 0) -> up
     assert places["world/pins/p.cells/0"].position == (1.0, 3.2, 0.0)
-    # panels stack in the snapshot's order: the plugin's first (centre (15, 6)), then motor's
+    # panels stack as levels first run, top first: the plugin's (centre (15, 6)), then motor's
     # (centre (15, -5)); a 3-D abstract map is drawn by its first two components, fitted in
     # (the largest component 4 at the panel's reach of 3.4)
     assert places["insets/plugin/maps/p.plan/nodes/0"].position == (16.7, 2.6, 0.2)
