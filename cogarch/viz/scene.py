@@ -131,29 +131,10 @@ class _Inset:
     built: dict[str, MapFrame] = field(default_factory=dict)
 
 
-def _rgb_hex(rgb: Sequence[float]) -> int:
-    r, gg, b = (max(0, min(255, round(c * 255))) for c in rgb)
-    return (r << 16) | (gg << 8) | b
-
-
-def _lambert(color: int, **kw: Any) -> g.MeshLambertMaterial:
-    return g.MeshLambertMaterial(color=color, **kw)
-
-
-_Z_UP = np.array([[1.0, 0, 0, 0], [0, 0, -1.0, 0], [0, 1.0, 0, 0], [0, 0, 0, 1.0]])
-"""Turns meshcat's cylinder axis (local +y) onto +z."""
-
 _INSET_GAP = 3.0
 """World units between two stacked inset panels (room for the lower one's map label)."""
 
 _AXES = {"motor": "x: left wheel, y: right wheel", "abstract": "x, y: components 1 and 2"}
-
-
-def _tf(x: float = 0.0, y: float = 0.0, z: float = 0.0,
-        base: np.ndarray | None = None) -> np.ndarray:
-    m = np.eye(4) if base is None else base.copy()
-    m[:3, 3] = (x, y, z)
-    return m
 
 
 class Scene:
@@ -277,11 +258,11 @@ class Scene:
                 if content.space in PINNED:
                     self._require_pins(vis, content)
         for _, running in frame.active:  # a panel's map is built once it runs (labels cost)
-            content = self.content.get(running)
-            if content is not None and content.space not in PINNED:
-                inset = self.insets.get(content.level)
-                if inset is None or inset.built.get(running) is not content:
-                    self._require_inset_map(vis, content)
+            shown = self.content.get(running)
+            if shown is not None and shown.space not in PINNED:
+                inset = self.insets.get(shown.level)
+                if inset is None or inset.built.get(running) is not shown:
+                    self._require_inset_map(vis, shown)
         if frame.context is not None and frame.context not in self.labels:
             color = _MAP_COLORS[len(self.labels) % len(_MAP_COLORS)]
             self._label(vis[ROOT][f"labels/context/{_safe(frame.context)}"],
