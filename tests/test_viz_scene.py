@@ -10,8 +10,10 @@ from types import SimpleNamespace
 
 import meshcat
 import numpy as np
+import pytest
 import umsgpack
 
+from cogarch.errors import CogarchError
 from cogarch.levels.snapshot import AgentView, FieldView, LevelView, MapView
 from cogarch.viz.frame import Frame
 from cogarch.viz.offline import OfflineWindow
@@ -153,3 +155,21 @@ def test_a_controller_without_a_snapshot_shows_the_world_and_the_robot_only() ->
     _, places, visible = drawn(SimpleNamespace(step=None))
     assert set(places) == {"world/robot"} and places["world/robot"].position == (1.0, 2.0, 0.0)
     assert visible == {}
+
+
+def test_a_world_without_size_or_walls_is_drawn_over_its_home_and_targets() -> None:
+    world = SimpleNamespace(home=(1.0, -2.0), targets=(Target(6.0, -3.0, 1.0),), radius=0.5)
+    scene = Scene(world)
+    window = OfflineWindow()
+    scene.build(meshcat.Visualizer(window=window))
+    assert scene.size == 2 * (6.0 + 4 * 0.5) and not scene.bounded
+    assert COLORS["floor"] in colours_of(window.html())
+
+
+def test_a_field_naming_an_unknown_evaluation_is_refused_naming_its_level_and_field() -> None:
+    field = FieldView("seek", ((0.0, 0.0),), (1.0,), "nope", 1)
+    controller = SimpleNamespace(snapshot=lambda detail="all": AgentView(
+        (LevelView("plugin", "my-planner", fields=(field,)),), context="seek"))
+    with pytest.raises(CogarchError, match=r"^level 'plugin', field 'seek': unknown evaluation "
+                                           r"'nope' \(known: extrapolated"):
+        drawn(controller)

@@ -193,19 +193,21 @@ class Scene:
         """
         if view is None or view.context is None:
             return None
-        shown = next((f for lv in view.levels for f in lv.fields if f.name == view.context), None)
+        level, shown = next(((lv.name, f) for lv in view.levels for f in lv.fields
+                             if f.name == view.context), ("", None))
         if shown is None or any(len(p) != 2 for p in shown.points):
             return None
         key = (shown.name, shown.version)
         if key not in self.fields:
-            self.fields[key] = self._field_grid(shown)
+            self.fields[key] = self._field_grid(level, shown)
         return key
 
-    def _field_grid(self, shown: FieldView) -> np.ndarray:
+    def _field_grid(self, level: str, shown: FieldView) -> np.ndarray:
         """The field's registered evaluation at the grid's vertices."""
         evaluate = self._evaluations.get(shown.evaluation)
         if evaluate is None:
-            evaluate = registry().load("evaluation", shown.evaluation, where="viewer field")
+            where = f"level {level!r}, field {shown.name!r}"
+            evaluate = registry().load("evaluation", shown.evaluation, where=where)
             self._evaluations[shown.evaluation] = evaluate
         xs = np.linspace(-self.half, self.half, self.field_cells + 1)
         return np.array([[evaluate((float(x), float(y)), shown.points, shown.values) for x in xs]
