@@ -12,6 +12,7 @@ nothing here imports ``cogarch.bench``. Modules, lower first:
 - ``server``: starting, checking and stopping that process by its pid;
 - ``signals``: SIGTERM/SIGHUP as a clean exit, serving until Ctrl-C;
 - ``live``: the viewer observer and ``live_viewer``; ``replay``: the recording observer,
-  ``replay.html`` and ``cogarch replay``'s server; ``plots``: ``curve.png`` and
-  ``map.png``; ``outputs``: the observers that write a run's pictures; ``sensitivity``.
+  ``replay.html`` and ``cogarch replay``'s server (``recording_upgrade`` reads a
+  recording of an older checkpoint); ``plots``: ``curve.png`` and ``map.png``;
+  ``outputs``: the observers that write a run's pictures; ``sensitivity``.
 """
