@@ -5,7 +5,8 @@ The files are written into ``.NAME.partial-PID`` beside the target and renamed t
 ``.NAME.lock`` (``fcntl.flock``) keeps a second live run out; a partial folder left by
 a killed run is removed by the next run into the same folder, unless it holds a
 checkpoint: then ``cogarch resume`` continues from it, and ``run`` refuses to start
-afresh without ``--overwrite`` (docs/checkpoints.md).
+afresh without ``--overwrite`` (docs/checkpoints.md). :func:`write_atomic` writes one
+file of it whole or not at all.
 """
 
 from __future__ import annotations
@@ -14,12 +15,13 @@ import contextlib
 import fcntl
 import os
 import shutil
+import tempfile
 from pathlib import Path
 from types import TracebackType
 
 from cogarch.errors import CogarchError
 
-__all__ = ["OutputError", "RUN_FILES", "RunFolder", "holds_a_run"]
+__all__ = ["OutputError", "RUN_FILES", "RunFolder", "holds_a_run", "write_atomic"]
 
 RUN_FILES = ("curve.csv", "summary.json", "curve.png", "map.png", "replay.html", "checkpoint")
 """What ``cogarch run --out`` writes; a folder with the curve or the summary holds a run."""
@@ -205,3 +207,31 @@ class RunFolder:
                 os.unlink(self._lock_path)
             os.close(self._lock)
             self._lock = None
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_atomic(path: Path, text: str | bytes) -> None:
+    """Write ``path`` so that it is either the old file or the complete new one, never half."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except FileExistsError:
+        raise OutputError(f"cannot write {path}: {path.parent} is not a folder") from None
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
+    data = text.encode("utf-8") if isinstance(text, str) else text
+    try:
+        os.fchmod(fd, 0o666 & ~_umask())  # the mode an ordinary open() would give
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException as exc:
+        Path(tmp).unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise OutputError(f"cannot write {path.name}: {exc.strerror or exc}") from None
+        raise

@@ -6,8 +6,6 @@ import contextlib
 import csv
 import io
 import json
-import os
-import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -18,7 +16,7 @@ from cogarch.checkpoint.capture import Checkpointer, check_capturable
 from cogarch.config import AgentConfig, load_config
 from cogarch.observers import Observer
 from cogarch.progress import ProgressBar
-from cogarch.rundir import OutputError, RunFolder
+from cogarch.rundir import OutputError, RunFolder, write_atomic
 from cogarch.runner import Runner, RunResult
 from cogarch.stopping import StopSignals
 
@@ -268,31 +266,3 @@ def write_outputs(out: Path, result: RunResult, summary: Summary) -> None:
         )
     write_atomic(out / "curve.csv", buf.getvalue())
     write_atomic(out / "summary.json", json.dumps(asdict(summary), indent=2) + "\n")
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def write_atomic(path: Path, text: str | bytes) -> None:
-    """Write ``path`` so that it is either the old file or the complete new one, never half."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    except FileExistsError:
-        raise OutputError(f"cannot write {path}: {path.parent} is not a folder") from None
-    except OSError as exc:
-        raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
-    data = text.encode("utf-8") if isinstance(text, str) else text
-    try:
-        os.fchmod(fd, 0o666 & ~_umask())  # the mode an ordinary open() would give
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        Path(tmp).unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise OutputError(f"cannot write {path.name}: {exc.strerror or exc}") from None
-        raise

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-import cogarch.session
-from cogarch.rundir import OutputError, RunFolder
-from cogarch.session import run_session, write_atomic
+import cogarch.rundir
+from cogarch.rundir import OutputError, RunFolder, write_atomic
+from cogarch.session import run_session
 
 
 def _names(folder: Path) -> list[str]:
@@ -123,7 +123,7 @@ def test_stale_partial_folders_of_killed_runs_are_removed(tmp_path: Path):
 
 
 def test_a_full_disk_while_writing_is_one_error_and_leaves_nothing(tmp_path: Path, monkeypatch):
-    monkeypatch.setattr(cogarch.session.os, "fdopen", lambda fd, mode: _Full(fd))
+    monkeypatch.setattr(cogarch.rundir.os, "fdopen", lambda fd, mode: _Full(fd))
     out = tmp_path / "run"
     with pytest.raises(OutputError) as caught:
         run_session(None, body="kinematic", iterations=1, seed=1, out=out, progress=False,

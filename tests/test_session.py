@@ -5,7 +5,7 @@ import stat
 
 import pytest
 
-from cogarch.session import write_atomic
+from cogarch.rundir import write_atomic
 
 
 def test_write_atomic_replaces_whole_and_respects_umask(tmp_path):

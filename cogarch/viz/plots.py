@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 
 from cogarch.levels.snapshot import MapView
 from cogarch.metrics import THESIS_TABLE3
-from cogarch.session import write_atomic
+from cogarch.rundir import write_atomic
 
 __all__ = ["map_figure", "plot_curve", "plot_learning_report", "plot_maps", "save_png"]
 

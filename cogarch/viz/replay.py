@@ -36,6 +36,7 @@ from cogarch.errors import CheckpointError, CogarchError
 from cogarch.levels.snapshot import SPACES
 from cogarch.observers import Observer
 from cogarch.params import Params, param
+from cogarch.rundir import write_atomic
 from cogarch.viz.frame import PINNED, Frame, MapFrame, Placement, placement_matrix
 from cogarch.viz.offline import OfflineWindow
 from cogarch.viz.recording_upgrade import is_old_recording, upgrade_recording
@@ -76,7 +77,7 @@ class ReplayRecorder(Observer):
                  write: Callable[[Path, str], None] | None = None) -> None:
         self.path = path
         self.params = params or ReplayParams()
-        self.write = write or _write_text
+        self.write = write or write_atomic
         self.scene: Scene | None = None
         self.samples: list[Frame] = []
         self.maps: dict[str, list[tuple[int, MapFrame]]] = {}
@@ -274,12 +275,6 @@ def _copy_of(f: Fields, name: str) -> tuple[int, MapFrame]:
     nodes = tuple((int(i), float(x), float(y)) for i, x, y in n)
     edges = tuple((int(u), int(v), float(w)) for u, v, w in e)
     return f.integer("cycle", 0), MapFrame(f.text("level"), name, space, nodes, edges)
-
-
-def _write_text(path: Path, text: str) -> None:
-    from cogarch.session import write_atomic
-
-    write_atomic(path, text)
 
 
 class _Track:
