@@ -220,6 +220,24 @@ def test_a_replay_map_copy_with_fractional_node_ids_is_refused(run: Path):
     _assert_refused(run, "nodes: node ids are not integers")
 
 
+def test_a_replay_map_copy_in_an_unknown_space_is_refused_by_name(run: Path):
+    path, observers = _replay_state(run)
+    name, kept = next(iter(observers["ReplayRecorder"]["maps"].items()))
+    kept[0]["space"] = "nowhere"
+    path.write_text(json.dumps(observers))
+    _rehash(run)
+    _assert_refused(run, f"observers.ReplayRecorder.maps.{name}[0].space", "'nowhere' is none of")
+
+
+def test_a_replay_sample_with_a_fractional_firing_node_is_refused_by_name(run: Path):
+    path, observers = _replay_state(run)
+    sample = next(s for s in observers["ReplayRecorder"]["samples"] if s["firing"])
+    sample["firing"][next(iter(sample["firing"]))] = 2.5
+    path.write_text(json.dumps(observers))
+    _rehash(run)
+    _assert_refused(run, "observers.ReplayRecorder.samples[", "firing.", "expected an integer")
+
+
 def test_a_missing_checkpoint_is_refused(tmp_path: Path):
     result = CliRunner().invoke(cli, ["resume", str(tmp_path / "none")])
     assert result.exit_code == 1
