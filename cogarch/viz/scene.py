@@ -161,7 +161,7 @@ class Scene:
 
     def _reset(self) -> None:
         """Forget what was built (a new ``build`` starts from nothing)."""
-        self.content: dict[str, MapFrame] = {}
+        self.content: dict[str, MapFrame] = {}  # each pinned map's latest content
         self.pins: dict[str, Slots] = {}
         self.colors: dict[str, int] = {}
         self.insets: dict[str, _Inset] = {}
@@ -251,20 +251,20 @@ class Scene:
     def require(self, vis: meshcat.Visualizer, frame: Frame) -> None:
         """Create what ``frame`` needs and is not built yet; take its maps' content.
 
-        A map in a panel is built when it first runs, and given new slots when it
-        runs with content newer than its slots'.
+        A map in a panel is built, or given new slots, only in a frame that carries
+        its content while it runs (each label costs milliseconds to draw); in between,
+        the panel shows the content it was last given.
         """
+        running = {name for _, name in frame.active}
         for content in frame.maps:
-            if self.content.get(content.name) is not content:
-                self.content[content.name] = content
-                if content.space in PINNED:
+            if content.space in PINNED:
+                if self.content.get(content.name) is not content:
+                    self.content[content.name] = content
                     self._require_pins(vis, content)
-        for _, running in frame.active:  # a panel's map is built once it runs (labels cost)
-            shown = self.content.get(running)
-            if shown is not None and shown.space not in PINNED:
-                inset = self.insets.get(shown.level)
-                if inset is None or inset.built.get(running) is not shown:
-                    self._require_inset_map(vis, shown)
+            elif content.name in running:
+                inset = self.insets.get(content.level)
+                if inset is None or inset.built.get(content.name) is not content:
+                    self._require_inset_map(vis, content)
         if frame.context is not None and frame.context not in self.labels:
             color = _MAP_COLORS[len(self.labels) % len(_MAP_COLORS)]
             self._label(vis[ROOT][f"labels/context/{_safe(frame.context)}"],
