@@ -107,7 +107,6 @@ def point(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, str], Pat
     return _install("pointplugin", root), root
 
 
-@pytest.mark.xfail(reason="scene.py size", strict=True)
 def test_the_point_body_and_ring_world_run_with_every_output(
     point: tuple[dict[str, str], Path]
 ) -> None:
