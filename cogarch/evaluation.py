@@ -110,3 +110,8 @@ class GradientSmoother:
     def restore(self, fields: Fields) -> None:
         """Take the smoothed gradient of :meth:`state` (read through checked ``fields``)."""
         self.value = fields.number("value")
+
+
+extrapolated_evaluation.gradient = evaluation_gradient  # type: ignore[attr-defined]
+"""The exact gradient of XI, which the context level hands to levels that sense where the
+evaluation rises (an evaluation component without one gets central differences)."""

@@ -96,6 +96,7 @@ class PrototypeMap:
         self._next = 0
         self._floor = _state_at(self.edge_params.thresh, self.edge_params)  # state at thresh
         self.cuts = 0  # edges ever removed by local pressure: fragmentation needs one
+        self._rows: dict[str, list[list[float]]] = {}  # vectors as lists, until one changes
 
     # -- nodes ------------------------------------------------------------------
     def __len__(self) -> int:
@@ -124,6 +125,7 @@ class PrototypeMap:
             self._origin = np.concatenate([self._origin, np.zeros_like(self._origin)])
         node = self._next
         self._next += 1
+        self._rows.clear()
         self._vec[n] = vec
         self._origin[n] = org
         self._ids.append(node)
@@ -134,6 +136,7 @@ class PrototypeMap:
     def remove_node(self, node: int) -> None:
         """Remove a prototype and its edges."""
         row = self._row.pop(node)
+        self._rows.clear()
         last = len(self._ids) - 1
         if row != last:
             moved = self._ids[last]
@@ -159,10 +162,12 @@ class PrototypeMap:
     def set_vector(self, node: int, vector: Vector) -> None:
         """Move the prototype of ``node`` to ``vector`` (must be finite)."""
         self._vec[self._row[node]] = self._finite(vector, "vector")
+        self._rows.pop("vector", None)
 
     def set_origin(self, node: int, vector: Vector) -> None:
         """Set the ``origin`` vector of ``node`` (must be finite)."""
         self._origin[self._row[node]] = self._finite(vector, "origin")
+        self._rows.pop("origin", None)
 
     def vectors(self) -> tuple[list[int], np.ndarray]:
         """Node ids and their vectors, row-aligned (the array is a copy)."""
@@ -179,9 +184,12 @@ class PrototypeMap:
             raise ValidationError(f"{self.name}: nearest() on an empty map")
         table = self._vec if key == "vector" else self._origin
         if n <= _SMALL and self.dim == 2:  # a plain loop beats numpy's set-up on small maps
+            rows = self._rows.get(key)
+            if rows is None:
+                rows = self._rows[key] = table[:n].tolist()
             x0, x1 = x[0], x[1]
             best, best_d = 0, math.inf
-            for i, (a, b) in enumerate(table[:n].tolist()):
+            for i, (a, b) in enumerate(rows):
                 d = (a - x0) * (a - x0) + (b - x1) * (b - x1)
                 if d < best_d:
                     best, best_d = i, d
@@ -315,6 +323,7 @@ class PrototypeMap:
         for _, _, d in graph.edges(data=True):
             _tuples(d)
         size = max(8, 2 * n)
+        self._rows.clear()
         self._vec, self._origin = np.zeros((size, self.dim)), np.zeros((size, self.dim))
         self._vec[:n], self._origin[:n] = vectors, origins
         self._ids = list(ids)

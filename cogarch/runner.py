@@ -152,7 +152,7 @@ class Runner:
             cycle += 1
             percept = self._sensed(body, cycle)
             self.cycle, self.sensor, self.motor = cycle, percept.sensor, motor
-            end = tasks.check(body.pose)  # tasks are judged at the chassis, not the sensor
+            end = tasks.check(percept.pose)  # tasks are judged at the chassis, not the sensor
             if end is None:
                 fb = feedback[tasks.task]
             else:
@@ -288,9 +288,12 @@ class Runner:
         ``sensor`` replaces ``body.sense()`` (a restored loop's saved sensor vector).
         """
         values = tuple(body.sense() if sensor is None else sensor)
-        channels = {"sensor": values, "heading": (body.pose.heading,)}
+        pose = body.pose
+        channels = {"sensor": values, "heading": (pose[2],)}
         if hasattr(body, "actuated"):
             channels["actuated"] = tuple(body.actuated)
+        if math.isfinite(sum(values) + sum(channels.get("actuated", ())) + pose[2]):
+            return Percept(values, channels, pose)  # (a NaN or infinity anywhere makes it one)
         for name, channel in channels.items():
             for i, v in enumerate(channel):
                 if not math.isfinite(v):
@@ -299,4 +302,4 @@ class Runner:
                         f"{what} {i} is {v!r} at cycle {cycle}: "
                         "the body produced a non-finite state"
                     )
-        return Percept(values, channels)
+        return Percept(values, channels, pose)

@@ -203,6 +203,21 @@ def test_nearest_on_vectors_and_on_origins():
     assert m.nearest([0.9, 0.7], key="origin") == a
 
 
+def test_nearest_follows_every_change_of_the_map():
+    pmap = PrototypeMap(2)
+    a, b = pmap.add_node([0.0, 0.0]), pmap.add_node([5.0, 0.0], origin=[9.0, 9.0])
+    assert pmap.nearest([4.0, 0.0]) == b  # (the vectors are now read as lists and kept)
+    pmap.set_vector(b, [-5.0, 0.0])
+    assert pmap.nearest([4.0, 0.0]) == a
+    c = pmap.add_node([4.0, 0.1])
+    assert pmap.nearest([4.0, 0.0]) == c
+    pmap.remove_node(c)
+    assert pmap.nearest([4.0, 0.0]) == a
+    assert pmap.nearest([8.0, 8.0], key="origin") == b
+    pmap.set_origin(b, [-9.0, -9.0])
+    assert pmap.nearest([8.0, 8.0], key="origin") == a
+
+
 def test_nearest_on_empty_map_is_an_error():
     with pytest.raises(ValidationError, match="empty"):
         PrototypeMap(2, name="m").nearest([0, 0])

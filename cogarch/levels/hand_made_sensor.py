@@ -105,6 +105,7 @@ class _Cells:
         self.owners = owners
         self.firing = -1
         self.single = len(owners) == 1
+        self.progress: dict[int, float] = {}  # mean change of evaluation while a node fired
 
 
 class HandMadeSensor:
@@ -223,18 +224,28 @@ class HandMadeSensor:
     @staticmethod
     def progress(cells: _Cells, node: int) -> float:
         """Mean change of evaluation per cycle while sensor prototype ``node`` fired."""
-        if node not in cells.map:
-            return 0.0
-        return float(cells.map.graph.nodes[node].get("progress", 0.0))
+        return cells.progress.get(node, 0.0)
 
     def _observe(self, cells: _Cells, node: int, change: float) -> None:
         """Fold one cycle's change of evaluation under ``node`` into its mean progress."""
-        if node not in cells.map:
+        if node not in cells.owners:
             return
-        mean = self.progress(cells, node)
-        cells.map.graph.nodes[node]["progress"] = mean + self.readings.progress_rate * (
-            change - mean
-        )
+        mean = cells.progress.get(node, 0.0)
+        cells.progress[node] = mean + self.readings.progress_rate * (change - mean)
+
+    @staticmethod
+    def _progress(f: Fields, cells: _Cells) -> dict[int, float]:
+        """The prototypes' mean progress of a checkpoint; older ones kept it on the map."""
+        if "progress" not in f.data:
+            attrs = cells.map.graph.nodes
+            return {n: float(attrs[n].pop("progress")) for n in cells.map if "progress" in attrs[n]}
+        saved = f.sub("progress")
+        out = {}
+        for key in saved.data:
+            if not key.isdigit() or int(key) not in cells.owners:
+                raise CheckpointError(f"checkpoint {saved.where}: no sensor prototype {key!r}")
+            out[int(key)] = saved.number(key)
+        return out
 
     def snapshot(self, detail: Detail = "all") -> LevelView:
         """Each context's sensor map; the active context's firing prototype."""
@@ -250,7 +261,12 @@ class HandMadeSensor:
         """Each context's sensor map and firing prototype, and which fired last cycle."""
         return {
             "cells": {
-                ctx: {"firing": c.firing, "map": c.map.snapshot()} for ctx, c in self.cells.items()
+                ctx: {
+                    "firing": c.firing,
+                    "map": c.map.snapshot(),
+                    "progress": {str(node): mean for node, mean in c.progress.items()},
+                }
+                for ctx, c in self.cells.items()
             },
             "context": self._context,
             "firing": self._firing,
@@ -278,6 +294,7 @@ class HandMadeSensor:
             if list(c.map) != list(c.owners):
                 raise CheckpointError(f"checkpoint {sub.where}.map: not this agent's prototypes")
             c.firing = firing
+            c.progress = self._progress(sub, c)
         firing = f.integer("firing", -1)
         if firing != -1 and (context is None or firing not in self.cells[context].owners):
             raise CheckpointError(f"checkpoint {f.where}.firing: no sensor prototype "

@@ -260,14 +260,18 @@ class MotorLevel:
         """The exploration's probe around ``vector``, checked finite and clipped to the range."""
         out = self._explore(vector, evaluation, self.settings.exploration, rng)
         lo, hi = self._range
-        if len(out) != len(vector) or not all(lo <= x <= hi for x in out):
-            if len(out) != len(vector) or not all(math.isfinite(x) for x in out):
-                raise NonFiniteError(
-                    f"levels.motor.exploration: {self.settings.exploration_kind!r} returned "
-                    f"{out!r} for a {len(vector)}-dimensional motor prototype"
-                )
-            out = [hi if x > hi else lo if x < lo else float(x) for x in out]
-        return list(out)
+        if len(out) == len(vector):
+            for x in out:
+                if not lo <= x <= hi:  # out of range, or not a number
+                    break
+            else:
+                return list(out)
+        if len(out) != len(vector) or not all(math.isfinite(x) for x in out):
+            raise NonFiniteError(
+                f"levels.motor.exploration: {self.settings.exploration_kind!r} returned "
+                f"{out!r} for a {len(vector)}-dimensional motor prototype"
+            )
+        return [hi if x > hi else lo if x < lo else float(x) for x in out]
 
     def state(self) -> dict[str, Any]:
         """Everything this level carries from one cycle to the next, its map included.

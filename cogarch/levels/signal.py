@@ -29,13 +29,15 @@ class Percept:
 
     sensor: tuple[float, ...]
     channels: Mapping[str, tuple[float, ...]]
+    pose: Sequence[float] = (0.0, 0.0, 0.0)
+    """The body's pose ``(x, y, heading)`` when sensed (for the runner's tasks, not the agent)."""
 
     def channel(self, name: str) -> tuple[float, ...] | None:
         """The channel ``name``, or None when the body does not report it."""
         return self.channels.get(name)
 
 
-@dataclass
+@dataclass(slots=True)
 class Signal:
     """What a level hands to the level below it (the top level gets one with the percept).
 
