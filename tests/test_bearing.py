@@ -69,3 +69,10 @@ def test_hysteresis_keeps_the_firing_prototype_on_a_border():
     assert through(levels, (1.3, 0.0)).owner == "explore.motor1"  # nearer by 0.6 > 0.5: switch
     assert through(levels, (0.9, 0.0)).owner == "explore.motor1"  # and back only past the margin
     assert through(levels, (0.7, 0.0)).owner == "explore.motor0"
+
+
+def test_the_context_level_hands_down_the_exact_gradient_of_xi():
+    ctx = stack(UP, prototypes="bearing")[0]
+    assert ctx._gradient is evaluation_gradient  # not the central differences of other kinds
+    signal = through([ctx], (3.0, 4.0))
+    assert signal.gradient() == evaluation_gradient((3.0, 4.0), *UP["explore"])
