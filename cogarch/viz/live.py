@@ -15,7 +15,7 @@ import tomllib
 from collections import deque
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import meshcat
 import zmq
@@ -27,6 +27,9 @@ from cogarch.viz.frame import Placement, placement_matrix
 from cogarch.viz.scene import ROOT, Scene
 from cogarch.viz.server import LOOPBACK, MeshcatServer
 from cogarch.viz.signals import exit_on_signals
+
+if TYPE_CHECKING:
+    from cogarch.runner import Runner, RunResult
 
 __all__ = ["ViewerParams", "MeshcatViewer", "live_viewer", "viewer_params"]
 
@@ -93,7 +96,7 @@ class MeshcatViewer(Observer):
         self._t0 = 0.0
         self._c0 = 0
 
-    def on_start(self, runner: Any) -> None:
+    def on_start(self, runner: Runner) -> None:
         shapes_of = getattr(runner.body, "visual_shapes", None)
         shapes = shapes_of() if shapes_of is not None else None
         self.scene = Scene(runner.arena, shapes, self.params.field_cells)
@@ -107,13 +110,13 @@ class MeshcatViewer(Observer):
         self._next = self._next_map = 0.0
         self._guard(self._build, runner)
 
-    def _build(self, runner: Any) -> None:
+    def _build(self, runner: Runner) -> None:
         """The static scene, then what the whole agent holds at the start (every map)."""
         assert self.scene is not None
         self.scene.build(self.vis)
         self.scene.require(self.vis, self.scene.frame(runner, "all"))
 
-    def on_cycle(self, runner: Any) -> None:
+    def on_cycle(self, runner: Runner) -> None:
         self._left -= 1
         if self._left:
             return
@@ -131,18 +134,18 @@ class MeshcatViewer(Observer):
             self._next = now + p.period
             self.publish(runner)
 
-    def on_end(self, runner: Any, result: Any) -> None:
+    def on_end(self, runner: Runner, result: RunResult) -> None:
         self._next_map = 0.0
         self.publish(runner)
         if self.enabled:
             self._guard(self.vis.window.drain)
 
-    def publish(self, runner: Any) -> None:
+    def publish(self, runner: Runner) -> None:
         """Send what changed since the last publish."""
         if self.enabled and self.scene is not None:
             self._guard(self._publish, runner)
 
-    def _publish(self, runner: Any) -> None:
+    def _publish(self, runner: Runner) -> None:
         scene, root = self.scene, self.vis[ROOT]
         assert scene is not None
         self.vis.window.drain(wait=False)

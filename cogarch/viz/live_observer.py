@@ -8,11 +8,14 @@ its table and serves its page on 127.0.0.1 while the run lasts.
 from __future__ import annotations
 
 import contextlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from cogarch.errors import CogarchError
 from cogarch.observers import Observer
 from cogarch.viz.live import MeshcatViewer, ViewerParams, live_viewer
+
+if TYPE_CHECKING:
+    from cogarch.runner import Runner, RunResult
 
 __all__ = ["LiveViewer"]
 
@@ -42,17 +45,17 @@ class LiveViewer(Observer):
             raise CogarchError("observer meshcat: its server is not running (enter it first)")
         return self.viewer
 
-    def on_start(self, runner: Any) -> None:
+    def on_start(self, runner: Runner) -> None:
         self._live().on_start(runner)
 
-    def on_cycle(self, runner: Any) -> None:
+    def on_cycle(self, runner: Runner) -> None:
         self._live().on_cycle(runner)
 
-    def on_phase(self, runner: Any, end: Any) -> None:
+    def on_phase(self, runner: Runner, end: Any) -> None:
         self._live().on_phase(runner, end)
 
-    def on_iteration(self, runner: Any, record: Any) -> None:
+    def on_iteration(self, runner: Runner, record: Any) -> None:
         self._live().on_iteration(runner, record)
 
-    def on_end(self, runner: Any, result: Any) -> None:
+    def on_end(self, runner: Runner, result: RunResult) -> None:
         self._live().on_end(runner, result)

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from cogarch.observers import Observer
 from cogarch.viz.frame import PINNED
 from cogarch.viz.replay import ReplayRecorder
+
+if TYPE_CHECKING:
+    from cogarch.runner import Runner, RunResult
 
 __all__ = ["RunPictures", "run_outputs"]
 
@@ -22,7 +25,7 @@ class RunPictures(Observer):
     def __init__(self, out: Path) -> None:
         self.out = Path(out)
 
-    def on_end(self, runner: Any, result: Any) -> None:
+    def on_end(self, runner: Runner, result: RunResult) -> None:
         from cogarch.viz.plots import plot_curve, plot_maps
 
         cycles = [r.cycles for r in result.iterations]

@@ -26,7 +26,7 @@ import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import meshcat
 import numpy as np
@@ -41,6 +41,9 @@ from cogarch.viz.frame import PINNED, Frame, MapFrame, Placement, placement_matr
 from cogarch.viz.offline import OfflineWindow
 from cogarch.viz.recording_upgrade import is_old_recording, upgrade_recording
 from cogarch.viz.scene import ROOT, Scene
+
+if TYPE_CHECKING:
+    from cogarch.runner import Runner, RunResult
 
 __all__ = ["ReplayParams", "ReplayRecorder", "replay_html", "serve_replay", "check_replay_folder"]
 
@@ -98,7 +101,7 @@ class ReplayRecorder(Observer):
             raise ConfigError("the replay is written into the run folder: give --out DIR")
         self.path = run.folder / "replay.html"
 
-    def on_start(self, runner: Any) -> None:
+    def on_start(self, runner: Runner) -> None:
         shapes_of = getattr(runner.body, "visual_shapes", None)
         shapes = shapes_of() if shapes_of is not None else None
         self.scene = Scene(runner.arena, shapes, self.params.field_cells)
@@ -118,19 +121,19 @@ class ReplayRecorder(Observer):
             self._keep_map(start.cycle, content)
         self._sample(runner)
 
-    def on_cycle(self, runner: Any) -> None:
+    def on_cycle(self, runner: Runner) -> None:
         self._left -= 1
         if not self._left:
             self._left = self.every
             self._sample(runner)
 
-    def on_end(self, runner: Any, result: Any) -> None:
+    def on_end(self, runner: Runner, result: RunResult) -> None:
         self._next_map = 0
         self._sample(runner)
         if self.path is not None:
             self.write(self.path, self.html())
 
-    def _sample(self, runner: Any) -> None:
+    def _sample(self, runner: Runner) -> None:
         """Keep a frame without map content; copy the running maps when due or when they change."""
         scene = self.scene
         assert scene is not None

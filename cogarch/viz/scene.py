@@ -22,7 +22,7 @@ import io
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import meshcat
 import meshcat.geometry as g
@@ -34,6 +34,9 @@ from cogarch.plugins import registry
 from cogarch.viz.frame import PINNED, Frame, MapFrame, Placement, frame_of, placement_of_matrix
 from cogarch.viz.frame import rounded as _r
 from cogarch.worlds.shape import bounded, size_of
+
+if TYPE_CHECKING:
+    from cogarch.runner import Runner
 
 __all__ = ["COLORS", "ROOT", "Scene"]
 
@@ -171,7 +174,7 @@ class Scene:
         self._inset_cache: dict[str, tuple[MapFrame, dict[str, Placement], dict[str, bool]]] = {}
 
     # -- frames -------------------------------------------------------------------
-    def frame(self, runner: Any, detail: Detail) -> Frame:
+    def frame(self, runner: Runner, detail: Detail) -> Frame:
         """What ``runner`` shows now, its maps' content as ``detail`` asks of the snapshot.
 
         A controller without ``snapshot`` (a benchmark's baseline) shows the world and body.
