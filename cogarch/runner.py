@@ -11,7 +11,7 @@ from typing import Any, Protocol
 from cogarch.bodies.base import Body, Pose
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, NonFiniteError, ValidationError
-from cogarch.levels.signal import Feedback, Percept
+from cogarch.levels.signal import HIDDEN, Feedback, Percept
 from cogarch.observers import Observer
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
@@ -126,7 +126,9 @@ class Runner:
         watchers = [o for o in self.observers if type(o).on_cycle is not Observer.on_cycle]
         for o in self.observers:
             o.on_start(self)
-        feedback = {task: Feedback(task) for task in self.tasks.names}
+        visible = bool(getattr(self.arena, "task_visible", True))
+        told = {task: task if visible else HIDDEN for task in self.tasks.names}
+        feedback = {task: Feedback(told[task]) for task in self.tasks.names}
         body, tasks, controller = self.body, self.tasks, self.controller
         if loop is None:
             percept = self._sensed(body, 0)
@@ -156,7 +158,7 @@ class Runner:
             if end is None:
                 fb = feedback[tasks.task]
             else:
-                fb = Feedback(tasks.task, end.value, end.task)
+                fb = Feedback(told[tasks.task], end.value, told[end.task])
                 for o in self.observers:
                     o.on_phase(self, end)
                 if end.target >= 0:  # the iteration's target: the last one reached in it
@@ -242,7 +244,7 @@ class Runner:
         sensor, motor = f.numbers("sensor"), f.numbers("motor")
         fb = f.sub("feedback")
         feedback = Feedback(fb.text("task"), fb.number("value"), fb.optional_text("ended"))
-        names = self.tasks.names
+        names = self.tasks.names if getattr(self.arena, "task_visible", True) else (HIDDEN,)
         if feedback.task not in names or feedback.ended not in (*names, None):
             raise CheckpointError(f"checkpoint {f.where}.feedback: unknown task {fb.data!r}")
         phase = None

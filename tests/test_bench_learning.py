@@ -108,3 +108,34 @@ def test_a_body_that_declares_no_drive_is_a_differential_drive_and_a_bad_one_is_
     with pytest.raises(PluginError, match=r"^body _Misdeclared: drive must be a name such as "
                        r"'differential' \(got 3\)$"):
         misfit(OracleController, _Misdeclared())
+
+
+def test_purity_credits_each_context_with_its_majority_phase():
+    from collections import Counter
+
+    from cogarch.bench.level_watch import purity
+
+    # context a: 6 explore + 2 retreat cycles (majority explore), b: 3 retreat + 1 explore
+    pairs = Counter({("a", "explore"): 6, ("a", "retreat"): 2, ("b", "retreat"): 3,
+                     ("b", "explore"): 1})
+    assert purity(pairs) == pytest.approx((6 + 3) / 12)
+    assert purity(Counter({(None, "explore"): 5, (None, "retreat"): 5})) == 0.5
+    assert purity(Counter()) is None
+
+
+def test_the_level_figures_say_which_levels_learn_and_how_contexts_track_phases():
+    from cogarch.bench.learning import learning_benchmark
+
+    report = learning_benchmark(None, body="kinematic", seeds=1, iterations=12, baselines=())
+    assert report["levels"] == [
+        {"name": "context", "kind": "hand-made-contexts", "learns": False},
+        {"name": "sensor", "kind": "hand-made-sensor", "learns": False},
+        {"name": "motor", "kind": "motor", "learns": True},
+    ]
+    assert report["task_visible"] is True and report["evaluation_supplied"] is True
+    assert report["sensor_nodes_median"] == 16  # 8 bearing sectors in each of 2 contexts
+    assert report["contexts_median"] == 2
+    assert report["context_purity_last10"] == 1.0  # the contexts are the visible tasks
+    learned = learning_benchmark(None, body="kinematic", seeds=1, iterations=2, baselines=(),
+                                 overrides=["levels.context.points=learned"])
+    assert learned["evaluation_supplied"] is False

@@ -341,3 +341,24 @@ def test_a_task_without_a_context_is_named():
     with pytest.raises(ValidationError, match=r"levels\.context: the world's task 'target1' has "
                                               r"no context \(world\.contexts\(\) gives target0\)"):
         build_runner(config, seed=0).run(1)
+
+
+def test_a_hidden_task_tells_the_agent_only_that_a_phase_ended():
+    # a target within reach of home: explore and retreat each end on the cycle they start
+    config = load_config(overrides=[*KINEMATIC, "world.task_visible=false",
+                                    "world.targets=[{at = [0.5, 0.0], value = 0.7}]"])
+    controller = Recording()
+    ends: list = []
+
+    class Phases(Observer):
+        def on_phase(self, runner, end):
+            ends.append(end)
+
+    runner = Runner(controller, KinematicBody(), config.world, RandomStream(0), [Phases()],
+                    max_cycles=100)
+    result = runner.run(3)
+    assert result.completed and [e.task for e in ends] == ["explore", "retreat"] * 3
+    told = [fb for _, fb in controller.calls]
+    assert {fb.task for fb in told} == {"hidden"}
+    # each phase end reaches the agent on the next cycle, with its value and no name
+    assert [(fb.ended, fb.value) for fb in told[1:]] == [("hidden", e.value) for e in ends[:-1]]

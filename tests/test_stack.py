@@ -269,3 +269,12 @@ def test_an_agent_file_of_the_older_form_runs_the_same_with_warnings(tmp_path: P
     old_run = build_runner(config, seed=3).run(5)
     new_run = build_runner(load_config(None, KINEMATIC), seed=3).run(5)
     assert [r.cycles for r in old_run.iterations] == [r.cycles for r in new_run.iterations]
+
+
+def test_hand_made_contexts_refuse_a_world_that_hides_its_tasks():
+    config = load_config(None, [*KINEMATIC, "world.task_visible=false"])
+    with pytest.raises(ConfigError, match=r"levels\.context: hand-made contexts are chosen by the "
+                                          r"task's name, which world\.task_visible = false hides"):
+        build_runner(config, seed=0)
+    with pytest.raises(ConfigError, match=r"world\.task_visible: must be true or false \(got 1\)"):
+        load_config(None, [*KINEMATIC, "world.task_visible=1"])

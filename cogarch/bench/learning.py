@@ -11,10 +11,12 @@ from typing import Any
 
 from cogarch import metrics
 from cogarch.bench.baselines import OracleController, RandomController, misfit
+from cogarch.bench.level_watch import LevelWatch, purity
 from cogarch.build import build_agent, build_body
 from cogarch.config import AgentConfig
 from cogarch.errors import ValidationError
 from cogarch.metrics import THESIS_TABLE3
+from cogarch.observers import Observer
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner, RunResult
 from cogarch.session import prepare_config
@@ -42,14 +44,33 @@ def _controller(kind: str, config: AgentConfig, rng: RandomStream, body: Any) ->
 
 
 def run_controller(
-    kind: str, config: AgentConfig, seed: int, iterations: int, max_cycles: int | None = None
+    kind: str, config: AgentConfig, seed: int, iterations: int, max_cycles: int | None = None,
+    observers: Sequence[Observer] = (),
 ) -> RunResult:
     """One seed of one controller on ``config``'s world and body (cap: the file's, or given)."""
     rng = RandomStream(seed)
     body = build_body(config.body, config.body_params, config.sensor_offset)
     controller = _controller(kind, config, rng, body)
     cap = config.run.max_cycles if max_cycles is None else max_cycles
-    return Runner(controller, body, config.world, rng, max_cycles=cap).run(iterations)
+    runner = Runner(controller, body, config.world, rng, observers, max_cycles=cap)
+    return runner.run(iterations)
+
+
+def level_figures(watches: Sequence[LevelWatch]) -> dict[str, Any]:
+    """The agent's levels over seeds: which learn, sensor prototypes, contexts, their purity."""
+    learns: dict[str, dict[str, Any]] = {}
+    for w in watches:
+        for row in w.levels:
+            seen = learns.setdefault(row["name"], {**row, "learns": False})
+            seen["learns"] = seen["learns"] or row["learns"]
+    purities = [p for w in watches if (p := purity(w.pairs)) is not None]
+    return {
+        "levels": list(learns.values()),
+        "evaluation_supplied": any(w.supplied for w in watches),
+        "sensor_nodes_median": metrics.median([w.sensor_nodes for w in watches]),
+        "contexts_median": metrics.median([w.contexts for w in watches]),
+        "context_purity_last10": round(statistics.median(purities), 4) if purities else None,
+    }
 
 
 def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
@@ -146,11 +167,17 @@ def learning_benchmark(
 
     capped = config.run.max_cycles if baseline_cycles is None else baseline_cycles
 
+    last = metrics.last10(iterations)
+    assert last is not None  # iterations >= 1
+    watches: list[LevelWatch] = []
+
     def run_all(kind: str) -> dict[str, Any]:
         results = []
         for seed in range(seeds):
             cap = None if kind == "agent" else capped
-            results.append(r := run_controller(kind, config, seed, iterations, cap))
+            seen = [LevelWatch((last.start, last.stop))] if kind == "agent" else []
+            watches.extend(seen)
+            results.append(r := run_controller(kind, config, seed, iterations, cap, seen))
             end = "" if r.completed else f", {r.stopped}"
             _say(
                 progress,
@@ -167,7 +194,9 @@ def learning_benchmark(
         "max_cycles": config.run.max_cycles,
         "baseline_max_cycles": capped,
         "windows": _windows(iterations),
+        "task_visible": bool(getattr(config.world, "task_visible", True)),
         **run_all("agent"),
+        **level_figures(watches),
         "baselines": {kind: run_all(kind) for kind in baselines if kind not in skipped},
         "skipped": skipped,
         "thesis_table3": THESIS_TABLE3,
@@ -220,6 +249,18 @@ def text_report(report: dict[str, Any]) -> str:
     for name, column in columns.items():
         lines += [f"{name} {key}: {why}" for key, why in column["notes"].items()]
     lines += [f"{name}: {note}" for name, note in report["skipped"].items()]
+    if report.get("levels"):
+        stack = ", ".join(
+            f"{lv['name']} ({lv['kind']}{', learns' if lv['learns'] else ''})"
+            for lv in report["levels"]
+        )
+        lines.append(f"levels: {stack}")
+        lines.append(
+            f"task {'visible' if report['task_visible'] else 'hidden'}, evaluation "
+            f"{'supplied' if report['evaluation_supplied'] else 'learned'}; sensor prototypes "
+            f"{_fmt(report['sensor_nodes_median'])}, contexts {_fmt(report['contexts_median'])}, "
+            f"context purity 41-50 {_fmt(report['context_purity_last10'])} (medians)"
+        )
     t = report["thesis_table3"]
     lines.append(
         f"thesis Table 3: first iteration mean {t['first_iteration_mean']}, "

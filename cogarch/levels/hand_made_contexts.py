@@ -128,6 +128,12 @@ class HandMadeContexts:
         self._gradient = getattr(self._evaluate, "gradient", None) or numeric_gradient(
             self._evaluate
         )
+        if not getattr(world, "task_visible", True):
+            raise ConfigError(
+                f"levels.{name}: hand-made contexts are chosen by the task's name, which "
+                "world.task_visible = false hides from the agent; use a level that learns its "
+                "contexts"
+            )
         supplied = self.params.readings.points == "supplied"
         self.dims: dict[str, int] = {}
         self.contexts: dict[str, _Context] = {}
@@ -186,7 +192,8 @@ class HandMadeContexts:
     def snapshot(self, detail: Detail = "all") -> LevelView:
         """The contexts' evaluation fields and the active context (this level has no map)."""
         fields = tuple(
-            FieldView(name, tuple(c.points), tuple(c.values), self.evaluation_kind, len(c.points))
+            FieldView(name, tuple(c.points), tuple(c.values), self.evaluation_kind, len(c.points),
+                      supplied=self.params.readings.points == "supplied")
             for name, c in self.contexts.items()
         )
         return LevelView(self.name, "hand-made-contexts", (), None, self._active, fields)

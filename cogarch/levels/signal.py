@@ -6,7 +6,10 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["Feedback", "Percept", "Signal"]
+__all__ = ["HIDDEN", "Feedback", "Percept", "Signal"]
+
+HIDDEN = "hidden"
+"""The task name the agent is told when the world hides its tasks (``task_visible = false``)."""
 
 
 @dataclass(frozen=True)
@@ -16,6 +19,7 @@ class Feedback:
     task: str
     value: float = 0.0
     ended: str | None = None  # the task that just ended and earned ``value``
+    # (both HIDDEN when the world hides its tasks: the agent learns only that a phase ended)
 
 
 @dataclass(frozen=True)

@@ -53,6 +53,8 @@ class FieldView:
     values: tuple[float, ...]
     evaluation: str
     version: int
+    supplied: bool = False
+    """Whether the points were given beforehand (by the world) rather than learned."""
 
 
 @dataclass(frozen=True)

@@ -40,6 +40,8 @@ class Arena:
     radius: float = 1.0
     size: float = 20.0
     bounded: bool = False
+    task_visible: bool = True
+    """False: the agent is never told the task's name, only the feedback when a phase ends."""
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], path: str = "world") -> Arena:
@@ -49,7 +51,7 @@ class Arena:
         bounded world home and every target must lie inside the walls.
         """
         data = dict(data)
-        known = {"home", "targets", "radius", "size", "bounded"}
+        known = {"home", "targets", "radius", "size", "bounded", "task_visible"}
         for key in data:
             if key not in known:
                 raise ConfigError(f"{path}.{key}: unknown key (known: {', '.join(sorted(known))})")
@@ -79,6 +81,9 @@ class Arena:
         bounded = data.get("bounded", False)
         if not isinstance(bounded, bool):
             raise ConfigError(f"{path}.bounded: must be true or false (got {shown(bounded)})")
+        visible = data.get("task_visible", True)
+        if not isinstance(visible, bool):
+            raise ConfigError(f"{path}.task_visible: must be true or false (got {shown(visible)})")
         if not any(t.value > 0 for t in targets):
             raise ConfigError(f"{path}.targets: at least one target needs a positive value")
         if bounded:
@@ -86,7 +91,7 @@ class Arena:
             points += [(f"{path}.targets[{i}].at", (t.x, t.y)) for i, t in enumerate(targets)]
             for where, point in points:
                 _inside(point, size, where)
-        return cls(home, tuple(targets), radius, size, bounded)
+        return cls(home, tuple(targets), radius, size, bounded, visible)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``[world]`` table this arena was read from."""
@@ -96,6 +101,7 @@ class Arena:
             "radius": self.radius,
             "size": self.size,
             "bounded": self.bounded,
+            "task_visible": self.task_visible,
         }
 
     def contexts(self) -> dict[str, tuple[list[tuple[float, float]], list[float]]]:
