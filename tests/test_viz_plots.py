@@ -95,3 +95,20 @@ def test_map_picture_draws_its_edges(tmp_path: Path):
     plot_maps([view(linked)], tmp_path / "linked.png")
     assert _bluish(Image.open(tmp_path / "bare.png")) == 0
     assert _bluish(Image.open(tmp_path / "linked.png")) > 100  # a line across a third of the axes
+
+
+def test_maps_of_places_share_the_first_plane_each_in_its_own_colour():
+    a = MapView("explore.sensor", "world", 2, 1, ((0, (0.0, 0.0)), (1, (4.0, 3.0))), ((0, 1, 0.8),))
+    b = MapView("retreat.sensor", "world", 2, None, ((0, (-2.0, 1.0)),), ())
+    motor = MapView("m", "motor", 2, 0, ((0, (0.5, 0.5)),), ())
+    fig = map_figure([motor], [a, b])
+    first, second = fig.axes[:2]
+    assert first.get_title() == "maps of places in the world"
+    labels = [t.get_text() for t in first.get_legend().get_texts()]
+    assert labels == ["explore.sensor (2)", "retreat.sensor (1)"]
+    # each map's nodes in its own colour
+    scatters = {c.get_label(): c for c in first.collections if c.get_label() in labels}
+    faces = {tuple(c.get_facecolors()[0][:3]) for c in scatters.values()}
+    assert len(scatters) == 2 and len(faces) == 2
+    assert second.get_title().startswith("m: 1 nodes")
+    assert len(map_figure([motor]).axes) == 1  # without maps of places, no such plane

@@ -99,7 +99,8 @@ class _PluginAgent:
 
     def __init__(self) -> None:
         self.motor = MapView("m.motor", "motor", 2, 0, ((0, (0.5, -0.5)),), ())
-        self.world = MapView("p.places", "world", 2, 7, ((4, (3.0, -4.0)), (7, (-5.0, 2.0))), ())
+        self.world = MapView("p.places", "world", 2, 7, ((4, (3.0, -4.0)), (7, (-5.0, 2.0))),
+                             ((4, 7, 0.5),))
         self.body = MapView("p.cells", "body", 2, None, ((0, (1.0, 0.0)),), ())
         self.abstract = MapView("p.plan", "abstract", 3, 9,
                                 ((2, (2.0, -4.0, 0.0)), (9, (-1.0, 1.0, 5.0))), ((2, 9, 1.0),))
@@ -133,6 +134,13 @@ def test_a_plugin_level_is_drawn_from_its_snapshot() -> None:
     assert places["world/pins/p.places/1"].position == (-5.0, 2.0, 0.0)
     assert places["world/pins/p.places/0"].scale == (0.6,) * 3
     assert places["world/pins/p.places/1"].scale == (1.0,) * 3
+    # its edge 4 -> 7 lies between the pins, 0.07 to its right, 0.03 + 0.12 x 0.5 thick:
+    # from (3, -4) to (-5, 2), length 10, turned by atan2(6, -8) - pi/2
+    edge = places["world/pins/p.places/edges/0"]
+    assert edge.scale == (0.09, 10.0, 0.09)
+    assert edge.position == (round(-1.0 + 6 / 10 * 0.07, 3), round(-1.0 + 8 / 10 * 0.07, 3), 0.08)
+    yaw = math.atan2(6.0, -8.0) - math.pi / 2
+    assert edge.quaternion == (0.0, 0.0, round(math.sin(yaw / 2), 4), round(math.cos(yaw / 2), 4))
     # body map: the pin stands on the ring (radius 1.2) turned by the heading: (1, 0) -> up
     assert places["world/pins/p.cells/0"].position == (1.0, 3.2, 0.0)
     # panels stack as levels first run, top first: the plugin's (centre (15, 6)), then motor's

@@ -18,8 +18,9 @@ __all__ = ["RunPictures", "run_outputs"]
 class RunPictures(Observer):
     """Draws the run's learning curve and its learned maps into ``out`` when it ends.
 
-    ``map.png`` shows every map of the agent's snapshot in space ``motor`` or
-    ``abstract`` (those drawn in the arena, ``world`` and ``body``, are left out).
+    ``map.png`` shows the maps of places (space ``world``, such as a learned sensor map)
+    together on one plane, each in its own colour, then every map in space ``motor`` or
+    ``abstract`` (bearing cells, space ``body``, are left out).
     """
 
     def __init__(self, out: Path) -> None:
@@ -34,10 +35,11 @@ class RunPictures(Observer):
         snapshot = getattr(runner.controller, "snapshot", None)  # baselines have none
         if snapshot is None:
             return
-        maps = [m for level in snapshot("all").levels for m in level.maps
-                if m.space not in PINNED and m.nodes is not None]
-        if maps:
-            plot_maps(maps, self.out / "map.png")
+        every = [m for level in snapshot("all").levels for m in level.maps if m.nodes]
+        maps = [m for m in every if m.space not in PINNED]
+        places = [m for m in every if m.space == "world"]
+        if maps or places:
+            plot_maps(maps, self.out / "map.png", places)
 
 
 def run_outputs(out: Path) -> list[Observer]:

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
@@ -69,15 +70,16 @@ def plot_learning_report(report: Mapping[str, Any], path: Path) -> None:
     plot_curve(runs, path, title)
 
 
-def plot_maps(maps: Sequence[MapView], path: Path) -> None:
-    """Each map (with its content) as the thesis drew the motor maps, to ``path``."""
-    save_png(map_figure(maps), path)
+def plot_maps(maps: Sequence[MapView], path: Path, places: Sequence[MapView] = ()) -> None:
+    """Each map (with its content) as the thesis drew the motor maps, to ``path``; maps of
+    places (space ``world``) first, together on one plane, each in its own colour."""
+    save_png(map_figure(maps, places), path)
 
 
 _AXES = {"motor": ("left wheel", "right wheel")}
 
 
-def map_figure(maps: Sequence[MapView]) -> Figure:
+def map_figure(maps: Sequence[MapView], places: Sequence[MapView] = ()) -> Figure:
     """Each map: nodes at their vectors, edges as thick as reliable, arrowheads to the target.
 
     Maps hold their content (``nodes``, ``edges``); a map in space ``motor`` is drawn
@@ -85,12 +87,15 @@ def map_figure(maps: Sequence[MapView]) -> Figure:
     LineCollection and their heads one quiver, so drawing costs the same few artists
     whatever the number of edges.
     """
-    n = max(1, len(maps))
+    first = 1 if places else 0
+    n = max(1, len(maps) + first)
     cols = min(n, 3)
     rows = math.ceil(n / cols)
     fig = Figure(figsize=(4.2 * cols, 4.2 * rows))
+    if places:
+        _places(fig.add_subplot(rows, cols, 1), places)
     for k, view in enumerate(maps):
-        ax = fig.add_subplot(rows, cols, k + 1)
+        ax = fig.add_subplot(rows, cols, k + 1 + first)
         at = {i: (v[0], v[1] if len(v) > 1 else 0.0) for i, v in view.nodes or ()}
         edges = [(at[u], at[v], rel) for u, v, rel in view.edges or ()]
         if edges:
@@ -114,17 +119,39 @@ def map_figure(maps: Sequence[MapView]) -> Figure:
     return fig
 
 
+def _places(ax: Any, maps: Sequence[MapView]) -> None:
+    """Maps of places on one plane: each map's nodes and edges in its own colour."""
+    colors = colormaps["tab10"].colors  # type: ignore[attr-defined]
+    for k, view in enumerate(maps):
+        color = colors[k % len(colors)]
+        at = {i: (v[0], v[1]) for i, v in view.nodes or ()}
+        edges = [(at[u], at[v], rel) for u, v, rel in view.edges or ()]
+        if edges:
+            _draw_edges(ax, edges, color=color)
+        if at:
+            xs, ys = zip(*at.values(), strict=True)
+            ax.scatter(xs, ys, s=28, color=color, edgecolors="black", zorder=3,
+                       label=f"{view.name} ({len(at)})")
+        if view.firing in at:
+            ax.scatter(*at[view.firing], s=70, color="gold", edgecolors="black", zorder=4)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title("maps of places in the world", fontsize=9)
+
+
 _HEAD = 0.07
 """Length of an edge's arrowhead in wheel units (shorter on short edges)."""
 
 
-def _draw_edges(ax: Any, edges: Sequence[tuple[tuple[float, float], tuple[float, float], float]]
-                ) -> None:
+def _draw_edges(ax: Any, edges: Sequence[tuple[tuple[float, float], tuple[float, float], float]],
+                color: Sequence[float] = (0.2, 0.3, 0.5)) -> None:
     """All edges of one map as one LineCollection, their heads near the target as one quiver."""
     start = np.array([a for a, _, _ in edges])
     end = np.array([b for _, b, _ in edges])
     rel = np.array([r for _, _, r in edges])
-    colors = np.column_stack([np.tile([0.2, 0.3, 0.5], (len(edges), 1)), 0.15 + 0.5 * rel])
+    colors = np.column_stack([np.tile(list(color)[:3], (len(edges), 1)), 0.15 + 0.5 * rel])
     segments = list(np.stack([start, end], axis=1))  # one (2, 2) array per edge
     ax.add_collection(LineCollection(segments, linewidths=0.2 + 2.2 * rel, colors=colors,
                                      zorder=2))

@@ -284,10 +284,16 @@ class Scene:
             slots = self.pins[content.name] = Slots()
             self.colors[content.name] = _MAP_COLORS[len(self.colors) % len(_MAP_COLORS)]
         built = Slots.assign(slots.nodes, [n for n, _, _ in content.nodes])
+        group = vis[ROOT][f"world/pins/{_safe(content.name)}"]
         for i in range(slots.built_nodes, built):
-            self._pin(vis[ROOT][f"world/pins/{_safe(content.name)}/{i}"],
-                      self.colors[content.name])
+            self._pin(group[str(i)], self.colors[content.name])
         slots.built_nodes = max(slots.built_nodes, built)
+        if content.space == "world":  # a map of places: its transitions drawn between them
+            edges = Slots.assign(slots.edges, [(u, v) for u, v, _ in content.edges])
+            for i in range(slots.built_edges, edges):
+                group[f"edges/{i}"].set_object(g.Cylinder(1.0, 1.0),
+                                               _lambert(self.colors[content.name], opacity=0.7))
+            slots.built_edges = max(slots.built_edges, edges)
 
     def _require_inset_map(self, vis: meshcat.Visualizer, content: MapFrame) -> None:
         """Give a map's nodes and edges slots in its level's panel, creating slots as needed."""
@@ -461,6 +467,15 @@ class Scene:
         used = set(slots.nodes.values())
         for slot in range(slots.built_nodes):
             visible[f"{prefix}/{slot}"] = slot in used
+        if content.space != "world":
+            return
+        at = {node: (vx, vy) for node, vx, vy in content.nodes}
+        for u, v, rel in content.edges:
+            path = f"{prefix}/edges/{slots.edges[(u, v)]}"
+            places[path] = _edge(at[u], at[v], 0.08, 0.03 + 0.12 * rel)
+        used = set(slots.edges.values())
+        for slot in range(slots.built_edges):
+            visible[f"{prefix}/edges/{slot}"] = slot in used
 
     def _follow(self, x: float, y: float) -> tuple[float, float]:
         """The view's centre after the robot moved to (x, y): moved only as far as keeps it near.
@@ -499,19 +514,8 @@ class Scene:
         for slot in range(slots.built_nodes):
             visible[f"{prefix}/nodes/{slot}"] = slot in used
         for u, v, rel in content.edges:
-            (x0, y0), (x1, y1) = at[u], at[v]
-            dx, dy = x1 - x0, y1 - y0
-            length = math.hypot(dx, dy)
             path = f"{prefix}/edges/{slots.edges[(u, v)]}"
-            if length < 1e-6:
-                places[path] = _place(x0, y0, 0.2, scale=(0.0, 0.0, 0.0))
-                continue
-            nx, ny = dy / length * 0.07, -dx / length * 0.07  # keep u->v right of v->u
-            radius = round(0.015 + 0.085 * rel, 3)
-            places[path] = _place(
-                (x0 + x1) / 2 + nx, (y0 + y1) / 2 + ny, 0.2, math.atan2(dy, dx) - math.pi / 2,
-                scale=(radius, length, radius),
-            )
+            places[path] = _edge(at[u], at[v], 0.2, 0.015 + 0.085 * rel)
         used = set(slots.edges.values())
         for slot in range(slots.built_edges):
             visible[f"{prefix}/edges/{slot}"] = slot in used
@@ -527,6 +531,20 @@ class Scene:
         vis[ROOT][f"world/trail/{key}"].set_object(
             g.Line(g.PointsGeometry(pos), g.LineBasicMaterial(color=COLORS["trail"]))
         )
+
+
+def _edge(a: tuple[float, float], b: tuple[float, float], z: float, radius: float) -> Placement:
+    """A unit cylinder placed from ``a`` to ``b`` at height ``z``, kept to the right of the
+    edge the other way (so ``u -> v`` and ``v -> u`` both show), ``radius`` thick."""
+    (x0, y0), (x1, y1) = a, b
+    dx, dy = x1 - x0, y1 - y0
+    length = math.hypot(dx, dy)
+    if length < 1e-6:
+        return _place(x0, y0, z, scale=(0.0, 0.0, 0.0))
+    nx, ny = dy / length * 0.07, -dx / length * 0.07
+    r = round(radius, 3)
+    return _place((x0 + x1) / 2 + nx, (y0 + y1) / 2 + ny, z, math.atan2(dy, dx) - math.pi / 2,
+                  scale=(r, length, r))
 
 
 def _rgb255(color: int) -> tuple[int, int, int]:
