@@ -4,11 +4,12 @@ PY := $(VENV)/bin/python
 
 .PHONY: run test lint bench clean chromium
 
-$(VENV)/.installed: pyproject.toml plugins/cogarch-gwr/pyproject.toml
+$(VENV)/.installed: pyproject.toml plugins/cogarch-gwr/pyproject.toml plugins/cogarch-gym/pyproject.toml
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[test]"
 	$(PY) -m pip install --quiet -e plugins/cogarch-gwr
+	$(PY) -m pip install --quiet -e plugins/cogarch-gym
 	touch $@
 
 run: $(VENV)/.installed

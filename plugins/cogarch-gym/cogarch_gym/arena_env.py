@@ -1,0 +1,172 @@
+"""A cogarch world and body as a gymnasium environment: what the agent senses, wheels to drive.
+
+The world's tasks, body and feedback are cogarch's own (built through ``cogarch.build`` and
+``cogarch.worlds.tasks``), so a policy trained here faces the run ``cogarch run`` makes.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from cogarch.bodies.base import Body, Pose
+from cogarch.build import build_body
+from cogarch.config import build_config, load_config, load_world
+from cogarch.errors import ValidationError, shown
+from cogarch.worlds.base import World
+from cogarch.worlds.tasks import PhaseEnd, Tasks, tasks_of
+
+__all__ = ["ArenaEnv", "EPISODES", "REWARDS"]
+
+REWARDS = ("sparse", "shaped")
+"""``sparse``: the feedback value when a phase ends, else 0; ``shaped``: plus the decrease in
+distance to the current goal."""
+
+EPISODES = ("stream", "iteration")
+"""``stream``: one episode truncated at ``max_steps``; ``iteration``: one per iteration."""
+
+
+class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
+    """The cogarch world ``world`` driven by the cogarch body ``body``, one cycle a step.
+
+    Observation (float32): the body's sensor vector (``sense()``, the sensed ``(x, y)``),
+    its heading as ``(cos, sin)``, then the task on as a one-hot in ``tasks.names`` order.
+    Action: the two wheel commands in [-1, 1] (clipped). The current goal of the shaped
+    reward is the nearest point of positive value in the context of the task on (the thesis:
+    the nearest good target while exploring, home while retreating).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+
+    def __init__(
+        self,
+        world: str | Path | None = None,
+        body: str = "kinematic",
+        body_params: dict[str, Any] | None = None,
+        reward: str = "sparse",
+        episodes: str = "stream",
+        max_steps: int = 500_000,
+    ) -> None:
+        if reward not in REWARDS:
+            raise ValidationError(
+                f"ArenaEnv.reward: must be one of {REWARDS} (got {shown(reward)})"
+            )
+        if episodes not in EPISODES:
+            raise ValidationError(
+                f"ArenaEnv.episodes: must be one of {EPISODES} (got {shown(episodes)})"
+            )
+        if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+            raise ValidationError(
+                f"ArenaEnv.max_steps: must be an integer >= 1 (got {shown(max_steps)})"
+            )
+        self.reward_mode, self.episodes, self.max_steps = reward, episodes, max_steps
+        self.world, self.body, offset = _build(world, body, body_params or {})
+        self.tasks: Tasks = tasks_of(self.world)
+        self.task_names = tuple(self.tasks.names)
+        contexts = self.world.contexts()
+        self._goals = {
+            task: [p for p, v in zip(*contexts[task], strict=True) if v > 0]
+            for task in self.task_names
+        }
+        self.body.reset(0, Pose(*self.world.home, 0.0))
+        sensed = len(self.body.sense())
+        # no step goes further than max_step (plus a sensor ahead of the axle): the reach
+        reach = max(abs(v) for v in self.world.home) + max_steps * self.body.max_step + offset
+        n = len(self.task_names)
+        high = np.array([reach] * sensed + [1.0, 1.0] + [1.0] * n, dtype=np.float32)
+        low = np.array([-reach] * sensed + [-1.0, -1.0] + [0.0] * n, dtype=np.float32)
+        self.observation_space = spaces.Box(low, high)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self._cycle = self._iterations = self._iteration_start = 0
+        self._start: tuple[float, float] = (float(self.world.home[0]), float(self.world.home[1]))
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """The body at home with a heading drawn from the env's seeded ``np_random``."""
+        super().reset(seed=seed)
+        heading = float(self.np_random.uniform(-math.pi, math.pi))
+        body_seed = int(self.np_random.integers(2**31))
+        hx, hy = (float(v) for v in self.world.home)
+        self.body.reset(body_seed, Pose(hx, hy, heading))
+        self.tasks.reset()
+        self._cycle = self._iterations = self._iteration_start = 0
+        self._start = (hx, hy)
+        return self._observation(), self._info(None)
+
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """One control cycle: apply the wheel commands, judge the task at the chassis."""
+        motor = np.clip(np.asarray(action, dtype=float).reshape(2), -1.0, 1.0).tolist()
+        task = self.tasks.task
+        before = self._distance(task)
+        self.body.apply(motor)
+        self._cycle += 1
+        end = self.tasks.check(self.body.pose)
+        reward = end.value if end is not None else 0.0
+        if self.reward_mode == "shaped":
+            reward += before - self._distance(task)
+        info = self._info(end)
+        terminated = False
+        if end is not None and end.ends_iteration:
+            self._iterations += 1
+            info["iterations"] = self._iterations
+            info["iteration_cycles"] = self._cycle - self._iteration_start
+            optimal = self.world.optimal_cycles(self._start, self.body.max_step)
+            info["optimal_cycles"] = float(optimal)
+            self._iteration_start = self._cycle
+            self._start = (float(self.body.pose.x), float(self.body.pose.y))
+            terminated = self.episodes == "iteration"
+        truncated = not terminated and self._cycle >= self.max_steps
+        return self._observation(), float(reward), terminated, truncated, info
+
+    def _distance(self, task: str) -> float:
+        """Distance from the chassis to the nearest positive point of ``task``'s context."""
+        goals = self._goals[task]
+        if not goals:
+            return 0.0
+        x, y = self.body.pose.x, self.body.pose.y
+        return min(math.hypot(x - gx, y - gy) for gx, gy in goals)
+
+    def _observation(self) -> np.ndarray:
+        heading = self.body.pose.heading
+        onehot = [1.0 if name == self.tasks.task else 0.0 for name in self.task_names]
+        return np.array(
+            [*self.body.sense(), math.cos(heading), math.sin(heading), *onehot], dtype=np.float32
+        )
+
+    def _info(self, end: PhaseEnd | None) -> dict[str, Any]:
+        return {
+            "cycle": self._cycle,
+            "iterations": self._iterations,
+            "phase_end": end.task if end is not None else None,
+            "target": end.target if end is not None else -1,
+        }
+
+
+def _build(
+    world: str | Path | None, body: str, body_params: dict[str, Any]
+) -> tuple[World, Body, float]:
+    """The world and body the way ``cogarch run --body BODY --world WORLD`` builds them.
+
+    Also gives the sensor's offset ahead of the axle. The default agent file supplies the
+    body's parameters (``[body.<kind>]``), ``body_params`` overrides them, and a bounded
+    world walls in a body that takes a ``bound``.
+    """
+    default = load_config(None)
+    raw = copy.deepcopy(default.raw)
+    if world is not None:
+        raw["world"] = load_world(world)
+    tables = raw.setdefault("body", {})
+    tables["kind"] = body
+    tables[body] = {**tables.get(body, {}), **body_params}
+    config = build_config(raw, f"ArenaEnv(world={shown(world)})")
+    built = build_body(config.body, config.body_params, config.sensor_offset)
+    return config.world, built, config.sensor_offset
