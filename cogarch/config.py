@@ -191,11 +191,12 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
 
 
 def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, Any]:
-    """The ``[body.<kind>]`` table; a bounded world walls the body in unless it says otherwise.
+    """The ``[body.<kind>]`` table, filled in by the world where the table leaves keys out.
 
-    Only a body whose parameters have a ``bound`` can be walled in: a bounded world gives
-    it ``bound`` = half the world's size (the square centred on the origin); other bodies'
-    tables are left as they are. Walls the body sets itself must hold home and targets.
+    A bounded world walls in a body whose parameters have a ``bound`` (half the world's
+    size: the square centred on the origin); a world with ``body_params()`` gives each of
+    its keys that the body's parameters have. Other keys and bodies are left as they are.
+    Walls the body sets itself must hold home and targets.
     """
     from dataclasses import fields, is_dataclass
 
@@ -203,10 +204,18 @@ def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, An
 
     params = dict(body.get(kind, {}))
     bound = params.get("bound")
+    given: dict[str, Any] = {}
     if bounded(world):
+        given["bound"] = size_of(world) / 2.0
+    wanted = getattr(world, "body_params", None)
+    if callable(wanted):
+        given.update(wanted())
+    if given:
         cls = registry().params_class("body", kind, where="body.kind")
-        if is_dataclass(cls) and "bound" in {f.name for f in fields(cls)}:
-            params.setdefault("bound", size_of(world) / 2.0)
+        names = {f.name for f in fields(cls)} if is_dataclass(cls) else set()
+        for key, value in given.items():
+            if key in names:
+                params.setdefault(key, value)
     if _positive(bound):
         points = [("world.home", world.home)]
         points += [(f"world.targets[{i}].at", (t.x, t.y)) for i, t in enumerate(world.targets)]

@@ -148,6 +148,11 @@ class HandMadeContexts:
             self._learn(self._context(fb.ended), vs, fb.value)
         name = fb.task
         context = self._context(name)
+        if len(vs) != self.dims[name]:
+            raise ValidationError(
+                f"levels.{self.name}: the body senses {len(vs)} values and the points of the "
+                f"world's context {name!r} have {self.dims[name]}: body and world do not fit"
+            )
         evaluation = self._evaluate(vs, context.points, context.values)
         same = name == self._active
         signal.context = name

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ValidationError
+from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.base import owners_of
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.signal import Signal
@@ -93,6 +93,17 @@ class HandMadeSensorParams:
         return {**self.readings.to_dict(), "activation": choice.to_dict()}
 
 
+def _planar(contexts: Mapping[str, tuple[Sequence[Sequence[float]], Any]], name: str) -> None:
+    """Refuse bearing prototypes in a world whose points are not planar ``(x, y)``."""
+    for ctx, (points, _) in contexts.items():
+        if points and len(points[0]) != 2:
+            raise ConfigError(
+                f"levels.{name}.prototypes: 'bearing' needs the world's points in the plane "
+                f"(x, y), and context {ctx!r} has points of {len(points[0])} values: choose "
+                "'context' or 'points'"
+            )
+
+
 def _default_activation() -> Choice:
     return choose("activation", None, "sensor.activation", "nearest")
 
@@ -134,6 +145,8 @@ class HandMadeSensor:
         self.readings = r
         self.activation = (self.params.activation or _default_activation()).build()
         evaluated = world.contexts()
+        if r.prototypes == "bearing":
+            _planar(evaluated, name)
         contexts = owners_of(above) or list(evaluated)
         self.cells: dict[str, _Cells] = {}
         for ctx in contexts:
