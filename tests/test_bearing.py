@@ -5,7 +5,7 @@ import math
 import pytest
 from stack_helpers import stack, through
 
-from cogarch.errors import ValidationError
+from cogarch.errors import ConfigError, ValidationError
 from cogarch.evaluation import evaluation_gradient, extrapolated_evaluation
 
 POINTS = [(6.0, 6.0), (-6.0, 6.0), (0.0, 8.0)]
@@ -59,6 +59,22 @@ def test_bearing_mode_needs_the_heading_in_the_percept():
     levels = stack(UP, prototypes="bearing")
     with pytest.raises(ValidationError, match="heading"):
         through(levels[:2], (0.0, 0.0), heading=None)
+
+
+def test_bearing_mode_refuses_a_world_whose_points_are_not_planar():
+    points = {"episode": ([(0.0, 0.0, -0.3, 0.0)], [0.0])}  # a gym world: (x, y) + observation
+    with pytest.raises(ConfigError, match=r"levels.sensor.prototypes: 'bearing' needs the world's "
+                       "points in the plane .* context 'episode' has points of 4 values"):
+        stack(points, prototypes="bearing")
+    _, sense, _ = stack(points, prototypes="context")
+    assert sense.owners() == ["episode.motor"]
+
+
+def test_a_sensor_vector_that_does_not_fit_the_points_is_named():
+    levels = stack(UP, prototypes="context")
+    with pytest.raises(ValidationError, match=r"levels.context: the body senses 3 values and the "
+                       "points of the world's context 'explore' have 2"):
+        through(levels, (0.0, 0.0, 1.0))
 
 
 def test_hysteresis_keeps_the_firing_prototype_on_a_border():
