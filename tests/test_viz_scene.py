@@ -81,3 +81,20 @@ def test_object_ids_are_the_same_for_the_same_scene_and_not_uuid1() -> None:
                                                            flags=re.M))))
     assert ids[0] == ids[1] and len(ids[0]) > 10
     assert all(i[14] == "5" for i in ids[0])  # the version nibble: name-based, not time + MAC
+
+
+class PlainWorld:
+    """A world with only the required members: no size, no bounded (both optional)."""
+
+    home = (0.0, 0.0)
+    targets = (Target(3.0, -4.0, 1.0),)
+    radius = 1.0
+
+
+def test_a_world_without_size_or_bounded_is_drawn_on_the_open_plane() -> None:
+    scene = Scene(PlainWorld())  # type: ignore[arg-type]
+    assert scene.size == 16.0  # the target's reach, 4, plus four radii, on each side
+    assert scene.half == 8.0 and not scene.bounded
+    window = OfflineWindow()
+    scene.build(meshcat.Visualizer(window=window))
+    assert COLORS["rim"] not in colours_of(window.html())

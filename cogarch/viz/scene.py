@@ -29,6 +29,7 @@ from meshcat.servers.tree import SceneTree, walk
 from PIL import Image, ImageDraw, ImageFont
 
 from cogarch.worlds.arena import Arena
+from cogarch.worlds.shape import bounded, size_of
 
 __all__ = [
     "COLORS",
@@ -192,12 +193,14 @@ class Scene:
         self.shapes = dict(shapes or {})
         self.field_cells = field_cells
         self.fields: dict[tuple[str, int], np.ndarray] = {}
-        half = arena.size / 2
+        self.size = size = size_of(arena)  # optional world members, read with their defaults
+        self.bounded = bounded(arena)
+        half = size / 2
         self.half = half
-        self.panel_side = 0.4 * arena.size
+        self.panel_side = 0.4 * size
         self.panel_centre = (half + 1.0 + self.panel_side / 2, half - self.panel_side / 2)
         self.panel_reach = self.panel_side / 2 - 0.6
-        self.centre = ((1.0 + self.panel_side) / 2, -0.05 * arena.size)
+        self.centre = ((1.0 + self.panel_side) / 2, -0.05 * size)
         self.context_colors = {
             name: _CONTEXT_COLORS[i % len(_CONTEXT_COLORS)] for i, name in enumerate(self.contexts)
         }
@@ -251,7 +254,7 @@ class Scene:
         vis["/Axes"].set_property("visible", False)
         vis["/Background"].set_property("top_color", [0.97, 0.97, 0.98])
         vis["/Background"].set_property("bottom_color", [0.80, 0.82, 0.85])
-        span = self.arena.size
+        span = self.size
         vis["/Cameras/default/rotated/<object>"].set_property(
             "position", [0.0, 0.95 * span, 0.5 * span]
         )
@@ -260,12 +263,12 @@ class Scene:
         root.set_transform(_tf(-self.centre[0], -self.centre[1]))
         a, half = self.arena, self.half
         world = root["world"]
-        if a.bounded:  # a plate with a dark rim: the walls
-            world["ground"].set_object(g.Box([a.size + 0.6, a.size + 0.6, 0.1]),
+        if self.bounded:  # a plate with a dark rim: the walls
+            world["ground"].set_object(g.Box([span + 0.6, span + 0.6, 0.1]),
                                        _lambert(COLORS["rim"]))
             world["ground"].set_transform(_tf(z=-0.06))
         else:  # a light floor under the whole view, without edges: the plane goes on
-            root["floor"].set_object(g.Box([4 * a.size, 4 * a.size, 0.1]),
+            root["floor"].set_object(g.Box([4 * span, 4 * span, 0.1]),
                                      g.MeshBasicMaterial(color=COLORS["floor"]))
             root["floor"].set_transform(_tf(self.centre[0], self.centre[1], -0.07))
         for i, t in enumerate(a.targets):
@@ -414,7 +417,7 @@ class Scene:
         places: dict[str, Placement] = {}
         visible: dict[str, bool] = {}
         x, y, h = snap.pose
-        if not self.arena.bounded:
+        if not self.bounded:
             cx, cy = self._follow(x, y)
             places["world"] = _place(-cx, -cy, 0.0)
         places["world/robot"] = _place(x, y, 0.0, h)
@@ -459,7 +462,7 @@ class Scene:
         The centre stays where it is while the robot is within ``_FOLLOW`` arena sizes
         of it on each axis, so the view is still while the robot is near home.
         """
-        reach = _FOLLOW * self.arena.size
+        reach = _FOLLOW * self.size
         cx, cy = self.view
         cx = min(max(cx, x - reach), x + reach)
         cy = min(max(cy, y - reach), y + reach)

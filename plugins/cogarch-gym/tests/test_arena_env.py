@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import warnings
 
 import cogarch_gym
@@ -45,6 +47,12 @@ def test_registered_ids_pass_gymnasiums_checker(env_id):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the checker warns of anything doubtful
         check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_gymnasium_makes_the_ids_by_module_without_an_import():
+    code = "import gymnasium; print(gymnasium.make('cogarch_gym:cogarch/ThesisArena-v0').spec.id)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "cogarch/ThesisArena-v0"
 
 
 @pytest.mark.parametrize("body", ["kinematic", "dart"])

@@ -106,10 +106,11 @@ def run(*args: str):
     return CliRunner().invoke(cli, ["run", *args, "--quiet"])
 
 
-def test_the_example_runs_the_agent_on_mountaincar():
-    result = run(str(EXAMPLE), "--iterations", "2")
+def test_the_example_runs_the_agent_on_mountaincar(tmp_path):
+    result = run(str(EXAMPLE), "--iterations", "2", "--out", str(tmp_path / "run"))
     assert result.exit_code == 0, result.output
     assert "2/2 iterations" in result.output
+    assert (tmp_path / "run" / "replay.html").stat().st_size > 0  # drawn without a size
 
 
 def test_pendulum_episodes_are_iterations_of_200_cycles():
