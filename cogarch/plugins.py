@@ -39,7 +39,7 @@ from dataclasses import dataclass
 from importlib import resources
 from typing import Any
 
-from cogarch.errors import CogarchError, ConfigError, PluginError
+from cogarch.errors import CogarchError, ConfigError, PluginError, shown
 from cogarch.params import Params, describe_params
 
 __all__ = [
@@ -494,7 +494,11 @@ class Registry:
         )
 
     def _select(self, kind: Kind, ident: str, obj: Any) -> tuple[str, ...] | str | None:
-        """The arguments selecting a loaded component, None if its kind has none, or why not."""
+        """The arguments selecting a loaded component, None if its kind has none, or why not.
+
+        A component that runs only beside others names what else it needs in a
+        ``select_with`` class attribute (``cogarch run`` arguments), appended to its own.
+        """
         if not kind.select:
             return None
         agent = _default_agent() if self._agent is None else self._agent
@@ -508,7 +512,10 @@ class Registry:
                 what = "has no role" if role is None else f"has role {role!r}, which names no level"
                 return f"cannot be selected: {what} ({known})"
             template = template.format(role=role)
-        return select_args(template, ident, agent, kind.default)
+        also = getattr(obj, "select_with", ())
+        if not isinstance(also, tuple) or not all(isinstance(a, str) for a in also):
+            return f"cannot be selected: select_with must be a tuple of strings (got {shown(also)})"
+        return select_args(template, ident, agent, kind.default) + also
 
     def _broken(self, spec: ComponentSpec, error: str) -> ComponentSpec:
         return dataclasses.replace(spec, status="broken", error=error, loaded=False)

@@ -120,14 +120,14 @@ def test_known_names_leave_the_broken_ones_out(reg: Registry) -> None:
     with pytest.raises(PluginError) as info:
         reg.spec("body", "ghost")
     # its twin refused
-    assert str(info.value) == "unknown body 'ghost' (known: dart, kinematic, slider)"
+    assert str(info.value) == "unknown body 'ghost' (known: dart, gym, kinematic, slider)"
 
 
 @pytest.mark.parametrize(
     ("call", "message"),
     [
         (lambda r: r.spec("body", "ghost", where="body.kind"),
-         re.escape("body.kind: unknown body 'ghost' (known: dart, kinematic, slider)")),
+         re.escape("body.kind: unknown body 'ghost' (known: dart, gym, kinematic, slider)")),
         (lambda r: r.build("specialisation", "boom", where="levels.motor.specialisation"),
          re.escape("levels.motor.specialisation: specialisation 'boom' from fixture-bad 2.0 "
                    "(fixture_misc:BoomRule): factory raised RuntimeError: boom in factory")),

@@ -136,5 +136,5 @@ def test_body_help_lists_the_registered_bodies(env: dict[str, str], command: lis
     res = _run(env, *command, "--help")
     assert res.returncode == 0, res.stderr
     help_text = " ".join(res.stdout.split())  # unwrapped
-    assert "--body NAME Body to use: dart, kinematic, slider (default: the agent file's)." \
+    assert "--body NAME Body to use: dart, gym, kinematic, slider (default: the agent file's)." \
         in help_text

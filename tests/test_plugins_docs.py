@@ -107,7 +107,6 @@ def point(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, str], Pat
     return _install("pointplugin", root), root
 
 
-@pytest.mark.xfail(reason="scene.py size", strict=True)
 def test_the_point_body_and_ring_world_run_with_every_output(
     point: tuple[dict[str, str], Path]
 ) -> None:
@@ -129,7 +128,7 @@ def test_the_point_body_is_listed_and_the_oracle_skipped_as_the_docs_say(
 ) -> None:
     env, root = point
     helped = _run(env, root, COGARCH, "run", "--help")
-    assert "Body to use: dart, kinematic, point " in " ".join(helped.stdout.split())
+    assert "Body to use: dart, gym, kinematic, point " in " ".join(helped.stdout.split())
     res = _run(env, root, COGARCH, "bench", "learning", "--agent", "ring.toml", "--seeds", "1",
                "--iterations", "1", "--max-cycles", "2000", "--baselines", "oracle,random")
     assert res.returncode == 0, res.stderr

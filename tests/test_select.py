@@ -46,12 +46,13 @@ def _at(doc: dict, path: str):
 
 
 def _selected(row: dict) -> str:
-    """The id the row's select puts where its kind is chosen, worked out from the arguments."""
-    select = row["select"]
+    """The id the row's select puts where its kind is chosen, worked out from the arguments
+    (its first two: a component's ``select_with`` follows them)."""
+    select = row["select"][:2]
     if row["kind"] in OPTIONS:
-        assert select[0] == OPTIONS[row["kind"]] and len(select) == 2, select
+        assert select[0] == OPTIONS[row["kind"]], select
         return select[1]
-    assert select[0] == "--set" and len(select) == 2, select
+    assert select[0] == "--set", select
     raw = tomllib.loads(default_text())
     apply_override(raw, select[1])
     if row["kind"] == "level":
@@ -117,6 +118,29 @@ def test_a_level_is_selected_by_its_role_or_is_broken_saying_why(reg: plugins.Re
         f"level (the default agent's levels: {levels})"
     assert reg.validate("observer") and reg.spec("observer", "counter").select == (
         "--observer", "counter")
+
+
+def test_a_component_that_needs_others_ends_its_select_with_them(
+    reg: plugins.Registry, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import fixture_shapes
+
+    also = ("--set", 'world={kind = "track"}')
+    monkeypatch.setattr(fixture_shapes.Slider, "select_with", also, raising=False)
+    assert reg.load("body", "slider") is not None
+    assert reg.spec("body", "slider").select == ("--body", "slider", *also)
+
+
+def test_a_select_with_that_is_no_tuple_of_strings_is_broken(
+    reg: plugins.Registry, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import fixture_shapes
+
+    monkeypatch.setattr(fixture_shapes.Slider, "select_with", ["--body"], raising=False)
+    [spec] = [s for s in reg.validate("body") if s.id == "slider"]
+    assert spec.status == "broken"
+    assert spec.error == "cannot be selected: select_with must be a tuple of strings " \
+        "(got ['--body'])"
 
 
 def test_a_level_role_is_checked_against_the_agent_it_is_selected_on(tmp_path: Path) -> None:

@@ -15,7 +15,7 @@ import importlib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Self
+from typing import Any, ClassVar, Self
 
 import gymnasium
 import numpy as np
@@ -133,6 +133,8 @@ class GymBody:
 
     Params = GymBodyParams
     drive = DRIVE
+    select_with = ("--set", 'world={kind = "gym"}', "--set", 'levels.sensor.prototypes="context"')
+    """On the default agent it needs a gym world and a sensor level that senses no bearings."""
     max_step = 1.0
     """The body never moves in the plane; a positive step only satisfies the protocol."""
 
@@ -213,6 +215,11 @@ class GymWorld:
     Box (finite bounds; 0 elsewhere), so that a context level learns its evaluated points
     (``points = "learned"``). There is no known shortest episode: ``optimal_cycles`` is 0.
     """
+
+    select_with: ClassVar[tuple[str, ...]] = (
+        "--body", "gym", "--set", 'levels.sensor.prototypes="context"'
+    )
+    """On the default agent it needs the gym body and a sensor level that senses no bearings."""
 
     params: GymWorldParams
     observations: int = field(default=0, compare=False)
