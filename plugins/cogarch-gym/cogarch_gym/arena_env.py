@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -48,7 +49,7 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self,
         world: str | Path | None = None,
         body: str = "kinematic",
-        body_params: dict[str, Any] | None = None,
+        body_params: Mapping[str, Any] | None = None,
         reward: str = "sparse",
         episodes: str = "stream",
         max_steps: int = 500_000,
@@ -64,6 +65,11 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
             raise ValidationError(
                 f"ArenaEnv.max_steps: must be an integer >= 1 (got {shown(max_steps)})"
+            )
+        if body_params is not None and not isinstance(body_params, Mapping):
+            raise ValidationError(
+                f"ArenaEnv.body_params: must be a table of body parameters (got "
+                f"{shown(body_params)})"
             )
         self.reward_mode, self.episodes, self.max_steps = reward, episodes, max_steps
         self.world, self.body, offset = _build(world, body, body_params or {})
@@ -104,14 +110,19 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One control cycle: apply the wheel commands, judge the task at the chassis."""
-        motor = np.clip(np.asarray(action, dtype=float).reshape(2), -1.0, 1.0).tolist()
-        task = self.tasks.task
-        before = self._distance(task)
+        wheels = np.asarray(action, dtype=float)
+        if wheels.size != 2:
+            raise ValidationError(
+                f"ArenaEnv.step: the action must be the 2 wheel commands (got {shown(action)})"
+            )
+        motor = np.clip(wheels.reshape(2), -1.0, 1.0).tolist()
+        shaped, task = self.reward_mode == "shaped", self.tasks.task
+        before = self._distance(task) if shaped else 0.0
         self.body.apply(motor)
         self._cycle += 1
         end = self.tasks.check(self.body.pose)
         reward = end.value if end is not None else 0.0
-        if self.reward_mode == "shaped":
+        if shaped:  # the approach to the goal of the task on at the start of the step
             reward += before - self._distance(task)
         info = self._info(end)
         terminated = False
@@ -152,7 +163,7 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
 
 
 def _build(
-    world: str | Path | None, body: str, body_params: dict[str, Any]
+    world: str | Path | None, body: str, body_params: Mapping[str, Any]
 ) -> tuple[World, Body, float]:
     """The world and body the way ``cogarch run --body BODY --world WORLD`` builds them.
 

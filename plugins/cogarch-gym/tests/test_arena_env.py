@@ -156,8 +156,18 @@ def test_world_file_and_body_params(tmp_path):
         ({"body": "kinematc"}, PluginError, "unknown body 'kinematc'"),
         ({"body_params": {"max_step": -1.0}}, ValidationError, "max_step: must be > 0.0"),
         ({"world": "/nonexistent/world.toml"}, ConfigError, "/nonexistent/world.toml"),
+        ({"body_params": 0.2}, ValidationError, "ArenaEnv.body_params: must be a table"),
+        ({"body": 3}, ConfigError, "body.kind: must be a string"),
     ],
 )
 def test_bad_arguments_are_named(kwargs, error, message):
     with pytest.raises(error, match=message.replace("(", r"\(")):
         ArenaEnv(**kwargs)
+
+
+def test_an_action_that_is_not_two_wheel_commands_is_named():
+    env = ArenaEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValidationError, match=r"ArenaEnv.step: the action must be the 2 wheel "
+                       r"commands \(got \[1.0, 0.0, 0.0\]\)"):
+        env.step([1.0, 0.0, 0.0])
