@@ -86,10 +86,9 @@ def make_env(env_id: str, where: str) -> gymnasium.Env[Any, Any]:
 
 @dataclass(frozen=True)
 class Outcome:
-    """What the env's last step gave: its reward, whether the episode ended, and its return."""
+    """What the env's last step told: whether the episode ended, how, and its return so far."""
 
     env: str
-    reward: float
     terminated: bool
     truncated: bool
     episode_return: float
@@ -175,9 +174,7 @@ class GymBody:
         self._obs = np.asarray(obs, dtype=float).ravel()
         self._return += float(reward)
         self._done = bool(terminated or truncated)
-        outcome = Outcome(
-            self.params.env, float(reward), bool(terminated), bool(truncated), self._return
-        )
+        outcome = Outcome(self.params.env, bool(terminated), bool(truncated), self._return)
         x, y, heading = self._pose
         self._pose = GymPose(x, y, heading, outcome)
 
