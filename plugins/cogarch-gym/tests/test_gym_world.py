@@ -114,7 +114,8 @@ def test_the_example_runs_the_agent_on_mountaincar(tmp_path):
 
 
 def test_pendulum_episodes_are_iterations_of_200_cycles():
-    result = run(str(EXAMPLE), "--iterations", "2", "--set", 'world.env="Pendulum-v1"')
+    world = 'world={kind = "gym", env = "Pendulum-v1"}'
+    result = run(str(EXAMPLE), "--iterations", "2", "--body", "gym", "--set", world)
     assert result.exit_code == 0, result.output
     assert "2/2 iterations in 400 cycles" in result.output  # Pendulum truncates at 200
 
@@ -144,6 +145,18 @@ def test_bad_input_is_one_line_naming_the_key(args, message):
     assert result.exit_code == 1
     assert result.output.startswith(f"Error: {message}"), result.output
     assert len(result.output.strip().splitlines()) == 1
+
+
+def test_the_default_agent_is_refused_saying_what_to_change():
+    world = 'world={kind = "gym", env = "MountainCarContinuous-v0"}'
+    result = run("--body", "gym", "--set", world, "--iterations", "1")
+    assert (result.exit_code, result.output) == (1, (
+        "Error: levels.sensor.prototypes: 'bearing' needs the world's points in the plane "
+        "(x, y), and context 'episode' has points of 4 values: choose 'context' or 'points'\n"
+    ))
+    result = run("--body", "gym", "--set", world, "--set", 'levels.sensor.prototypes="context"',
+                 "--iterations", "1", "--set", "run.max_cycles=1000")
+    assert result.exit_code == 0, result.output  # an episode is 999 cycles at most
 
 
 def test_an_unbounded_action_box_is_refused():
