@@ -67,7 +67,8 @@ def make_env(env_id: str, where: str) -> gymnasium.Env[Any, Any]:
     try:
         env = gymnasium.make(name)
     except Exception as exc:  # a third-party env's constructor may raise anything
-        raise ConfigError(f"{where}: gymnasium could not make {env_id!r}: {exc}") from None
+        cause = " ".join(str(exc).split())  # one line, whatever the env's message
+        raise ConfigError(f"{where}: gymnasium could not make {env_id!r}: {cause}") from None
     obs, act = env.observation_space, env.action_space
     if not isinstance(obs, spaces.Box) or not isinstance(act, spaces.Box):
         env.close()

@@ -166,6 +166,22 @@ def test_an_unbounded_action_box_is_refused():
         GymBody(GymBodyParams(env="CogarchGymFree-v0"))
 
 
+def test_an_env_that_fails_to_be_made_is_named_in_one_line():
+    if "CogarchGymBroken-v0" not in gymnasium.registry:
+        gymnasium.register("CogarchGymBroken-v0", entry_point=BrokenEnv)
+    with pytest.raises(ConfigError) as info:
+        GymWorld.from_mapping({"env": "CogarchGymBroken-v0"})
+    assert str(info.value) == ("world.env: gymnasium could not make 'CogarchGymBroken-v0': "
+                               "no simulator here; install one")
+
+
+class BrokenEnv(EchoEnv):
+    """An env whose constructor fails with a message of two lines."""
+
+    def __init__(self):
+        raise RuntimeError("no simulator here;\n  install one")
+
+
 class FreeEnv(EchoEnv):
     """An env whose actions have no bounds."""
 
