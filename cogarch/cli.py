@@ -50,16 +50,32 @@ def _one_line(show: Callable[..., None]) -> Callable[..., None]:
 
 
 class _PluginGroup(_Group):
-    """The top group: cogarch's commands plus those registered under ``cogarch.command``.
+    """A group of cogarch's commands plus those registered for it under ``cogarch.command``.
 
-    A plugin command is imported only when it is listed or run; one that fails to
-    load is replaced by a stand-in that reports the cause and exits with status 1.
+    The top group takes the entry-point names without a dot; a subgroup takes those
+    named ``GROUP.NAME`` (``bench.peers`` is ``cogarch bench peers``). A dotted name
+    whose GROUP is no such subgroup stays at the top, broken. A plugin command is
+    imported only when it is listed or run; one that fails to load is replaced by a
+    stand-in that reports the cause and exits with status 1.
     """
 
-    def list_commands(self, ctx: click.Context) -> list[str]:
+    def _plugin_names(self, ctx: click.Context) -> dict[str, str]:
+        """{command name in this group: entry-point name} of the plugin commands it takes."""
         from cogarch.plugins import registry
 
-        return sorted({*super().list_commands(ctx), *registry().names("command")})
+        names = registry().names("command")
+        if self is not cli:
+            prefix = f"{self.name}."
+            return {n.removeprefix(prefix): n for n in names if n.startswith(prefix)}
+        groups = self._groups()
+        return {n: n for n in names if "." not in n or n.split(".", 1)[0] not in groups}
+
+    def _groups(self) -> list[str]:
+        """This group's own subgroups that take plugin commands."""
+        return sorted(n for n, c in self.commands.items() if isinstance(c, _PluginGroup))
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted({*super().list_commands(ctx), *self._plugin_names(ctx)})
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
         own = super().get_command(ctx, cmd_name)
@@ -67,15 +83,22 @@ class _PluginGroup(_Group):
             return own
         from cogarch.plugins import registry
 
-        reg = registry()
-        if cmd_name not in reg.names("command"):
+        entry = self._plugin_names(ctx).get(cmd_name)
+        if entry is None:
             return None
+        reg = registry()
         try:
-            command = reg.load("command", cmd_name)
-            if not isinstance(command, click.Command):
-                spec = reg.spec("command", cmd_name)
+            if "." in cmd_name:
                 raise PluginError(
-                    f"command {cmd_name!r} from {spec.origin} is a {type(command).__name__}, "
+                    f"command {cmd_name!r} from {reg.spec('command', entry).origin}: no cogarch "
+                    f"group {cmd_name.split('.', 1)[0]!r} to join "
+                    f"(groups: {', '.join(self._groups())})"
+                )
+            command = reg.load("command", entry)
+            if not isinstance(command, click.Command):
+                spec = reg.spec("command", entry)
+                raise PluginError(
+                    f"command {entry!r} from {spec.origin} is a {type(command).__name__}, "
                     "not a click command"
                 )
         except PluginError as exc:
@@ -299,7 +322,7 @@ def sweep(sweep_file: Path, out: Path, scheduler: str | None, workers: int | Non
     sweep_command(sweep_file, out, scheduler, workers, as_json)
 
 
-@cli.group(cls=_Group)
+@cli.group(cls=_PluginGroup)
 def bench() -> None:
     """Benchmarks: learning against reference controllers, and simulation speed.
 

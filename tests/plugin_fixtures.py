@@ -219,6 +219,7 @@ DISTS = {
 
         [cogarch.command]
         hello = fixture_good:hello
+        bench.hello = fixture_good:hello
     """,
     "fixture_shapes-1.0": """
         [cogarch.body]
@@ -237,6 +238,9 @@ DISTS = {
         [cogarch.command]
         badcmd = fixture_misc:not_a_command
         run = fixture_good:hello
+        bench.badsub = fixture_misc:not_a_command
+        bench.learning = fixture_good:hello
+        nogroup.hello = fixture_good:hello
 
         [cogarch.rule]
         typo = fixture_misc:Twin

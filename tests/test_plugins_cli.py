@@ -57,6 +57,45 @@ def test_plugin_command_runs(env: dict[str, str]) -> None:
     assert listing.returncode == 0 and "hello" in listing.stdout and "badcmd" in listing.stdout
 
 
+def test_a_dotted_plugin_command_joins_its_group(env: dict[str, str]) -> None:
+    res = _run(env, "bench", "hello", "--name", "bench")
+    assert (res.returncode, res.stdout.strip()) == (0, "hello bench")
+    listing = _run(env, "bench", "--help")
+    assert listing.returncode == 0, listing.stderr
+    names = [line.split()[0] for line in listing.stdout.split("Commands:")[1].splitlines()
+             if line.strip()]
+    assert names == ["badsub", "hello", "learning", "memory", "speed"]
+    top = _run(env, "--help").stdout
+    assert "bench.hello" not in top and "bench.badsub" not in top and "nogroup.hello" in top
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["bench", "badsub"], "command 'bench.badsub' from fixture-bad 2.0 "),
+        (["bench", "badsub"], "lacks name, main of the command protocol"),
+        (["nogroup.hello"], "command 'nogroup.hello' from fixture-bad 2.0 (fixture_good:hello): "
+                            "no cogarch group 'nogroup' to join (groups: bench)"),
+    ],
+)
+def test_a_broken_dotted_command_says_why(env: dict[str, str], args: list[str],
+                                          message: str) -> None:
+    res = _run(env, *args)
+    assert res.returncode == 1, (res.stdout, res.stderr)
+    assert message in res.stderr and "Traceback" not in res.stderr, res.stderr
+
+
+def test_a_plugin_cannot_take_a_subcommand_name_cogarch_uses(env: dict[str, str]) -> None:
+    res = _run(env, "plugins", "--json")
+    key = ("command", "bench.learning")
+    rows = [r for r in json.loads(res.stdout) if (r["kind"], r["id"]) == key]
+    by_dist = {r["distribution"]: r for r in rows}
+    assert by_dist["cogarch"]["status"] == "ok"
+    assert by_dist["fixture-bad"]["status"] == "broken"
+    assert "duplicate name: cogarch already provides command 'bench.learning'" in \
+        by_dist["fixture-bad"]["error"]
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
