@@ -22,6 +22,7 @@ __all__ = [
     "median",
     "learning_ratio",
     "path_efficiency",
+    "total_efficiency",
 ]
 
 WINDOW_END = 50
@@ -109,3 +110,8 @@ def path_efficiency(curve: Sequence[_Iteration], window: Window | None) -> float
         return None
     part = curve[window.start - 1 : window.stop]
     return sum(it.optimal_cycles for it in part) / sum(it.cycles for it in part)
+
+
+def total_efficiency(curve: Sequence[_Iteration], cycles: int) -> float | None:
+    """sum(optimal) of the completed iterations / every cycle spent; None for no cycle."""
+    return sum(it.optimal_cycles for it in curve) / cycles if cycles else None

@@ -87,7 +87,7 @@ def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
         spikes += late_w.of(cycles)
         green += [it.target_value > 0 for it in tail]
         effs.append(metrics.path_efficiency(r.iterations, last_w) or 0.0)
-        totals.append(sum(optimal) / r.cycles if r.cycles else 0.0)
+        totals.append(metrics.total_efficiency(r.iterations, r.cycles) or 0.0)
     f10, l10 = metrics.median(first), metrics.median(final)
     ratio, why = metrics.learning_ratio(f10, l10, iterations)
     wall = sum(r.wall_s for r in results)
