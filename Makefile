@@ -9,7 +9,9 @@ $(VENV)/.installed: pyproject.toml plugins/cogarch-gwr/pyproject.toml plugins/co
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[test]"
 	$(PY) -m pip install --quiet -e plugins/cogarch-gwr
-	$(PY) -m pip install --quiet -e plugins/cogarch-gym
+	# torch's CPU build first (pinned as the peers extra pins it), so that no CUDA build is pulled
+	$(PY) -m pip install --quiet torch==2.13.0
+	$(PY) -m pip install --quiet -e "plugins/cogarch-gym[peers]"
 	touch $@
 
 run: $(VENV)/.installed

@@ -150,6 +150,7 @@ def peers_benchmark(
     progress: bool = False,
 ) -> dict[str, Any]:
     """Every controller on seeds ``0..seeds-1`` for ``steps`` cycles each; one report dict."""
+    algos = list(dict.fromkeys(algos))  # a learner named twice runs once
     for algo in algos:
         if algo not in ALGOS:
             raise ValidationError(f"--algos: unknown learner {algo!r} (known: {', '.join(ALGOS)})")

@@ -1,0 +1,165 @@
+"""``cogarch bench peers``: its metric, medians, recorder, errors, and a small PPO smoke run."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import gymnasium
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from cogarch_gym.peers import Iteration, _Recorder, figures, median_of
+
+from cogarch.cli import cli
+
+COGARCH = str(Path(sys.executable).with_name("cogarch"))
+
+
+def _curve(cycles: list[int], optimal: list[float]) -> list[Iteration]:
+    out, end = [], 0
+    for c, o in zip(cycles, optimal, strict=True):
+        end += c
+        out.append(Iteration(c, o, end))
+    return out
+
+
+def test_figures_of_a_short_curve() -> None:
+    fig = figures(_curve([100, 50, 50], [40.0, 30.0, 30.0]), 400)
+    assert fig["iterations"] == 3 and fig["cycles"] == 400
+    assert fig["cycles_to_50"] is None
+    assert fig["path_efficiency_last10"] == 0.5  # (40 + 30 + 30) / 200: all three
+    assert fig["path_efficiency_final10"] == 0.5
+    assert fig["total_efficiency"] == 0.25  # 100 optimal / 400 cycles spent
+    assert fig["iteration_ends"] == [100, 150, 200]
+
+
+def test_figures_of_a_long_curve_use_iterations_41_to_50_and_the_last_ten() -> None:
+    cycles = [10] * 40 + [20] * 10 + [40] * 10
+    fig = figures(_curve(cycles, [10.0] * 60), 1000)
+    assert fig["cycles_to_50"] == 400 + 200
+    assert fig["path_efficiency_last10"] == 0.5  # 100 / 200 over 41-50
+    assert fig["path_efficiency_final10"] == 0.25  # 100 / 400 over 51-60
+    assert fig["total_efficiency"] == 0.6  # 600 / 1000
+
+
+def test_no_iteration_has_no_efficiency() -> None:
+    fig = figures([], 500)
+    assert (fig["iterations"], fig["path_efficiency_last10"], fig["total_efficiency"]) == (0, None,
+                                                                                          0.0)
+
+
+@pytest.mark.parametrize(
+    ("key", "values", "median"),
+    [
+        ("path_efficiency_last10", [None, None, 0.85], None),
+        ("path_efficiency_last10", [None, 0.5, 0.85], 0.5),
+        ("cycles_to_50", [100, None, 300], 300),
+        ("cycles_to_50", [None, None, 100], None),
+        ("iterations", [0, 4, 2], 2),
+    ],
+)
+def test_none_ranks_worst_in_a_median(key: str, values: list[Any], median: Any) -> None:
+    assert median_of(key, values) == median
+
+
+class _Ticker(gymnasium.Env):  # type: ignore[type-arg]
+    """Completes an iteration of 3 cycles (optimal 2) every third step; episodes of 5 steps."""
+
+    observation_space = gymnasium.spaces.Box(-1.0, 1.0, (1,))
+    action_space = gymnasium.spaces.Box(-1.0, 1.0, (1,))
+
+    def reset(self, *, seed: int | None = None, options: Any = None) -> tuple[Any, dict]:
+        self.t = 0
+        return np.zeros(1, dtype=np.float32), {}
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
+        self.t += 1
+        info = {"iteration_cycles": 3, "optimal_cycles": 2.0} if self.t % 3 == 0 else {}
+        return np.zeros(1, dtype=np.float32), 0.0, False, self.t == 5, info
+
+
+def test_the_recorder_counts_steps_across_episodes_and_stops_at_its_limit() -> None:
+    env = _Recorder(_Ticker(), limit=12)
+    for _ in range(3):  # episodes of 5 steps: iterations end at steps 3, 8, 13 (beyond 12)
+        env.reset()
+        for _ in range(5):
+            env.step(np.zeros(1))
+    assert [it.end for it in env.curve] == [3, 8]
+    assert env.steps == 15
+
+
+def test_an_unknown_learner_is_one_line() -> None:
+    res = CliRunner().invoke(cli, ["bench", "peers", "--algos", "ppo,dqn"])
+    assert res.exit_code == 1
+    assert res.output == "Error: --algos: unknown learner 'dqn' (known: ppo, sac)\n"
+
+
+def test_without_the_extra_the_command_says_how_to_install_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # import fails as if absent
+    res = CliRunner().invoke(cli, ["bench", "peers", "--steps", "100"])
+    assert res.exit_code == 1
+    assert "pip install cogarch-gym[peers]" in res.output and "stable_baselines3" in res.output
+    assert "Traceback" not in res.output
+
+
+def test_controllers_alone_need_no_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)
+    res = CliRunner().invoke(cli, ["bench", "peers", "--algos", "", "--steps", "3000",
+                                   "--seeds", "2", "--json"])
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.output[res.output.index("{"):])["rows"]
+    assert set(rows) == {"cogarch", "oracle", "random"}
+    # the oracle steers straight at the goals: iterations and near-optimal paths from the start
+    assert all(s["iterations"] >= 10 for s in rows["oracle"]["seeds"])
+    assert rows["oracle"]["median"]["path_efficiency_last10"] > 0.7
+
+
+SMOKE_STEPS = 4096
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], Path]:
+    pytest.importorskip("stable_baselines3", reason="needs the extra: pip install "
+                        "cogarch-gym[peers]")
+    pytest.importorskip("torch", reason="needs the extra: pip install cogarch-gym[peers]")
+    plot = tmp_path_factory.mktemp("peers") / "peers.png"
+    res = subprocess.run(
+        [COGARCH, "bench", "peers", "--algos", "ppo", "--steps", str(SMOKE_STEPS), "--seeds", "2",
+         "--reward", "shaped", "--json", "--plot", str(plot)],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert res.returncode == 0, res.stderr
+    return json.loads(res.stdout), plot
+
+
+def test_smoke_run_has_every_row_and_a_plot(smoke: tuple[dict[str, Any], Path]) -> None:
+    report, plot = smoke
+    assert set(report["rows"]) == {"ppo", "cogarch", "oracle", "random"}
+    assert report["skipped"] == {"learned": "skipped: learned.toml does not exist yet"}
+    assert (report["steps"], report["seeds"], report["reward"]) == (SMOKE_STEPS, 2, "shaped")
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_smoke_run_numbers_are_consistent(smoke: tuple[dict[str, Any], Path]) -> None:
+    report, _ = smoke
+    for name, row in report["rows"].items():
+        assert [s["seed"] for s in row["seeds"]] == [0, 1], name
+        for s in row["seeds"]:
+            assert s["cycles"] == SMOKE_STEPS, name
+            ends = s["iteration_ends"]
+            assert s["iterations"] == len(ends) >= 0
+            assert ends == sorted(set(ends)) and all(0 < e <= SMOKE_STEPS for e in ends), name
+            assert s["cycles_to_50"] == (ends[49] if len(ends) >= 50 else None)
+            for key in ("path_efficiency_last10", "path_efficiency_final10"):
+                assert (s[key] is None) == (not ends), (name, key)
+                assert s[key] is None or 0.0 < s[key] <= 1.0, (name, key, s[key])
+            assert 0.0 <= s["total_efficiency"] <= 1.0
+        assert row["median"]["iterations"] == median_of(
+            "iterations", [s["iterations"] for s in row["seeds"]]
+        )
