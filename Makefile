@@ -4,12 +4,13 @@ PY := $(VENV)/bin/python
 
 .PHONY: run test lint bench clean chromium
 
+# torch's CPU build goes in first (pinned as cogarch-gym's peers extra pins it), so that pip
+# pulls no CUDA build for Stable-Baselines3.
 $(VENV)/.installed: pyproject.toml plugins/cogarch-gwr/pyproject.toml plugins/cogarch-gym/pyproject.toml
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[test]"
 	$(PY) -m pip install --quiet -e plugins/cogarch-gwr
-	# torch's CPU build first (pinned as the peers extra pins it), so that no CUDA build is pulled
 	$(PY) -m pip install --quiet torch==2.13.0
 	$(PY) -m pip install --quiet -e "plugins/cogarch-gym[peers]"
 	touch $@
