@@ -15,7 +15,7 @@ import importlib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Self
+from typing import Any, ClassVar, Self
 
 import gymnasium
 import numpy as np
@@ -67,7 +67,8 @@ def make_env(env_id: str, where: str) -> gymnasium.Env[Any, Any]:
     try:
         env = gymnasium.make(name)
     except Exception as exc:  # a third-party env's constructor may raise anything
-        raise ConfigError(f"{where}: gymnasium could not make {env_id!r}: {exc}") from None
+        cause = " ".join(str(exc).split())  # one line, whatever the env's message
+        raise ConfigError(f"{where}: gymnasium could not make {env_id!r}: {cause}") from None
     obs, act = env.observation_space, env.action_space
     if not isinstance(obs, spaces.Box) or not isinstance(act, spaces.Box):
         env.close()
@@ -86,10 +87,9 @@ def make_env(env_id: str, where: str) -> gymnasium.Env[Any, Any]:
 
 @dataclass(frozen=True)
 class Outcome:
-    """What the env's last step gave: its reward, whether the episode ended, and its return."""
+    """What the env's last step told: whether the episode ended, how, and its return so far."""
 
     env: str
-    reward: float
     terminated: bool
     truncated: bool
     episode_return: float
@@ -133,6 +133,8 @@ class GymBody:
 
     Params = GymBodyParams
     drive = DRIVE
+    select_with = ("--set", 'world={kind = "gym"}', "--set", 'levels.sensor.prototypes="context"')
+    """On the default agent it needs a gym world and a sensor level that senses no bearings."""
     max_step = 1.0
     """The body never moves in the plane; a positive step only satisfies the protocol."""
 
@@ -173,9 +175,7 @@ class GymBody:
         self._obs = np.asarray(obs, dtype=float).ravel()
         self._return += float(reward)
         self._done = bool(terminated or truncated)
-        outcome = Outcome(
-            self.params.env, float(reward), bool(terminated), bool(truncated), self._return
-        )
+        outcome = Outcome(self.params.env, bool(terminated), bool(truncated), self._return)
         x, y, heading = self._pose
         self._pose = GymPose(x, y, heading, outcome)
 
@@ -213,6 +213,11 @@ class GymWorld:
     Box (finite bounds; 0 elsewhere), so that a context level learns its evaluated points
     (``points = "learned"``). There is no known shortest episode: ``optimal_cycles`` is 0.
     """
+
+    select_with: ClassVar[tuple[str, ...]] = (
+        "--body", "gym", "--set", 'levels.sensor.prototypes="context"'
+    )
+    """On the default agent it needs the gym body and a sensor level that senses no bearings."""
 
     params: GymWorldParams
     observations: int = field(default=0, compare=False)

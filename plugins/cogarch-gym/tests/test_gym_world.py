@@ -106,14 +106,16 @@ def run(*args: str):
     return CliRunner().invoke(cli, ["run", *args, "--quiet"])
 
 
-def test_the_example_runs_the_agent_on_mountaincar():
-    result = run(str(EXAMPLE), "--iterations", "2")
+def test_the_example_runs_the_agent_on_mountaincar(tmp_path):
+    result = run(str(EXAMPLE), "--iterations", "2", "--out", str(tmp_path / "run"))
     assert result.exit_code == 0, result.output
     assert "2/2 iterations" in result.output
+    assert (tmp_path / "run" / "replay.html").stat().st_size > 0  # drawn without a size
 
 
 def test_pendulum_episodes_are_iterations_of_200_cycles():
-    result = run(str(EXAMPLE), "--iterations", "2", "--set", 'world.env="Pendulum-v1"')
+    world = 'world={kind = "gym", env = "Pendulum-v1"}'
+    result = run(str(EXAMPLE), "--iterations", "2", "--body", "gym", "--set", world)
     assert result.exit_code == 0, result.output
     assert "2/2 iterations in 400 cycles" in result.output  # Pendulum truncates at 200
 
@@ -145,11 +147,39 @@ def test_bad_input_is_one_line_naming_the_key(args, message):
     assert len(result.output.strip().splitlines()) == 1
 
 
+def test_the_default_agent_is_refused_saying_what_to_change():
+    world = 'world={kind = "gym", env = "MountainCarContinuous-v0"}'
+    result = run("--body", "gym", "--set", world, "--iterations", "1")
+    assert (result.exit_code, result.output) == (1, (
+        "Error: levels.sensor.prototypes: 'bearing' needs the world's points in the plane "
+        "(x, y), and context 'episode' has points of 4 values: choose 'context' or 'points'\n"
+    ))
+    result = run("--body", "gym", "--set", world, "--set", 'levels.sensor.prototypes="context"',
+                 "--iterations", "1", "--set", "run.max_cycles=1000")
+    assert result.exit_code == 0, result.output  # an episode is 999 cycles at most
+
+
 def test_an_unbounded_action_box_is_refused():
     with pytest.raises(ConfigError, match=r"body.gym.env: 'CogarchGymFree-v0' has an unbounded"):
         if "CogarchGymFree-v0" not in gymnasium.registry:
             gymnasium.register("CogarchGymFree-v0", entry_point=FreeEnv)
         GymBody(GymBodyParams(env="CogarchGymFree-v0"))
+
+
+def test_an_env_that_fails_to_be_made_is_named_in_one_line():
+    if "CogarchGymBroken-v0" not in gymnasium.registry:
+        gymnasium.register("CogarchGymBroken-v0", entry_point=BrokenEnv)
+    with pytest.raises(ConfigError) as info:
+        GymWorld.from_mapping({"env": "CogarchGymBroken-v0"})
+    assert str(info.value) == ("world.env: gymnasium could not make 'CogarchGymBroken-v0': "
+                               "no simulator here; install one")
+
+
+class BrokenEnv(EchoEnv):
+    """An env whose constructor fails with a message of two lines."""
+
+    def __init__(self):
+        raise RuntimeError("no simulator here;\n  install one")
 
 
 class FreeEnv(EchoEnv):
