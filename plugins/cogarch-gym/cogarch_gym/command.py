@@ -7,9 +7,9 @@ from pathlib import Path
 
 import click
 
-DEFAULT_STEPS = 30_000
-"""Cycles per controller and seed by default: ppo,sac x 3 seeds within 30 minutes on 2 cores
-(SAC's ~85 steps/s dominates; docs/peers.md has the measured wall time)."""
+DEFAULT_STEPS = 20_000
+"""Cycles per controller and seed by default: ppo,sac x 3 seeds in about 20 minutes of one
+core (SAC's ~55 steps/s dominates; docs/peers.md has the measurements)."""
 
 
 @click.command("peers")
