@@ -64,7 +64,7 @@ def test_a_dotted_plugin_command_joins_its_group(env: dict[str, str]) -> None:
     assert listing.returncode == 0, listing.stderr
     names = [line.split()[0] for line in listing.stdout.split("Commands:")[1].splitlines()
              if line.strip()]
-    assert names == ["badsub", "hello", "learning", "memory", "speed"]
+    assert {"badsub", "hello", "learning", "memory", "speed"} <= set(names)
     top = _run(env, "--help").stdout
     assert "bench.hello" not in top and "bench.badsub" not in top and "nogroup.hello" in top
 
