@@ -74,6 +74,13 @@ def test_path_efficiency_needs_the_whole_window():
     assert metrics.median([]) is None and metrics.median([3, 1, 2]) == 2.0
 
 
+def test_total_efficiency_counts_every_cycle_spent():
+    curve = [It(100, 40.0), It(50, 20.0)]
+    assert metrics.total_efficiency(curve, 300) == 0.2  # 60 optimal over 300 spent, not 150
+    assert metrics.total_efficiency([], 300) == 0.0
+    assert metrics.total_efficiency([], 0) is None
+
+
 def test_run_summary_and_benchmark_agree_on_sixty_iterations():
     cycles = [100 * i for i in range(1, 61)]
     summary = summarise(load_config(None), _result(cycles, 60), None, 0)
