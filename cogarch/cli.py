@@ -382,6 +382,25 @@ def bench_speed(cycles: int, repeats: int, as_json: bool) -> None:
     click.echo(json.dumps(report, indent=2) if as_json else text_report(report))
 
 
+@bench.command("levels")
+@click.option("--cycles", type=click.IntRange(1, 1_000_000), default=5000, show_default=True,
+              help="Cycles per measurement.")
+@click.option("--scope", type=click.Choice(["all", "successors"]), default="all",
+              show_default=True, help="The learned sensor level's activation scope.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def bench_levels(cycles: int, scope: str, as_json: bool) -> None:
+    """Step cost of the learned sensor level at 10, 100 and 1,000 prototypes.
+
+    \b
+    Example:
+      cogarch bench levels --scope successors --json
+    """
+    from cogarch.bench.level_cost import level_cost, text_report
+
+    report = level_cost(cycles=cycles, scope=scope)
+    click.echo(json.dumps(report, indent=2) if as_json else text_report(report))
+
+
 @bench.command("memory")
 @click.option("--cycles", type=click.IntRange(MEMORY_MIN_CYCLES, MEMORY_MAX_CYCLES),
               default=1_000_000, show_default=True,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
@@ -14,16 +15,24 @@ from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
 
-__all__ = ["MotorMaps"]
+__all__ = ["COPY_FROM", "DROP", "MotorMaps"]
+
+COPY_FROM = "motor.copy_from"
+"""``signal.extra`` key: ``{new owner: owner}``, a new map starts as a copy of another's."""
+
+DROP = "motor.drop"
+"""``signal.extra`` key: owners whose maps the level above will never name again."""
 
 
 class MotorMaps:
     """Motor maps by name; each cycle the one the level above names (``owner``) runs.
 
     The maps the level above announces (``owners()``) are built up front, others the
-    first time they are named. A map that takes over from another starts afresh
-    (``resume``); the one handing over is credited with the cycle's change plus what the
-    handover is worth, when the level above says (``signal.handover``).
+    first time they are named, or as a copy of another map when the level above says
+    (``signal.extra[COPY_FROM]``); maps named in ``signal.extra[DROP]`` go. A map that
+    takes over from another starts afresh (``resume``); the one handing over is credited
+    with the cycle's change plus what the handover is worth, when the level above says
+    (``signal.handover``).
     """
 
     role: ClassVar[str] = "motor"
@@ -53,6 +62,9 @@ class MotorMaps:
 
     def step(self, signal: Signal, rng: RandomStream) -> Signal:
         """Run the named motor map for one cycle; its probe is the command for the body."""
+        extra = signal.extra
+        if extra:
+            self._copy(extra.get(COPY_FROM, {}))
         motor = self._map(signal.owner or self.name)
         delta = signal.delta or 0.0
         actuated = signal.percept.channel("actuated")
@@ -65,7 +77,18 @@ class MotorMaps:
             self._running = motor
         motor.actuated = actuated
         signal.motor = motor.step(delta, signal.evaluation or 0.0, rng)
+        if extra:
+            for owner in extra.get(DROP, ()):
+                if self.maps.get(owner) is not motor:  # the running map is never dropped
+                    self.maps.pop(owner, None)
         return signal
+
+    def _copy(self, copies: dict[str, str]) -> None:
+        """Build each new map of ``copies`` as a copy of the map it names, if that exists."""
+        for new, source in copies.items():
+            if new not in self.maps and source in self.maps:
+                level = self.maps[new] = copy.deepcopy(self.maps[source])
+                level.map.name = new
 
     @property
     def running(self) -> MotorLevel | None:
