@@ -114,6 +114,16 @@ def test_hysteresis_keeps_the_firing_prototype_until_another_is_nearer_by_the_ma
     assert cycle(lv, (1.2, 0.0)).owner == "explore.s0"  # nearer by 0.6
 
 
+def test_a_prototype_held_beyond_reach_hands_over_to_the_nearest_within_reach():
+    lv = level(reach=2.0, heading_weight=0.0, factual="context", threshold=10.0,
+               hysteresis=0.6)
+    cycle(lv, (0.0, 0.0))
+    assert cycle(lv, (2.5, 0.0)).owner == "explore.s1"  # forced
+    # 1.972 from 0, 2.267 from 1: 0 is nearer by 0.295 only, but 1 is beyond reach
+    assert cycle(lv, (1.0, 1.7)).owner == "explore.s0"
+    assert nodes(lv) == [0, 1]
+
+
 class _RemoveAll:
     """A generalisation that asks to remove every node of the map."""
 

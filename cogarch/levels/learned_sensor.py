@@ -75,8 +75,9 @@ class LearnedSensorReadings(Params):
         "neighbour's",
     )
     hysteresis: float = param(
-        0.0, lo=0.0, hi=LENGTH_LIMIT,
-        doc="another prototype fires only when nearer than the firing one by this",
+        0.6, lo=0.0, hi=LENGTH_LIMIT,
+        doc="another prototype fires only when nearer than the firing one by this (without "
+        "it two prototypes at one place, each turning the robot into the other, dither)",
     )
     handover: str = param(
         "progress",
@@ -361,12 +362,17 @@ class LearnedSensor:
             if math.dist(pmap.vector_list(node), x) > r.reach:
                 node = self._grow(cells, x, evaluation, signal, -1)
         else:
-            node = self._candidate(cells, active, x)
+            best = self._candidate(cells, active, x)
+            node = self._held(pmap, active, best, x)
             if node == active:
                 gap = r.factual == "context" and abs(
                     evaluation - pmap.graph.nodes[active]["value"]) > r.threshold
                 forced = math.dist(pmap.vector_list(active), x) > r.reach
-                if gap or forced:
+                if forced and not gap and best != active and (
+                        math.dist(pmap.vector_list(best), x) <= r.reach):
+                    node = best  # held by hysteresis beyond reach: the nearest takes over
+                    self._transition(cells, active, node, signal)
+                elif gap or forced:
                     self.surprises += int(gap)
                     node = self._grow(cells, x, evaluation, signal, active)
             else:
@@ -383,7 +389,7 @@ class LearnedSensor:
 
     def _candidate(self, cells: _Cells, active: int, x: list[float]) -> int:
         """The activation's choice (``scope = "all"``) or the nearest of the active prototype
-        and its successors, kept unless another is nearer by ``hysteresis``."""
+        and its successors."""
         pmap = cells.map
         if self.readings.scope == "all":
             best = self._nearest(cells, x)
@@ -393,6 +399,10 @@ class LearnedSensor:
                 d = math.dist(pmap.vector_list(node), x)
                 if d < best_d:
                     best, best_d = node, d
+        return best
+
+    def _held(self, pmap: PrototypeMap, active: int, best: int, x: list[float]) -> int:
+        """``best``, unless it is nearer than the active prototype by ``hysteresis`` or less."""
         if best == active or not self.readings.hysteresis:
             return best
         gap = math.dist(pmap.vector_list(active), x) - math.dist(pmap.vector_list(best), x)
