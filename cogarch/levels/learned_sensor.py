@@ -139,7 +139,7 @@ _BRUTE = 32
 class _Grid:
     """A uniform grid over the position part of the prototypes: exact 1-NN in near-flat time.
 
-    Its cells are half the level's ``reach`` wide: about the spacing of the prototypes.
+    Its cells are the level's ``reach`` wide: about the spacing of the prototypes.
     Prototypes never move in this level, so the grid changes only when one is added or
     removed. A prototype in the ring of cells ``r`` around the input's cell is at least
     ``(r - 1) * cell`` away, so the search stops once the best distance is within reach.
@@ -293,7 +293,7 @@ class LearnedSensor:
             assert self.params.generalisation is not None
             rule = self.params.generalisation.build()
             pmap = PrototypeMap(self.dim, name=f"{ctx}.sensor")
-            cells = self.cells[ctx] = _Cells(pmap, rule, self.readings.reach / 2.0)
+            cells = self.cells[ctx] = _Cells(pmap, rule, self.readings.reach)
         return cells
 
     def owners(self) -> list[str]:
