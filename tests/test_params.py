@@ -21,6 +21,7 @@ from cogarch.evaluation import GradientParams
 from cogarch.exploration import ExplorationParams
 from cogarch.levels.hand_made_contexts import ContextReadings
 from cogarch.levels.hand_made_sensor import SensorReadings
+from cogarch.levels.learned_sensor import LearnedSensorReadings
 from cogarch.levels.motor import MotorParams
 from cogarch.maps import EdgeParams
 from cogarch.params import Params, describe_params
@@ -188,6 +189,11 @@ def test_every_parameter_declares_bounds_or_choices(cls: type[Params]):
 
 
 # (class, field, --set overrides, the whole one-line message), by hand from each bound's meaning
+def _learned(key: str) -> str:
+    """An override selecting the learned sensor level with one key set."""
+    return f'levels.sensor={{kind="learned-sensor", {key}}}'
+
+
 _BOUNDS = [
     (RunParams, "iterations", ["run.iterations=1000001"],
      "run.iterations: must be <= 1000000 (got 1000001)"),
@@ -288,6 +294,24 @@ _BOUNDS = [
      "levels.sensor.progress_rate: must be > 0.0 (got 0.0)"),
     (SensorReadings, "progress_rate", ["levels.sensor.progress_rate=2"],
      "levels.sensor.progress_rate: must be <= 1.0 (got 2.0)"),
+    (LearnedSensorReadings, "heading_weight", [_learned("heading_weight=-1")],
+     "levels.sensor.heading_weight: must be >= 0.0 (got -1.0)"),
+    (LearnedSensorReadings, "heading_weight", [_learned("heading_weight=101")],
+     "levels.sensor.heading_weight: must be <= 100.0 (got 101.0)"),
+    (LearnedSensorReadings, "reach", [_learned("reach=0")],
+     "levels.sensor.reach: must be > 0.0 (got 0.0)"),
+    (LearnedSensorReadings, "reach", [_learned("reach=2e6")],
+     "levels.sensor.reach: must be <= 1000000.0 (got 2000000.0)"),
+    (LearnedSensorReadings, "threshold", [_learned("threshold=-0.5")],
+     "levels.sensor.threshold: must be >= 0.0 (got -0.5)"),
+    (LearnedSensorReadings, "threshold", [_learned("threshold=2e6")],
+     "levels.sensor.threshold: must be <= 1000000.0 (got 2000000.0)"),
+    (LearnedSensorReadings, "hysteresis", [_learned("hysteresis=-1")],
+     "levels.sensor.hysteresis: must be >= 0.0 (got -1.0)"),
+    (LearnedSensorReadings, "horizon", [_learned("horizon=1e5")],
+     "levels.sensor.horizon: must be <= 10000.0 (got 100000.0)"),
+    (LearnedSensorReadings, "progress_rate", [_learned("progress_rate=0")],
+     "levels.sensor.progress_rate: must be > 0.0 (got 0.0)"),
     (GWRParams, "rate", ['levels.motor.specialisation={rule="gwr", rate=0}'],
      "levels.motor.specialisation.rate: must be > 0.0 (got 0.0)"),
     (GWRParams, "winner_rate", ['levels.motor.specialisation={rule="gwr", winner_rate=1.5}'],
