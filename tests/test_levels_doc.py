@@ -43,10 +43,30 @@ def quadrants(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
     sys.modules.pop("cogarch_quadrants", None)
 
 
-def test_the_example_level_conforms(quadrants):
+def test_the_example_level_conforms(quadrants, monkeypatch):
+    import cogarch.testing
+
+    checked: list = []
+
+    def recording(level, params=None, **kw):
+        check_level(level, params, **kw)  # raises AssertionError on any fault
+        checked.append((level, params))
+
+    monkeypatch.setattr(cogarch.testing, "check_level", recording)
     namespace: dict = {}
     exec(_block("Check it with the conformance kit", "python"), namespace)  # the doc's own test
     namespace["test_conforms"]()
+    # the doc's test checked the example level twice, the second time with spacing 2.0
+    assert [(lv, p) for lv, p in checked] == [
+        (quadrants.Quadrants, None), (quadrants.Quadrants, quadrants.QuadrantParams(spacing=2.0))
+    ]
+
+    class Forgetful(quadrants.Quadrants):
+        def restore(self, f):
+            return None
+
+    with pytest.raises(AssertionError, match="does not give back the same state"):
+        check_level(Forgetful)  # and the kit would have caught a level that forgets its state
 
 
 def test_the_example_level_runs_in_place_of_the_sensor_level(quadrants):
