@@ -14,9 +14,9 @@ from typing import Any, ClassVar
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.components import Choice, choose
+from cogarch.levels.point_memory import MemoryParams, PointMemory
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, FieldView, LevelView
-from cogarch.params import LENGTH_LIMIT, Params, param
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
 
@@ -25,22 +25,8 @@ __all__ = ["HandMadeContexts", "HandMadeContextsParams", "numeric_gradient"]
 Evaluate = Callable[[Sequence[float], Sequence[Sequence[float]], Sequence[float]], float]
 
 
-@dataclass(frozen=True)
-class ContextReadings(Params):
-    """Readings of the hand-made context level."""
-
-    prefix = "context"
-
-    points: str = param(
-        "supplied",
-        choices=("supplied", "learned"),
-        doc="evaluated points given beforehand by the world (thesis) or memorised on "
-        "unexpected feedback",
-    )
-    learn_tolerance: float = param(
-        0.5, lo=0.0, hi=LENGTH_LIMIT,
-        doc="learned points: feedback within this distance of a known point is expected",
-    )
+ContextReadings = MemoryParams
+"""The hand-made context level's readings: how each context gets its evaluated points."""
 
 
 @dataclass(frozen=True)
@@ -92,12 +78,8 @@ def numeric_gradient(evaluate: Evaluate) -> Callable[..., list[float]]:
     return gradient
 
 
-class _Context:
-    """One context's evaluated points and values."""
-
-    def __init__(self, points: Sequence[Sequence[float]], values: Sequence[float]) -> None:
-        self.points = [tuple(map(float, p)) for p in points]
-        self.values = [float(v) for v in values]
+def _sum(a: Sequence[float], b: Sequence[float]) -> list[float]:
+    return [x + y for x, y in zip(a, b, strict=True)]
 
 
 class HandMadeContexts:
@@ -134,12 +116,14 @@ class HandMadeContexts:
                 "world.task_visible = false hides from the agent; use a level that learns its "
                 "contexts"
             )
-        supplied = self.params.readings.points == "supplied"
+        readings = self.params.readings
+        supplied = readings.points == "supplied"
         self.dims: dict[str, int] = {}
-        self.contexts: dict[str, _Context] = {}
+        self.contexts: dict[str, PointMemory] = {}
         for ctx, (points, values) in world.contexts().items():
             self.dims[ctx] = len(points[0]) if points else 2
-            self.contexts[ctx] = _Context(points, values) if supplied else _Context([], [])
+            self.contexts[ctx] = (PointMemory(readings, points, values) if supplied
+                                  else PointMemory(readings))
         self._active: str | None = None
         self._prev_eval = 0.0
 
@@ -151,7 +135,7 @@ class HandMadeContexts:
         """Learn from a task that ended, select the task's context, evaluate the sensor vector."""
         fb, vs = signal.feedback, signal.percept.sensor
         if fb.ended is not None:
-            self._learn(self._context(fb.ended), vs, fb.value)
+            self._context(fb.ended).learn(vs, fb.value)
         name = fb.task
         context = self._context(name)
         if len(vs) != self.dims[name]:
@@ -159,17 +143,19 @@ class HandMadeContexts:
                 f"levels.{self.name}: the body senses {len(vs)} values and the points of the "
                 f"world's context {name!r} have {self.dims[name]}: body and world do not fit"
             )
-        evaluation = self._evaluate(vs, context.points, context.values)
+        context.visit(vs)
+        points, values = context.points, context.values
+        evaluation = self._evaluate(vs, points, values) + context.novelty(vs)
         same = name == self._active
         signal.context = name
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if same else 0.0
         gradient = self._gradient
-        signal.gradient = lambda: gradient(vs, context.points, context.values)
+        signal.gradient = lambda: _sum(gradient(vs, points, values), context.novelty_gradient(vs))
         self._active, self._prev_eval = name, evaluation
         return signal
 
-    def _context(self, task: str) -> _Context:
+    def _context(self, task: str) -> PointMemory:
         context = self.contexts.get(task)
         if context is None:
             raise ValidationError(
@@ -181,35 +167,21 @@ class HandMadeContexts:
     def evaluate(self, context: str, vs: Sequence[float]) -> float:
         """The evaluation of ``vs`` in ``context``."""
         c = self.contexts[context]
-        return self._evaluate(vs, c.points, c.values)
-
-    def _learn(self, context: _Context, vs: Sequence[float], value: float) -> None:
-        """Learned points: memorise ``vs`` with ``value`` unless a known point explains it."""
-        if self.params.readings.points != "learned" or value == 0.0:
-            return
-        tol = self.params.readings.learn_tolerance
-        for p in context.points:
-            if sum((a - b) ** 2 for a, b in zip(p, vs, strict=True)) <= tol * tol:
-                return
-        context.points.append(tuple(map(float, vs)))
-        context.values.append(float(value))
+        return self._evaluate(vs, c.points, c.values) + c.novelty(vs)
 
     def snapshot(self, detail: Detail = "all") -> LevelView:
         """The contexts' evaluation fields and the active context (this level has no map)."""
-        fields = tuple(
-            FieldView(name, tuple(c.points), tuple(c.values), self.evaluation_kind, len(c.points),
-                      supplied=self.params.readings.points == "supplied")
-            for name, c in self.contexts.items()
-        )
-        return LevelView(self.name, "hand-made-contexts", (), None, self._active, fields)
+        supplied = self.params.readings.points == "supplied"
+        fields = []
+        for name, c in self.contexts.items():
+            fields.append(FieldView(name, tuple(c.points), tuple(c.values), self.evaluation_kind,
+                                    c.version, supplied=supplied))
+        return LevelView(self.name, "hand-made-contexts", (), None, self._active, tuple(fields))
 
     def state(self) -> dict[str, Any]:
         """Each context's points and values, the active context and its last evaluation."""
         return {
-            "contexts": {
-                name: {"points": [list(p) for p in c.points], "values": list(c.values)}
-                for name, c in self.contexts.items()
-            },
+            "contexts": {name: c.state() for name, c in self.contexts.items()},
             "active": self._active,
             "prev_eval": self._prev_eval,
         }
@@ -227,15 +199,8 @@ class HandMadeContexts:
             raise CheckpointError(f"checkpoint {f.where}.active: no context {active!r}")
         restored = {}
         for name in self.contexts:
-            c = contexts.sub(name)
-            values = c.numbers("values")
-            raw = c.data.get("points")
-            if not isinstance(raw, list) or len(raw) != len(values):
-                raise CheckpointError(f"checkpoint {c.where}.points: expected one point a value")
-            points = [
-                tuple(Fields({"p": p}, f"{c.where}.points").numbers("p", self.dims[name]))
-                for p in raw
-            ]
-            restored[name] = _Context(points, values)
+            memory = PointMemory(self.params.readings)
+            memory.restore(contexts.sub(name), self.dims[name])
+            restored[name] = memory
         self.contexts = restored
         self._active, self._prev_eval = active, f.number("prev_eval")
