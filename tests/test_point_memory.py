@@ -58,7 +58,6 @@ def test_the_search_ends_at_the_first_positive_point_and_not_at_a_harmful_one():
     memory.learn((-6.0, 6.0), 1.0)
     memory.visit((0.0, 0.0))
     assert not memory.searching and memory.novelty((0.5, 0.5)) == 0.0 and not memory.cells
-    assert MemoryParams(points="learned", search="none").search == "none"
     flat = PointMemory(MemoryParams(points="learned", search="none"))
     flat.visit((0.0, 0.0))
     assert flat.novelty((0.5, 0.5)) == 0.0
@@ -100,3 +99,12 @@ def test_the_context_level_hands_the_search_down_in_its_evaluation_and_gradient(
     assert gx > 0.0  # away from the well-visited cell
     # the retreat context searches on its own: nothing visited there yet
     assert level.evaluate("retreat", (0.5, 0.5)) == 0.0
+
+
+def test_a_phase_search_forgets_its_cells_at_each_feedback_of_the_context():
+    memory = PointMemory(MemoryParams(points="learned", search="phase", novelty=0.01))
+    memory.learn((-6.0, 6.0), 1.0)  # a positive point: the search goes on, in each phase
+    memory.visit((0.0, 0.0))
+    assert memory.searching and memory.novelty((0.5, 0.5)) == pytest.approx(-0.01)
+    assert not memory.learn((-6.2, 6.0), 1.0)  # expected feedback: no new point ...
+    assert not memory.cells  # ... but the phase ended, and its cells are forgotten

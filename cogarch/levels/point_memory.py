@@ -4,12 +4,13 @@ The thesis extrapolates its evaluation from evaluated sensor points (XI) and mea
 agent to memorise a point itself when feedback comes unexpected (3.4.2). Before the
 first feedback such an evaluation is flat, so nothing drives the motor maps but their
 noise. The ``novelty`` search (beyond the thesis) fills that gap: while a context knows
-no point of positive value, it counts the cycles spent in each cell of sensor space and
+no point of positive value (``search = "first"``; ``"phase"``: within each of its phases),
+it counts the cycles spent in each cell of sensor space and
 adds to its evaluation ``-novelty`` times each count, spread over a Gaussian of the
 cells' width around the cell's centre. The field is local, so the evaluation rises
 towards the nearest ground less covered (an evaluation extrapolated like XI over many
 marks would rise only away from their mass, towards the walls). The counts go once a
-positive point is learned.
+positive point is learned ("first") or whenever a phase of the context ends ("phase").
 """
 
 from __future__ import annotations
@@ -45,10 +46,11 @@ class MemoryParams(Params):
         doc="learned points: feedback within this distance of a known point is expected",
     )
     search: str = param(
-        "novelty",
-        choices=("novelty", "none"),
-        doc="learned points, while a context knows no positive point: visited cells lower "
-        "its evaluation (novelty) or it stays flat (thesis)",
+        "first",
+        choices=("first", "phase", "none"),
+        doc="learned points: visited cells lower the evaluation until the context knows a "
+        "positive point (first), or in every phase, forgotten when one of the context's phases "
+        "ends (phase), or never: flat until the first feedback (none, thesis)",
     )
     novelty: float = param(
         0.001, lo=0.0, lo_open=True, hi=1.0,
@@ -79,10 +81,12 @@ class PointMemory:
 
     @property
     def searching(self) -> bool:
-        """Whether visited cells count: learned points, novelty search, no positive point yet."""
+        """Whether visited cells count: learned points, a search, and (``first``) no positive
+        point yet."""
         p = self.params
-        return (p.points == "learned" and p.search == "novelty"
-                and not any(v > 0.0 for v in self.values))
+        if p.points != "learned" or p.search == "none":
+            return False
+        return p.search == "phase" or not any(v > 0.0 for v in self.values)
 
     @property
     def version(self) -> int:
@@ -90,13 +94,17 @@ class PointMemory:
         return len(self.points)
 
     def learn(self, vs: Sequence[float], value: float) -> bool:
-        """Memorise ``vs`` with ``value`` unless no points are learned or a known point explains it.
+        """A phase of the context ended at ``vs`` with ``value``: memorise it unless no points
+        are learned or a known point explains it. Returns whether a point was added.
 
-        Returns whether a point was added; a positive one ends the search.
+        The visited cells go when a positive point is added (``first``) or at every phase end
+        with feedback (``phase``).
         """
         p = self.params
         if p.points != "learned" or value == 0.0:
             return False
+        if p.search == "phase":
+            self._set_cells({}, np.zeros((0, 0)), np.zeros(0))
         tol2 = p.learn_tolerance * p.learn_tolerance
         for q in self.points:
             if sum((a - b) ** 2 for a, b in zip(q, vs, strict=True)) <= tol2:
