@@ -14,7 +14,7 @@ from cogarch.levels.point_memory import MemoryParams, PointMemory
 from cogarch.levels.signal import Feedback, Signal
 from cogarch.rng import RandomStream
 
-LEARNED = MemoryParams(points="learned", novelty=0.01, spacing=1.0)
+LEARNED = MemoryParams(points="learned", search="first", novelty=0.01, spacing=1.0)
 
 
 def test_feedback_a_known_point_explains_is_not_learned_again():
@@ -85,7 +85,9 @@ def test_state_round_trips_and_a_damaged_one_is_refused():
 
 def test_the_context_level_hands_the_search_down_in_its_evaluation_and_gradient():
     world = ContextsWorld({"explore": ([(6.0, 6.0)], [1.0]), "retreat": ([(0.0, 0.0)], [1.0])})
-    params = HandMadeContextsParams.from_mapping({"points": "learned", "novelty": 0.01})
+    params = HandMadeContextsParams.from_mapping(
+        {"points": "learned", "search": "first", "novelty": 0.01}
+    )
     level = HandMadeContexts(params, world=world)
     rng = RandomStream(0)
     evaluations = []
@@ -108,3 +110,19 @@ def test_a_phase_search_forgets_its_cells_at_each_feedback_of_the_context():
     assert memory.searching and memory.novelty((0.5, 0.5)) == pytest.approx(-0.01)
     assert not memory.learn((-6.2, 6.0), 1.0)  # expected feedback: no new point ...
     assert not memory.cells  # ... but the phase ended, and its cells are forgotten
+
+
+def test_a_context_level_restored_mid_search_goes_on_as_the_original():
+    world = ContextsWorld({"explore": ([(6.0, 6.0)], [1.0]), "retreat": ([(0.0, 0.0)], [1.0])})
+    params = HandMadeContextsParams.from_mapping({"points": "learned"})
+    level, rng = HandMadeContexts(params, world=world), RandomStream(0)
+    path = [(0.3 * i, 0.1 * i * i % 3.0) for i in range(40)]
+    for xy in path[:20]:
+        level.step(Signal(percept(xy), Feedback("explore")), rng)
+    twin = HandMadeContexts(params, world=world)
+    twin.restore(Fields(level.state(), "agent.levels.context"))
+    assert twin.state() == level.state() and level.contexts["explore"].cells
+    for xy in path[20:]:
+        a = level.step(Signal(percept(xy), Feedback("explore")), rng)
+        b = twin.step(Signal(percept(xy), Feedback("explore")), rng)
+        assert (a.evaluation, a.delta, a.gradient()) == (b.evaluation, b.delta, b.gradient())

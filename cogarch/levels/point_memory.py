@@ -46,7 +46,7 @@ class MemoryParams(Params):
         doc="learned points: feedback within this distance of a known point is expected",
     )
     search: str = param(
-        "first",
+        "phase",
         choices=("first", "phase", "none"),
         doc="learned points: visited cells lower the evaluation until the context knows a "
         "positive point (first), or in every phase, forgotten when one of the context's phases "
