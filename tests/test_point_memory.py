@@ -114,7 +114,7 @@ def test_a_phase_search_forgets_its_cells_at_each_feedback_of_the_context():
 
 def test_a_context_level_restored_mid_search_goes_on_as_the_original():
     world = ContextsWorld({"explore": ([(6.0, 6.0)], [1.0]), "retreat": ([(0.0, 0.0)], [1.0])})
-    params = HandMadeContextsParams.from_mapping({"points": "learned"})
+    params = HandMadeContextsParams.from_mapping({"points": "learned", "search": "phase"})
     level, rng = HandMadeContexts(params, world=world), RandomStream(0)
     path = [(0.3 * i, 0.1 * i * i % 3.0) for i in range(40)]
     for xy in path[:20]:
@@ -126,3 +126,20 @@ def test_a_context_level_restored_mid_search_goes_on_as_the_original():
         a = level.step(Signal(percept(xy), Feedback("explore")), rng)
         b = twin.step(Signal(percept(xy), Feedback("explore")), rng)
         assert (a.evaluation, a.delta, a.gradient()) == (b.evaluation, b.delta, b.gradient())
+
+
+class _Plane:
+    def __init__(self, bounded: bool) -> None:
+        self.bounded = bounded
+
+
+def test_auto_searches_in_a_bounded_world_and_not_on_the_open_plane():
+    auto = MemoryParams(points="learned")
+    assert auto.search == "auto"
+    assert auto.for_world(_Plane(True)).search == "phase"
+    assert auto.for_world(_Plane(False)).search == "none"
+    assert auto.for_world(object()).search == "none"  # a world that says nothing is open
+    assert MemoryParams(points="learned", search="first").for_world(_Plane(False)).search == "first"
+    unresolved = PointMemory(auto)  # a level that does not resolve auto gets no search
+    unresolved.visit((0.0, 0.0))
+    assert unresolved.novelty((0.5, 0.5)) == 0.0

@@ -116,8 +116,9 @@ class HandMadeContexts:
                 "world.task_visible = false hides from the agent; use a level that learns its "
                 "contexts"
             )
-        readings = self.params.readings
+        readings = self.params.readings.for_world(world)
         supplied = readings.points == "supplied"
+        self._readings = readings
         self.dims: dict[str, int] = {}
         self.contexts: dict[str, PointMemory] = {}
         for ctx, (points, values) in world.contexts().items():
@@ -199,7 +200,7 @@ class HandMadeContexts:
             raise CheckpointError(f"checkpoint {f.where}.active: no context {active!r}")
         restored = {}
         for name in self.contexts:
-            memory = PointMemory(self.params.readings)
+            memory = PointMemory(self._readings)
             memory.restore(contexts.sub(name), self.dims[name])
             restored[name] = memory
         self.contexts = restored

@@ -11,6 +11,9 @@ cells' width around the cell's centre. The field is local, so the evaluation ris
 towards the nearest ground less covered (an evaluation extrapolated like XI over many
 marks would rise only away from their mass, towards the walls). The counts go once a
 positive point is learned ("first") or whenever a phase of the context ends ("phase").
+The default, ``"auto"``, is resolved by the level that owns the memory
+(:meth:`MemoryParams.for_world`): a search in a bounded world, none on the open plane;
+left unresolved it searches nothing.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import numpy as np
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError
 from cogarch.params import LENGTH_LIMIT, Params, param
+from cogarch.worlds.shape import bounded
 
 __all__ = ["MemoryParams", "PointMemory"]
 
@@ -46,11 +50,12 @@ class MemoryParams(Params):
         doc="learned points: feedback within this distance of a known point is expected",
     )
     search: str = param(
-        "phase",
-        choices=("first", "phase", "none"),
+        "auto",
+        choices=("auto", "first", "phase", "none"),
         doc="learned points: visited cells lower the evaluation until the context knows a "
         "positive point (first), or in every phase, forgotten when one of the context's phases "
-        "ends (phase), or never: flat until the first feedback (none, thesis)",
+        "ends (phase), or never: flat until the first feedback (none, thesis); auto: phase in "
+        "a bounded world, none on the unbounded plane",
     )
     novelty: float = param(
         0.001, lo=0.0, lo_open=True, hi=1.0,
@@ -61,6 +66,14 @@ class MemoryParams(Params):
         1.0, lo=0.0, lo_open=True, hi=LENGTH_LIMIT,
         doc="width of the cells of sensor space that novelty counts, and of their Gaussian",
     )
+
+
+    def for_world(self, world: object) -> MemoryParams:
+        """The readings with ``auto`` resolved: a search in a bounded world, none on the open
+        plane, where there is always fresh ground further out (docs/model.md)."""
+        if self.search != "auto":
+            return self
+        return self.replace(search="phase" if bounded(world) else "none")
 
 
 class PointMemory:
@@ -84,7 +97,7 @@ class PointMemory:
         """Whether visited cells count: learned points, a search, and (``first``) no positive
         point yet."""
         p = self.params
-        if p.points != "learned" or p.search == "none":
+        if p.points != "learned" or p.search in ("none", "auto"):
             return False
         return p.search == "phase" or not any(v > 0.0 for v in self.values)
 
