@@ -241,6 +241,8 @@ _BOUNDS = [
      "levels.context.learn_tolerance: must be >= 0.0 (got -1.0)"),
     (ContextReadings, "novelty", ["levels.context.novelty=0"],
      "levels.context.novelty: must be > 0.0 (got 0.0)"),
+    (ContextReadings, "refine", ["levels.context.refine=1.5"],
+     "levels.context.refine: must be <= 1.0 (got 1.5)"),
     (ContextReadings, "spacing", ["levels.context.spacing=-2"],
      "levels.context.spacing: must be > 0.0 (got -2.0)"),
     (GeneralisationParams, "prune_after", ["levels.motor.generalisation.prune_after=1e10"],

@@ -143,3 +143,16 @@ def test_auto_searches_in_a_bounded_world_and_not_on_the_open_plane():
     unresolved = PointMemory(auto)  # a level that does not resolve auto gets no search
     unresolved.visit((0.0, 0.0))
     assert unresolved.novelty((0.5, 0.5)) == 0.0
+
+
+def test_refine_moves_the_nearest_explaining_point_part_of_the_way():
+    memory = PointMemory(MemoryParams(points="learned", refine=0.25, learn_tolerance=2.0))
+    memory.learn((6.0, 6.0), 1.0)
+    memory.learn((9.0, 6.0), 1.0)  # 3 away: a point of its own
+    version = memory.version
+    assert not memory.learn((7.0, 6.0), 1.0)  # explained by (6, 6), 1 away
+    assert memory.points == [(6.25, 6.0), (9.0, 6.0)] and memory.version != version
+    fixed = PointMemory(MemoryParams(points="learned", learn_tolerance=2.0))
+    fixed.learn((6.0, 6.0), 1.0)
+    fixed.learn((7.0, 6.0), 1.0)
+    assert fixed.points == [(6.0, 6.0)]

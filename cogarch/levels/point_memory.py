@@ -49,6 +49,11 @@ class MemoryParams(Params):
         0.5, lo=0.0, hi=LENGTH_LIMIT,
         doc="learned points: feedback within this distance of a known point is expected",
     )
+    refine: float = param(
+        0.0, lo=0.0, hi=1.0,
+        doc="learned points: feedback a known point explains moves the nearest such point this "
+        "share of the way to where it came (0: points stay where first learned, thesis)",
+    )
     search: str = param(
         "auto",
         choices=("auto", "first", "phase", "none"),
@@ -88,6 +93,7 @@ class PointMemory:
         self.params = params
         self.points = [tuple(map(float, p)) for p in points]
         self.values = [float(v) for v in values]
+        self._version = 0
         self.cells: dict[tuple[int, ...], int] = {}  # cell -> its index in the arrays
         self._centres = np.zeros((0, 0))
         self._counts = np.zeros(0)
@@ -103,12 +109,13 @@ class PointMemory:
 
     @property
     def version(self) -> int:
-        """Changes whenever a point is added (points only ever grow)."""
-        return len(self.points)
+        """Changes whenever a point is added or moved."""
+        return self._version
 
     def learn(self, vs: Sequence[float], value: float) -> bool:
         """A phase of the context ended at ``vs`` with ``value``: memorise it unless no points
-        are learned or a known point explains it. Returns whether a point was added.
+        are learned or a known point explains it (that point then moves ``refine`` of the way
+        to ``vs``). Returns whether a point was added.
 
         The visited cells go when a positive point is added (``first``) or at every phase end
         with feedback (``phase``).
@@ -119,11 +126,19 @@ class PointMemory:
         if p.search == "phase":
             self._set_cells({}, np.zeros((0, 0)), np.zeros(0))
         tol2 = p.learn_tolerance * p.learn_tolerance
-        for q in self.points:
-            if sum((a - b) ** 2 for a, b in zip(q, vs, strict=True)) <= tol2:
-                return False
+        near = [(sum((a - b) ** 2 for a, b in zip(q, vs, strict=True)), i)
+                for i, q in enumerate(self.points)]
+        explained = [(d2, i) for d2, i in near if d2 <= tol2]
+        if explained:
+            if p.refine > 0.0:
+                i = min(explained)[1]
+                q = self.points[i]
+                self.points[i] = tuple(a + p.refine * (b - a) for a, b in zip(q, vs, strict=True))
+                self._version += 1
+            return False
         self.points.append(tuple(map(float, vs)))
         self.values.append(float(value))
+        self._version += 1
         if value > 0.0:
             self._set_cells({}, np.zeros((0, 0)), np.zeros(0))
         return True
@@ -199,6 +214,7 @@ class PointMemory:
         s = self.params.spacing
         centres = np.array([[(i + 0.5) * s for i in cell] for cell in cells]).reshape(-1, dim)
         self.points, self.values = points, values
+        self._version += 1
         self._set_cells(cells, centres if cells else np.zeros((0, 0)), np.array(counts))
 
     def _set_cells(self, cells: dict[tuple[int, ...], int], centres: np.ndarray,
