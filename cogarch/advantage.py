@@ -6,6 +6,9 @@ the arena, and every probe of a rising stretch pulls alike. The advantage readin
 instead scores the probe by how much better than usual its cycle went: the change of
 evaluation minus its running mean, in units of its running standard deviation, times
 ``scale``, and limited to [-1, 1] so a prototype never moves past its probe.
+``away`` limits a step away from a probe further: a level whose every handover is
+scored worse than its norm (one that leaves a sector it drives well in) is otherwise
+thrown a full probe's offset away on each, and can lose a good command in a few.
 """
 
 from __future__ import annotations
@@ -32,6 +35,11 @@ class AdvantageParams(Params):
                          doc="step, as a share of the probe's offset, per standard deviation")
     rate: float = param(0.01, lo=0.0, lo_open=True, hi=1.0,
                         doc="weight of each new cycle in the running mean and variance")
+    away: float = param(
+        1.0, lo=0.0, hi=1.0,
+        doc="largest step away from a probe that went worse than the norm, as a share of the "
+        "probe's offset (1: as far as towards a good one)",
+    )
 
 
 class Advantage:
@@ -48,7 +56,7 @@ class Advantage:
         self.mean += (change - self.mean) * p.rate
         self.var += ((change - self.mean) ** 2 - self.var) * p.rate
         score = p.scale * (change - self.mean) / math.sqrt(max(self.var, 1e-14))
-        return -1.0 if score < -1.0 else 1.0 if score > 1.0 else score
+        return -p.away if score < -p.away else 1.0 if score > 1.0 else score
 
     def state(self) -> dict[str, float]:
         """The running mean and variance."""

@@ -386,6 +386,33 @@ def bench_learning(
     click.echo(json.dumps(report, indent=2) if as_json else text_report(report))
 
 
+@bench.command("blocks")
+@click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--report", "reports", multiple=True, metavar="LABEL=FILE[:BASELINE]",
+              help="A `bench learning --json` report: its agent's runs, or a baseline's "
+              "(repeatable).")
+@click.option("--point", "points", multiple=True, metavar="LABEL=BLOCK:VALUE",
+              help="A figure measured elsewhere, e.g. PPO=5:0.546 (repeatable).")
+@click.option("--title", default="", help="Title of the plot.")
+def bench_blocks(out: Path, reports: tuple[str, ...], points: tuple[str, ...], title: str) -> None:
+    """Plot path efficiency per block of ten iterations into OUT (PNG); print the table.
+
+    \b
+    Example:
+      cogarch bench learning --body kinematic --baselines oracle --json > default.json
+      cogarch bench blocks blocks.png --report default=default.json \\
+        --report oracle=default.json:oracle --point PPO=5:0.546
+    """
+    from cogarch.bench.blocks import plot_blocks, read_point, read_series, table
+
+    if not reports and not points:
+        raise click.UsageError("give at least one --report or --point")
+    series = [read_series(spec) for spec in reports]
+    marks = [read_point(spec) for spec in points]
+    plot_blocks(series, marks, out, title)
+    click.echo(table(series, marks))
+
+
 @bench.command("speed")
 @click.option("--cycles", type=click.IntRange(1), default=10_000, show_default=True,
               help="Control cycles per measurement.")

@@ -87,6 +87,16 @@ def test_hysteresis_keeps_the_firing_prototype_on_a_border():
     assert through(levels, (0.7, 0.0)).owner == "explore.motor0"
 
 
+def test_dwell_keeps_a_newly_firing_prototype_for_its_cycles():
+    levels = stack({"explore": ([(0.0, 0.0), (2.0, 0.0)], [1.0, 1.0])},
+                   prototypes="points", hysteresis=0.0, dwell=2)[:2]
+    assert through(levels, (1.5, 0.0)).owner == "explore.motor1"  # the first call fires
+    assert through(levels, (0.0, 0.0)).owner == "explore.motor1"  # fired 1 cycle of 2
+    assert through(levels, (0.0, 0.0)).owner == "explore.motor1"  # 2 of 2
+    assert through(levels, (0.0, 0.0)).owner == "explore.motor0"  # now the nearest takes over
+    assert through(levels, (2.0, 0.0)).owner == "explore.motor0"  # and holds in its turn
+
+
 def test_the_context_level_hands_down_the_exact_gradient_of_xi():
     ctx = stack(UP, prototypes="bearing")[0]
     assert ctx._gradient is evaluation_gradient  # not the central differences of other kinds

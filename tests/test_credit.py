@@ -32,6 +32,12 @@ def test_advantage_scale_multiplies_the_score():
     assert adv.gain(0.0) == pytest.approx(0.3 * -0.81650, abs=1e-5)
 
 
+def test_away_limits_only_a_step_away_from_a_probe():
+    adv = Advantage(AdvantageParams(scale=1.0, rate=0.5, away=0.25))
+    assert adv.gain(1.0) == 1.0  # towards a good probe: limited to 1 as before
+    assert adv.gain(0.0) == -0.25  # -0.8165 (by hand above) limited to -away
+
+
 def _level(**motor) -> MotorLevel:
     settings = MotorSettings.from_mapping(
         {"fac": 0.1, "gradient": {"need": 0.0, "ssc": 1.0}, **motor}

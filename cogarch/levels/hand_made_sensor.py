@@ -50,6 +50,11 @@ class SensorReadings(Params):
         doc="a new sensor prototype fires only when nearer than the firing one by this "
         "(bearing mode: < 2, the widest gap between unit bearings)",
     )
+    dwell: int = param(
+        0, lo=0, hi=1000,
+        doc="cycles a newly firing prototype fires at least before another may take over "
+        "(0: hysteresis alone decides, as before)",
+    )
     handover: str = param(
         "none",
         choices=("none", "progress"),
@@ -115,6 +120,7 @@ class _Cells:
         self.map = pmap
         self.owners = owners
         self.firing = -1
+        self.held = 0  # cycles the firing prototype has fired since it took over
         self.single = len(owners) == 1
         self.progress: dict[int, float] = {}  # mean change of evaluation while a node fired
 
@@ -202,20 +208,21 @@ class HandMadeSensor:
         return signal
 
     def _fire(self, cells: _Cells, signal: Signal) -> int:
-        """The firing prototype: the activation's choice, once nearer by ``hysteresis``."""
+        """The firing prototype: the activation's choice, once nearer by ``hysteresis`` and
+        once the firing one has fired ``dwell`` cycles."""
         if cells.single:
             return next(iter(cells.owners))
         x = self._input(signal)
         best = self.activation.fire(cells.map, x)
-        if best != cells.firing:
-            if cells.firing == -1:
-                cells.firing = best  # the first call always fires
-            else:
-                gap = math.dist(cells.map.vector_list(cells.firing), x) - math.dist(
-                    cells.map.vector_list(best), x
-                )
-                if gap > self.readings.hysteresis:
-                    cells.firing = best
+        cells.held += 1
+        if cells.firing == -1:
+            cells.firing, cells.held = best, 0  # the first call always fires
+        elif best != cells.firing and cells.held > self.readings.dwell:
+            gap = math.dist(cells.map.vector_list(cells.firing), x) - math.dist(
+                cells.map.vector_list(best), x
+            )
+            if gap > self.readings.hysteresis:
+                cells.firing, cells.held = best, 0
         return cells.firing
 
     def _input(self, signal: Signal) -> Sequence[float]:
@@ -276,6 +283,7 @@ class HandMadeSensor:
             "cells": {
                 ctx: {
                     "firing": c.firing,
+                    "held": c.held,
                     "map": c.map.snapshot(),
                     "progress": {str(node): mean for node, mean in c.progress.items()},
                 }
@@ -306,7 +314,7 @@ class HandMadeSensor:
             c.map.restore(sub.sub("map"))
             if list(c.map) != list(c.owners):
                 raise CheckpointError(f"checkpoint {sub.where}.map: not this agent's prototypes")
-            c.firing = firing
+            c.firing, c.held = firing, sub.integer("held", 0)
             c.progress = self._progress(sub, c)
         firing = f.integer("firing", -1)
         if firing != -1 and (context is None or firing not in self.cells[context].owners):
