@@ -147,7 +147,7 @@ def plot_blocks(series: Sequence[Series], points: Sequence[Point], path: Path,
     ax.set_ylabel("path efficiency (median over seeds)")
     ax.set_ylim(0.0, 1.0)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="best")
     if title:
         ax.set_title(title, fontsize=10)
     fig.tight_layout()
