@@ -1,10 +1,12 @@
 """The bearing sensor level: spatial gradient of XI and the prototype that fires for a heading."""
 
+import copy
 import math
 
 import pytest
 from stack_helpers import stack, through
 
+from cogarch.checkpoint.fields import Fields
 from cogarch.errors import ConfigError, ValidationError
 from cogarch.evaluation import evaluation_gradient, extrapolated_evaluation
 
@@ -95,6 +97,22 @@ def test_dwell_keeps_a_newly_firing_prototype_for_its_cycles():
     assert through(levels, (0.0, 0.0)).owner == "explore.motor1"  # 2 of 2
     assert through(levels, (0.0, 0.0)).owner == "explore.motor0"  # now the nearest takes over
     assert through(levels, (2.0, 0.0)).owner == "explore.motor0"  # and holds in its turn
+
+
+def test_dwell_survives_a_checkpoint_and_an_older_one_without_it_reads():
+    world = {"explore": ([(0.0, 0.0), (2.0, 0.0)], [1.0, 1.0])}
+    levels = stack(world, prototypes="points", hysteresis=0.0, dwell=2)[:2]
+    through(levels, (1.5, 0.0))
+    through(levels, (0.0, 0.0))  # motor1 has fired 1 cycle of its 2
+    state = levels[1].state()
+    back = stack(world, prototypes="points", hysteresis=0.0, dwell=2)[:2]
+    back[1].restore(Fields(copy.deepcopy(state), "sensor"))
+    assert through(back, (0.0, 0.0)).owner == "explore.motor1"  # still held: 2 of 2
+    assert through(back, (0.0, 0.0)).owner == "explore.motor0"
+    del state["cells"]["explore"]["held"]  # a checkpoint from before dwell
+    old = stack(world, prototypes="points", hysteresis=0.0, dwell=2)[:2]
+    old[1].restore(Fields(state, "sensor"))
+    assert old[1].cells["explore"].held == 0
 
 
 def test_the_context_level_hands_down_the_exact_gradient_of_xi():

@@ -314,7 +314,8 @@ class HandMadeSensor:
             c.map.restore(sub.sub("map"))
             if list(c.map) != list(c.owners):
                 raise CheckpointError(f"checkpoint {sub.where}.map: not this agent's prototypes")
-            c.firing, c.held = firing, sub.integer("held", 0)
+            c.firing = firing
+            c.held = sub.integer("held", 0) if "held" in sub.data else 0  # older: no dwell
             c.progress = self._progress(sub, c)
         firing = f.integer("firing", -1)
         if firing != -1 and (context is None or firing not in self.cells[context].owners):
