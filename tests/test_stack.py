@@ -205,7 +205,7 @@ def test_the_file_order_is_the_stack_order(tmp_path: Path):
     ("overrides", "message"),
     [
         (['levels.motor.kind="hand-made-sensor"'],
-         r"levels\.motor\.fac: unknown parameter \(known: handover, "),
+         r"levels\.motor\.fac: unknown parameter \(known: dwell, handover, "),
         (['levels.sensor.kind="sensr"'],
          r"levels\.sensor\.kind: unknown level 'sensr' \(known: hand-made-contexts, "),
         (["levels.sensor.kind=3"], r"levels\.sensor\.kind: must be a string \(got 3\)"),
