@@ -327,6 +327,7 @@ def bench() -> None:
     Examples:
       cogarch bench learning --body kinematic --seeds 5 --iterations 50 --json
       cogarch bench learning --agent examples/gwr.toml --body kinematic --baselines ''
+      cogarch bench blocks blocks.png --report default=default.json
     """
 
 
