@@ -270,12 +270,21 @@ def test_the_grid_index_finds_the_nearest_prototype_of_the_whole_map():
 
 
 def test_the_cost_benchmark_keeps_each_map_at_its_size():
-    from cogarch.bench.level_cost import _filled, level_cost
+    from cogarch.bench.level_cost import _agent, _filled, level_cost
 
     report = level_cost((10, 50), cycles=50, repeats=1)
     assert [row["prototypes"] for row in report["sizes"]] == [10, 50]
-    assert report["sizes"][0]["ratio"] == 1.0
+    assert report["sizes"][0]["ratio"] == 1.0 and report["sizes"][0]["agent_ratio"] == 1.0
+    for row in report["sizes"]:
+        assert row["agent_cycles_per_s"] == pytest.approx(1e6 / row["agent_us_per_cycle"],
+                                                          rel=1e-3)
     level = _filled(50, LearnedSensorReadings())
     assert len(level.cells["explore"].map) == 50
+    agent = _agent(50, LearnedSensorReadings(), RandomStream(0))
+    sensor = agent.levels[1]
+    for k in range(200):  # the whole agent drives on, and its sensor map stays at its size
+        xy = (2.0 * math.cos(k / 20), 2.0 * math.sin(k / 20))
+        agent.step(percept(xy, k / 20 + math.pi / 2), Feedback("explore"))
+    assert len(sensor.cells["explore"].map) == 50
     with pytest.raises(ValidationError, match="prototypes must be sizes >= 1"):
         level_cost((0,))

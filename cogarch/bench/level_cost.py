@@ -5,6 +5,8 @@ drawn from one seeded generator, a chain of transitions between them), then the 
 ``cycles`` cycles of a robot driving a circle through them at 0.1 units per cycle, so that
 every size sees as many prototypes per cycle and only the map's size differs; the best of
 ``repeats`` rounds, in microseconds per cycle, is reported beside the ratio to the smallest.
+The same stream is then run through a whole agent over the filled level (a context level
+above it, its motor maps below), whose cycles per second are reported alike.
 """
 
 from __future__ import annotations
@@ -16,8 +18,11 @@ from typing import Any
 
 import numpy as np
 
+from cogarch.agent import Agent
 from cogarch.errors import ValidationError
+from cogarch.levels.hand_made_contexts import HandMadeContexts
 from cogarch.levels.learned_sensor import LearnedSensor, LearnedSensorParams, LearnedSensorReadings
+from cogarch.levels.motor_maps import MotorMaps
 from cogarch.levels.signal import Feedback, Percept, Signal
 from cogarch.rng import RandomStream
 
@@ -83,6 +88,7 @@ def level_cost(
     readings = LearnedSensorReadings(scope=scope, reach=2.0, factual="context", threshold=1e6)
     rng = RandomStream(0)
     best = {n: math.inf for n in prototypes}
+    whole = {n: math.inf for n in prototypes}
     for _ in range(repeats):
         for n in prototypes:
             level, signals = _filled(n, readings), _signals(cycles, n)
@@ -91,16 +97,34 @@ def level_cost(
                 s.extra.clear()
                 level.step(s, rng)
             best[n] = min(best[n], (time.perf_counter() - start) / cycles * 1e6)
-    base = best[prototypes[0]]
+            agent, percepts = _agent(n, readings, rng), [s.percept for s in signals]
+            feedback = signals[0].feedback
+            start = time.perf_counter()
+            for p in percepts:
+                agent.step(p, feedback)
+            whole[n] = min(whole[n], (time.perf_counter() - start) / cycles * 1e6)
+    base, agent_base = best[prototypes[0]], whole[prototypes[0]]
     return {
         "scope": scope,
         "cycles": cycles,
         "sizes": [
             {"prototypes": n, "us_per_cycle": round(best[n], 3),
-             "ratio": round(best[n] / base, 3)}
+             "ratio": round(best[n] / base, 3),
+             "agent_cycles_per_s": round(1e6 / whole[n], 1),
+             "agent_us_per_cycle": round(whole[n], 3),
+             "agent_ratio": round(whole[n] / agent_base, 3)}
             for n in prototypes
         ],
     }
+
+
+def _agent(size: int, readings: LearnedSensorReadings, rng: RandomStream) -> Agent:
+    """The filled level under the context level of ``_World`` and over its motor maps."""
+    world = _World()
+    context = HandMadeContexts(world=world)  # type: ignore[arg-type]
+    sensor = _filled(size, readings)
+    motor = MotorMaps(world=world, above=(context, sensor))  # type: ignore[arg-type]
+    return Agent([context, sensor, motor], rng)
 
 
 def text_report(report: dict[str, Any]) -> str:
@@ -108,5 +132,7 @@ def text_report(report: dict[str, Any]) -> str:
     lines = [f"learned sensor level, scope {report['scope']!r}, {report['cycles']} cycles:"]
     for row in report["sizes"]:
         lines.append(f"  {row['prototypes']:>6} prototypes: {row['us_per_cycle']:8.2f} us/cycle "
-                     f"({row['ratio']:.2f}x)")
+                     f"({row['ratio']:.2f}x); the whole agent {row['agent_cycles_per_s']:,.0f} "
+                     f"cycles/s, {row['agent_us_per_cycle']:.2f} us/cycle "
+                     f"({row['agent_ratio']:.2f}x)")
     return "\n".join(lines)
