@@ -164,6 +164,9 @@ def test_resuming_with_the_fcl_detector_says_it_may_drift(tmp_path: Path):
 FORMAT_2 = Path(__file__).parent / "data" / "format-2-run"
 """A run of 3 iterations (kinematic body, seed 5) with its checkpoint, as format 2 saved it."""
 
+THEN = ["levels.motor.advantage.away=1"]
+"""The default agent as it was when that run was saved (its checkpoint keeps its agent file)."""
+
 
 def _old_run(tmp_path: Path) -> Path:
     out = tmp_path / "old"
@@ -174,7 +177,7 @@ def _old_run(tmp_path: Path) -> Path:
 
 def test_a_format_2_checkpoint_resumes_to_the_straight_run(tmp_path: Path):
     out, straight = _old_run(tmp_path), tmp_path / "straight"
-    _run(straight, 5, seed=5)
+    _run(straight, 5, seed=5, overrides=THEN)
     result = CliRunner().invoke(cli, ["resume", str(out), "--iterations", "5", "--quiet"])
     assert result.exit_code == 0, result.output
     assert (out / "curve.csv").read_text() == (straight / "curve.csv").read_text()
@@ -183,7 +186,7 @@ def test_a_format_2_checkpoint_resumes_to_the_straight_run(tmp_path: Path):
 
 def test_a_format_1_checkpoint_still_resumes_its_replay_restarting(tmp_path: Path):
     out, straight = _old_run(tmp_path), tmp_path / "straight"
-    _run(straight, 5, seed=5)
+    _run(straight, 5, seed=5, overrides=THEN)
     ckpt = out / "checkpoint"
     (ckpt / "observers.json").unlink()  # as cogarch wrote checkpoints before format 2
     manifest = json.loads((ckpt / "manifest.json").read_text())

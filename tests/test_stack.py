@@ -247,6 +247,7 @@ def test_an_agent_file_of_the_older_form_runs_the_same_with_warnings(tmp_path: P
         [levels.motor.advantage]
         scale = 0.3
         rate = 0.01
+        away = 0.3
 
         [levels.motor.gradient]
         need = 5e-5

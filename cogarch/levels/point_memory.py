@@ -93,7 +93,7 @@ class PointMemory:
         self.params = params
         self.points = [tuple(map(float, p)) for p in points]
         self.values = [float(v) for v in values]
-        self._version = 0
+        self._version = len(self.points)
         self.cells: dict[tuple[int, ...], int] = {}  # cell -> its index in the arrays
         self._centres = np.zeros((0, 0))
         self._counts = np.zeros(0)
@@ -109,7 +109,7 @@ class PointMemory:
 
     @property
     def version(self) -> int:
-        """Changes whenever a point is added or moved."""
+        """Changes whenever a point is added or moved (the number of points, plus the moves)."""
         return self._version
 
     def learn(self, vs: Sequence[float], value: float) -> bool:
@@ -185,11 +185,13 @@ class PointMemory:
         return {
             "points": [list(p) for p in self.points],
             "values": list(self.values),
+            "version": self._version,
             "cells": [[*cell, int(self._counts[i])] for cell, i in self.cells.items()],
         }
 
     def restore(self, f: Fields, dim: int) -> None:
-        """Take the state of :meth:`state` (``dim`` values a point); no ``cells``: none visited."""
+        """Take the state of :meth:`state` (``dim`` values a point); no ``cells``: none visited,
+        no ``version``: as many as the points (a checkpoint from before either)."""
         values = f.numbers("values")
         raw = f.data.get("points")
         if not isinstance(raw, list) or len(raw) != len(values):
@@ -214,7 +216,7 @@ class PointMemory:
         s = self.params.spacing
         centres = np.array([[(i + 0.5) * s for i in cell] for cell in cells]).reshape(-1, dim)
         self.points, self.values = points, values
-        self._version += 1
+        self._version = f.integer("version", 0) if "version" in f.data else len(points)
         self._set_cells(cells, centres if cells else np.zeros((0, 0)), np.array(counts))
 
     def _set_cells(self, cells: dict[tuple[int, ...], int], centres: np.ndarray,
