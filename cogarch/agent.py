@@ -26,9 +26,13 @@ class Agent:
             raise ValidationError("levels: an agent needs at least one level")
         self.levels = list(levels)
         self.rng = rng
+        # the levels with an ascend() method, bottom first: they hear the cycle's final signal
+        self._ascending = [level for level in reversed(self.levels)
+                           if callable(getattr(level, "ascend", None))]
 
     def step(self, percept: Percept, feedback: Feedback) -> Sequence[float]:
-        """One cycle of every level, top to bottom; the bottom level's motor command."""
+        """One cycle of every level, top to bottom; then, bottom to top, each level's
+        ``ascend`` with the cycle's final signal; the bottom level's motor command."""
         signal = Signal(percept, feedback)
         rng = self.rng
         for level in self.levels:
@@ -37,6 +41,8 @@ class Agent:
             raise ValidationError(
                 f"levels.{self.levels[-1].name}: the bottom level gave no motor command"
             )
+        for level in self._ascending:
+            level.ascend(signal)  # type: ignore[attr-defined]
         return signal.motor
 
     def level(self, name: str) -> Level:

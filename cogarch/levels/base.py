@@ -30,6 +30,13 @@ class Level(Protocol):
     given above, or when the bottom level does not give ``motor``. ``role`` names
     the level of the default agent (``context``, ``sensor`` or ``motor``) that this kind
     can stand in for, which ``cogarch plugins`` uses to say how to select it.
+
+    A level may also define ``ascend(signal) -> None`` (optional, so not a member of the
+    protocol): after the descent the agent calls it, bottom level first, on each level
+    that has it, with the cycle's final signal, so that a level hears what the levels
+    below it reported in ``signal.extra`` (a learned context level reads the sensor map's
+    fragments so). What it learns there acts from the next cycle's ``step``: one cycle of
+    lag. It must draw no random numbers and keep in :meth:`state` whatever it carries.
     """
 
     name: str

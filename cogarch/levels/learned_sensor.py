@@ -15,7 +15,7 @@ is dropped.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -33,7 +33,28 @@ from cogarch.rules.base import Generalisation
 from cogarch.rules.decisions import apply_prune
 from cogarch.worlds.base import World
 
-__all__ = ["LearnedSensor", "LearnedSensorParams", "LearnedSensorReadings"]
+__all__ = ["FRAGMENTS", "Fragments", "LearnedSensor", "LearnedSensorParams",
+           "LearnedSensorReadings"]
+
+FRAGMENTS = "sensor.fragments"
+"""``signal.extra`` key under which a one-map sensor level reports its :class:`Fragments`."""
+
+ONE = "all"
+"""The name of the one sensor map of ``maps = "one"`` (its motor maps are ``all.s<node>``)."""
+
+
+@dataclass(frozen=True)
+class Fragments:
+    """What a one-map sensor level tells the level above each cycle, on the way up.
+
+    ``firing`` is the firing prototype; ``signature`` changes whenever a node or an edge
+    came or went (only then can the fragments have changed); ``parts()`` computes the
+    map's weakly connected components.
+    """
+
+    firing: int
+    signature: tuple[int, int, int, int]
+    parts: Callable[[], list[set[int]]]
 
 
 @dataclass(frozen=True)
@@ -89,6 +110,30 @@ class LearnedSensorReadings(Params):
                            doc="progress mode: cycles of progress a handover is worth")
     progress_rate: float = param(0.01, lo=0.0, lo_open=True, hi=1.0,
                                  doc="progress mode: weight of each cycle in a prototype's mean")
+    maps: str = param(
+        "per-context",
+        choices=("per-context", "one"),
+        doc="one sensor map per context of the level above, or one map for all, whose "
+        "fragments a learned context level above reads as its contexts",
+    )
+    feedback_edge: str = param(
+        "learn",
+        choices=("learn", "cut"),
+        doc="across a phase's feedback the transition is learned, or cut: the prototype "
+        "after it fires as on entering a map, with no edge from the one before",
+    )
+    trace_weight: float = param(
+        0.0, lo=0.0, hi=100.0,
+        doc="weight of a decaying trace of the last feedback value, sensed after the heading "
+        "(0: not sensed)",
+    )
+    trace_decay: float = param(0.999, lo=0.0, hi=1.0,
+                               doc="factor of the feedback trace each cycle")
+    recall_weight: float = param(
+        0.0, lo=0.0, hi=100.0,
+        doc="weight of the sensor vector where the last feedback came, sensed last (0: not "
+        "sensed)",
+    )
 
 
 _GENERALISATION = {"kind": "thesis", "drop_fragments": False}
@@ -275,17 +320,27 @@ class LearnedSensor:
         points = next((p for p, _ in evaluated.values() if p), [])
         self.sensor_dim = len(points[0]) if points else 2
         self.cells: dict[str, _Cells] = {}
-        for ctx in owners_of(above) or list(evaluated):
+        self.one = self.readings.maps == "one"
+        for ctx in [ONE] if self.one else owners_of(above) or list(evaluated):
             self._cells(ctx)
         self._context: str | None = None
         self._last_eval = 0.0  # the context's evaluation last cycle, in that context
         self.created = 0  # prototypes made, over all contexts
         self.surprises = 0  # of which for a gap of evaluation
+        self._trace = 0.0  # the last feedback value, decaying
+        self._recall: list[float] | None = None  # the sensor vector at the last feedback
 
     @property
     def dim(self) -> int:
-        """Dimensions of what the level senses: the sensor vector and the heading's two."""
-        return self.sensor_dim + 2
+        """Dimensions of what the level senses: the sensor vector, the heading's two, then the
+        feedback trace and the recalled sensor vector where they are weighted."""
+        r = self.readings
+        return (self.sensor_dim + 2 + (1 if r.trace_weight else 0)
+                + (self.sensor_dim if r.recall_weight else 0))
+
+    def _key(self, ctx: str) -> str:
+        """The map that serves context ``ctx``."""
+        return ONE if self.one else ctx
 
     def _cells(self, ctx: str) -> _Cells:
         cells = self.cells.get(ctx)
@@ -300,8 +355,29 @@ class LearnedSensor:
         """The motor maps of the prototypes there are now (none before the first cycle)."""
         return [f"{ctx}.s{node}" for ctx, c in self.cells.items() for node in c.map]
 
+    def _remember(self, signal: Signal) -> None:
+        """Keep the feedback trace and the sensor vector where the last feedback came."""
+        fb = signal.feedback
+        if fb.ended is not None:
+            self._trace, self._recall = fb.value, list(signal.percept.sensor)
+        else:
+            self._trace *= self.readings.trace_decay
+            if self._recall is None:  # before any feedback: where the agent started
+                self._recall = list(signal.percept.sensor)
+
     def sensed(self, signal: Signal) -> list[float]:
-        """What the level senses: the sensor vector, then ``heading_weight * (cos, sin)``."""
+        """What the level senses: the sensor vector, then ``heading_weight * (cos, sin)``,
+        then ``trace_weight * trace`` and ``recall_weight * recalled`` where weighted."""
+        x = self._sensed(signal)
+        r = self.readings
+        if r.trace_weight:
+            x.append(r.trace_weight * self._trace)
+        if r.recall_weight:
+            x.extend(r.recall_weight * v for v in self._recall or signal.percept.sensor)
+        return x
+
+    def _sensed(self, signal: Signal) -> list[float]:
+        """The sensor vector, then ``heading_weight * (cos, sin)``."""
         sensor = list(signal.percept.sensor)
         if len(sensor) != self.sensor_dim:
             raise ValidationError(
@@ -324,17 +400,26 @@ class LearnedSensor:
         ctx = signal.context
         if ctx is None:
             raise ValidationError(f"levels.{self.name}: the level above gave no context")
+        self._remember(signal)
         x = self.sensed(signal)
         fb = signal.feedback
+        cut = fb.ended is not None and self.readings.feedback_edge == "cut"
         if (self.readings.factual == "feedback" and fb.ended is not None
-                and self._context in self.cells):
-            self._feedback(self.cells[self._context], x, fb.value, signal)
-        cells = self._cells(ctx)
+                and self._context is not None and self._key(self._context) in self.cells):
+            self._feedback(self.cells[self._key(self._context)], x, fb.value, signal, cut=cut)
+        key = self._key(ctx)
+        cells = self._cells(key)
         same = ctx == self._context
         before = cells.firing if same else -1
         evaluation = signal.evaluation or 0.0
-        now = self._fire(cells, x, evaluation, signal, continuing=same)
-        signal.owner = f"{ctx}.s{now}"
+        now = self._fire(cells, x, evaluation, signal,
+                         continuing=(same or self.one) and not cut)
+        signal.owner = f"{key}.s{now}"
+        if self.one:
+            pmap = cells.map
+            signal.extra[FRAGMENTS] = Fragments(
+                now, (pmap.added, pmap.cuts, len(pmap), pmap.graph.number_of_edges()),
+                pmap.components)
         signal.handover = None
         if same and self.readings.handover == "progress":
             delta = signal.delta or 0.0
@@ -408,13 +493,16 @@ class LearnedSensor:
         gap = math.dist(pmap.vector_list(active), x) - math.dist(pmap.vector_list(best), x)
         return best if gap > self.readings.hysteresis else active
 
-    def _feedback(self, cells: _Cells, x: list[float], value: float, signal: Signal) -> None:
-        """A phase ended: feedback the agent's own evaluation did not expect makes a prototype."""
+    def _feedback(self, cells: _Cells, x: list[float], value: float, signal: Signal, *,
+                  cut: bool) -> None:
+        """A phase ended: feedback the agent's own evaluation did not expect makes a prototype
+        (connected from the firing one unless the transition across feedback is ``cut``)."""
         active = cells.firing
         if abs(value - self._last_eval) <= self.readings.threshold:
             return
         self.surprises += 1
-        cells.firing = self._grow(cells, x, value, signal, active if active in cells.map else -1)
+        connect = active in cells.map and not cut
+        cells.firing = self._grow(cells, x, value, signal, active if connect else -1)
 
     def _grow(self, cells: _Cells, x: list[float], value: float, signal: Signal,
               active: int) -> int:
@@ -449,12 +537,13 @@ class LearnedSensor:
 
     def snapshot(self, detail: Detail = "all") -> LevelView:
         """Each context's sensor map (position first: drawn on the arena), the firing one."""
+        key = None if self._context is None else self._key(self._context)
         maps = tuple(
-            map_view(c.map, "world", c.firing if ctx == self._context else None,
-                     wanted(detail, ctx == self._context))
-            for ctx, c in self.cells.items()
+            map_view(c.map, "world", c.firing if name == key else None,
+                     wanted(detail, name == key))
+            for name, c in self.cells.items()
         )
-        active = f"{self._context}.sensor" if self._context is not None else None
+        active = f"{key}.sensor" if key is not None else None
         return LevelView(self.name, "learned-sensor", maps, active, self._context)
 
     def state(self) -> dict[str, Any]:
@@ -473,6 +562,8 @@ class LearnedSensor:
             "last_eval": self._last_eval,
             "created": self.created,
             "surprises": self.surprises,
+            "trace": self._trace,
+            "recall": self._recall,
         }
 
     def restore(self, f: Fields) -> None:
@@ -491,7 +582,10 @@ class LearnedSensor:
                 c.rule.restore(sub.sub("rule"))
             c.firing, c.clock = firing, sub.integer("clock", 0)
         context = f.optional_text("context")
-        if context is not None and context not in self.cells:
+        if context is not None and self._key(context) not in self.cells:
             raise CheckpointError(f"checkpoint {f.where}.context: no context {context!r}")
         self._context, self._last_eval = context, f.number("last_eval")
         self.created, self.surprises = f.integer("created", 0), f.integer("surprises", 0)
+        self._trace = f.number("trace") if "trace" in f.data else 0.0  # older checkpoints
+        recall = f.data.get("recall")
+        self._recall = None if recall is None else f.numbers("recall", self.sensor_dim)
