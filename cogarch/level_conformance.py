@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -27,12 +28,16 @@ __all__ = ["check_level"]
 _FIELDS = {f.name for f in dataclasses.fields(Signal)}
 
 
-def check_level(level: type, params: Any = None, *, cycles: int = 300, seed: int = 0) -> None:
+def check_level(level: type, params: Any = None, *, cycles: int = 300, seed: int = 0,
+                settings: Sequence[str] = ()) -> None:
     """Check a level class: its protocol, what it gives, snapshots, determinism, state round trip.
 
     The class is built as ``level(params, name=role, world=..., above=...)`` in place of
     the default agent's level called ``role`` (its class attribute), on the kinematic
-    body, and run for ``cycles`` cycles twice with seed ``seed``.
+    body, and run for ``cycles`` cycles twice with seed ``seed``. ``settings`` are
+    ``--set`` overrides of the default agent (``key=value``), for a level that needs
+    others around it (a learned context level needs ``levels.sensor.maps="one"``). A
+    level's optional ``ascend`` must be a method; the agent calls it every cycle.
     """
     name = getattr(level, "__name__", repr(level))
     role = getattr(level, "role", None)
@@ -45,23 +50,26 @@ def check_level(level: type, params: Any = None, *, cycles: int = 300, seed: int
         )
     for member in ("step", "snapshot", "state", "restore"):
         assert callable(getattr(level, member, None)), f"{name} (level): lacks {member}()"
-    first = _drive(level, params, cycles, seed, name)
-    again = _drive(level, params, cycles, seed, name)
+    if hasattr(level, "ascend"):
+        assert callable(level.ascend), f"{name} (level): ascend must be a method"
+    first = _drive(level, params, cycles, seed, name, settings)
+    again = _drive(level, params, cycles, seed, name, settings)
     assert first[0] == again[0], f"{name} (level): two runs with seed {seed} differ"
-    fresh = _stack(level, params)[1]
+    fresh = _stack(level, params, settings)[1]
     fresh.restore(Fields(first[1], "level"))
     assert _plain(fresh.state()) == _plain(first[1]), (
         f"{name} (level): restore(state()) does not give back the same state"
     )
 
 
-def _config() -> AgentConfig:
-    return load_config(None, ['body.kind="kinematic"'])
+def _config(settings: Sequence[str] = ()) -> AgentConfig:
+    return load_config(None, ['body.kind="kinematic"', *settings])
 
 
-def _stack(level: type, params: Any) -> tuple[Any, Any, list[Any]]:
+def _stack(level: type, params: Any, settings: Sequence[str] = ()
+           ) -> tuple[Any, Any, list[Any]]:
     """The default agent's levels with ``level`` in the place of its role."""
-    config = _config()
+    config = _config(settings)
     built: list[Any] = []
     mine = None
     for spec in config.levels:
@@ -75,8 +83,9 @@ def _stack(level: type, params: Any) -> tuple[Any, Any, list[Any]]:
     return config, mine, built
 
 
-def _drive(level: type, params: Any, cycles: int, seed: int, name: str) -> tuple[list[Any], Any]:
-    config, mine, built = _stack(level, params)
+def _drive(level: type, params: Any, cycles: int, seed: int, name: str,
+           settings: Sequence[str]) -> tuple[list[Any], Any]:
+    config, mine, built = _stack(level, params, settings)
     step = mine.step
 
     def checked(signal: Signal, rng: Any) -> Signal:
