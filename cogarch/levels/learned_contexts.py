@@ -23,14 +23,14 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ValidationError
+from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.hand_made_contexts import Evaluate, numeric_gradient
 from cogarch.levels.learned_sensor import FRAGMENTS, Fragments
+from cogarch.levels.point_memory import MemoryParams, PointMemory
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, FieldView, LevelView, map_view, wanted
 from cogarch.maps import PrototypeMap
-from cogarch.params import LENGTH_LIMIT, Params, param
 from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation
 from cogarch.rules.decisions import apply_prune
@@ -39,16 +39,9 @@ from cogarch.worlds.base import World
 __all__ = ["LearnedContexts", "LearnedContextsParams", "LearnedContextsReadings"]
 
 
-@dataclass(frozen=True)
-class LearnedContextsReadings(Params):
-    """Readings of the learned context level."""
-
-    prefix = "context"
-
-    learn_tolerance: float = param(
-        0.5, lo=0.0, hi=LENGTH_LIMIT,
-        doc="feedback within this distance of a point the context knows is expected",
-    )
+LearnedContextsReadings = MemoryParams
+"""The readings of the learned context level: how each context learns its points, and its
+search before it knows a positive one (``points`` can only be ``learned``)."""
 
 
 _GENERALISATION = {"kind": "thesis", "drop_fragments": False}
@@ -59,7 +52,7 @@ _GENERALISATION = {"kind": "thesis", "drop_fragments": False}
 class LearnedContextsParams:
     """The readings, the ``evaluation`` and the ``generalisation`` component tables."""
 
-    readings: LearnedContextsReadings = field(default_factory=LearnedContextsReadings)
+    readings: MemoryParams = field(default_factory=lambda: MemoryParams(points="learned"))
     evaluation: Choice | None = None
     generalisation: Choice | None = None
 
@@ -72,7 +65,15 @@ class LearnedContextsParams:
                             "extrapolated")
         generalisation = choose("generalisation", data.pop("generalisation", _GENERALISATION),
                                 f"{path}.generalisation", "thesis")
-        return cls(LearnedContextsReadings.from_mapping(data, path), evaluation, generalisation)
+        data.setdefault("points", "learned")
+        readings = MemoryParams.from_mapping(data, path)
+        if readings.points != "learned":
+            raise ConfigError(
+                f"{path}.points: learned contexts learn their points from feedback (got "
+                f"{readings.points!r}); supplied points need contexts named by the task "
+                "(kind = \"hand-made-contexts\")"
+            )
+        return cls(readings, evaluation, generalisation)
 
     def to_dict(self) -> dict[str, Any]:
         """The table this is read from."""
@@ -89,49 +90,6 @@ class LearnedContextsParams:
             self.generalisation or choose("generalisation", _GENERALISATION,
                                           "context.generalisation", "thesis"),
         )
-
-
-class _Memory:
-    """One context's learned evaluated points and values."""
-
-    def __init__(self, tolerance: float, points: Sequence[Sequence[float]] = (),
-                 values: Sequence[float] = ()) -> None:
-        self.tolerance = tolerance
-        self.cells: dict[Any, int] = {}
-        self.points = [tuple(map(float, p)) for p in points]
-        self.values = [float(v) for v in values]
-
-    def learn(self, vs: Sequence[float], value: float) -> None:
-        """Memorise ``vs`` with ``value`` unless a known point within tolerance explains it."""
-        if value == 0.0:
-            return
-        tol2 = self.tolerance * self.tolerance
-        for q in self.points:
-            if sum((a - b) ** 2 for a, b in zip(q, vs, strict=True)) <= tol2:
-                return
-        self.points.append(tuple(map(float, vs)))
-        self.values.append(float(value))
-
-    def visit(self, vs: Sequence[float]) -> None:
-        """One cycle sensed at ``vs``."""
-
-    def field(self) -> tuple[list[tuple[float, ...]], list[float]]:
-        """The points and values the evaluation extrapolates from."""
-        return self.points, self.values
-
-    def state(self) -> dict[str, Any]:
-        """Points and values, as JSON data."""
-        return {"points": [list(p) for p in self.points], "values": list(self.values)}
-
-    def restore(self, f: Fields, dim: int) -> None:
-        """Take the state of :meth:`state` (``dim`` values a point)."""
-        values = f.numbers("values")
-        raw = f.data.get("points")
-        if not isinstance(raw, list) or len(raw) != len(values):
-            raise CheckpointError(f"checkpoint {f.where}.points: expected one point a value")
-        self.points = [tuple(Fields({"p": p}, f"{f.where}.points").numbers("p", dim))
-                       for p in raw]
-        self.values = values
 
 
 class LearnedContexts:
@@ -167,7 +125,7 @@ class LearnedContexts:
         self.dim = len(points[0]) if points else 2
         self.map = PrototypeMap(self.dim, name=f"{name}.contexts")
         self.rule: Generalisation = self.params.generalisation.build()
-        self.memories: dict[int, _Memory] = {}
+        self.memories: dict[int, PointMemory] = {}
         self.label: dict[int, int] = {}  # sensor prototype -> its fragment's context
         self.heir: dict[int, int] = {}  # prototype of a fragment split off -> context it left
         self.parts: list[set[int]] = []  # the sensor map's fragments, as last reported
@@ -195,13 +153,14 @@ class LearnedContexts:
         self.rule.touch(self.map, ctx, self.clock)
         memory = self.memories[ctx]
         memory.visit(vs)
-        points, values = memory.field()
-        evaluation = self._evaluate(vs, points, values)
+        points, values = memory.points, memory.values
+        evaluation = self._evaluate(vs, points, values) + memory.novelty(vs)
         signal.context = f"c{ctx}"
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if ctx == self._active else 0.0
         gradient = self._gradient
-        signal.gradient = lambda: gradient(vs, points, values)
+        signal.gradient = lambda: [a + b for a, b in zip(
+            gradient(vs, points, values), memory.novelty_gradient(vs), strict=True)]
         self._active, self._prev_eval = ctx, evaluation
         return signal
 
@@ -264,7 +223,7 @@ class LearnedContexts:
             self.heir.pop(n, None)
         return ctx
 
-    def _new_context(self, vs: Sequence[float], parent: _Memory | None) -> int:
+    def _new_context(self, vs: Sequence[float], parent: PointMemory | None) -> int:
         """A context node at ``vs`` (where it first fired), its points a copy of ``parent``'s."""
         node = self.map.add_node(list(map(float, vs)))
         self.memories[node] = (self._memory(parent.points, parent.values) if parent
@@ -272,8 +231,8 @@ class LearnedContexts:
         return node
 
     def _memory(self, points: Sequence[Sequence[float]] = (), values: Sequence[float] = ()
-                ) -> _Memory:
-        return _Memory(self.params.readings.learn_tolerance, points, values)
+                ) -> PointMemory:
+        return PointMemory(self.params.readings, points, values)
 
     def _forget(self, ctx: int) -> None:
         """Drop context ``ctx``: its node, its points; its prototypes keep no label."""
@@ -327,7 +286,7 @@ class LearnedContexts:
         if hasattr(self.rule, "restore"):
             self.rule.restore(f.sub("rule"))
         memories = f.sub("memories")
-        restored: dict[int, _Memory] = {}
+        restored: dict[int, PointMemory] = {}
         for key in memories.data:
             if not key.isdigit() or int(key) not in self.map:
                 raise CheckpointError(f"checkpoint {memories.where}: no context node {key!r}")
