@@ -35,7 +35,7 @@ def step(level: LearnedContexts, xy=(0.0, 0.0), feedback: Feedback | None = None
 def ascend(level: LearnedContexts, firing: int, parts: list[set[int]], version: int) -> None:
     """The way up, with the sensor map's fragments given by hand (``version``: its signature)."""
     signal = Signal(percept((0.0, 0.0)), Feedback(HIDDEN))
-    signal.extra[FRAGMENTS] = Fragments(firing, (version, 0, 0, 0), lambda: parts)
+    signal.extra[FRAGMENTS] = Fragments("all.sensor", firing, (version, 0, 0, 0), lambda: parts)
     level.ascend(signal)
 
 
@@ -89,8 +89,8 @@ def test_the_delta_is_taken_within_a_context_and_zero_when_it_changes():
 def test_without_fragments_from_below_the_level_says_what_it_needs():
     lv = LearnedContexts(world=WORLD)
     step(lv)
-    with pytest.raises(ValidationError, match='levels.context: the level below reports no '
-                                              'fragments .* maps = "one"'):
+    with pytest.raises(ValidationError, match=r'levels\.context: the level below reports no '
+                                              r'fragments .* maps = "one"'):
         lv.ascend(Signal(percept((0.0, 0.0)), Feedback(HIDDEN)))
 
 
@@ -206,3 +206,19 @@ def test_bad_values_are_refused_naming_the_key(table, message):
 def test_bad_sensor_readings_are_refused_naming_the_key(table, message):
     with pytest.raises(CogarchError, match=message):
         LearnedSensorParams.from_mapping(table, "sensor")
+
+
+def test_map_png_draws_the_sensor_map_one_context_a_colour():
+    from cogarch.levels.snapshot import MapView
+    from cogarch.viz.outputs import by_context
+
+    nodes = tuple((n, (float(n), 0.0)) for n in range(5))
+    view = MapView("all.sensor", "world", 2, 3, nodes, ((0, 1, 0.5), (1, 2, 0.5), (3, 4, 0.9)))
+    parts = [("all.sensor", "c0", (0, 1)), ("all.sensor", "c4", (3, 4)), ("other", "c9", (2,))]
+    split = by_context(view, parts)
+    assert [(m.name, [n for n, _ in m.nodes], m.edges, m.firing) for m in split] == [
+        ("all.sensor c0", [0, 1], ((0, 1, 0.5),), None),
+        ("all.sensor c4", [3, 4], ((3, 4, 0.9),), 3),
+        ("all.sensor no context", [2], (), None),
+    ]
+    assert by_context(view, []) == [view]

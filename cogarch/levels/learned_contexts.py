@@ -131,6 +131,7 @@ class LearnedContexts:
         self.parts: list[set[int]] = []  # the sensor map's fragments, as last reported
         self.part_of: dict[int, int] = {}  # prototype -> index in parts
         self.signature: tuple[int, ...] | None = None  # of the sensor map at the last relabel
+        self.below = ""  # the name of the sensor map
         self.firing = -1  # the context the next step uses (set on the way up)
         self._active = -1  # the context the last step used
         self._prev_eval = 0.0
@@ -175,6 +176,7 @@ class LearnedContexts:
         if report.signature != self.signature:
             self._relabel(report.parts())
             self.signature = report.signature
+            self.below = report.map
         ctx = self.label.get(report.firing)
         if ctx is None:
             ctx = self._claim(report.firing, signal.percept.sensor)
@@ -262,7 +264,13 @@ class LearnedContexts:
             for ctx, m in self.memories.items()
         )
         context = f"c{self._active}" if self._active != -1 else None
-        return LevelView(self.name, "learned-contexts", (view,), self.map.name, context, fields)
+        members: dict[int, list[int]] = {}
+        if detail != "none":
+            for node, ctx in sorted(self.label.items()):
+                members.setdefault(ctx, []).append(node)
+        parts = tuple((self.below, f"c{ctx}", tuple(nodes)) for ctx, nodes in members.items())
+        return LevelView(self.name, "learned-contexts", (view,), self.map.name, context, fields,
+                         parts)
 
     def state(self) -> dict[str, Any]:
         """The context map and its rule, each context's points, the fragments' labels."""
@@ -274,6 +282,7 @@ class LearnedContexts:
             "heir": {"nodes": list(self.heir), "contexts": list(self.heir.values())},
             "parts": [sorted(p) for p in self.parts],
             "signature": None if self.signature is None else list(self.signature),
+            "below": self.below,
             "firing": self.firing,
             "active": self._active,
             "prev_eval": self._prev_eval,
@@ -302,6 +311,7 @@ class LearnedContexts:
         self.part_of = {n: i for i, part in enumerate(self.parts) for n in part}
         self.signature = (tuple(f.integers("signature", 4, lo=0)) if f.given("signature")
                           else None)
+        self.below = f.text("below")
         self.firing, self._active = f.integer("firing", -1), f.integer("active", -1)
         for key in ("firing", "active"):
             value = getattr(self, "firing" if key == "firing" else "_active")

@@ -47,11 +47,12 @@ ONE = "all"
 class Fragments:
     """What a one-map sensor level tells the level above each cycle, on the way up.
 
-    ``firing`` is the firing prototype; ``signature`` changes whenever a node or an edge
-    came or went (only then can the fragments have changed); ``parts()`` computes the
-    map's weakly connected components.
+    ``map`` names the sensor map, ``firing`` its firing prototype; ``signature`` changes
+    whenever a node or an edge came or went (only then can the fragments have changed);
+    ``parts()`` computes the map's weakly connected components.
     """
 
+    map: str
     firing: int
     signature: tuple[int, int, int, int]
     parts: Callable[[], list[set[int]]]
@@ -418,7 +419,7 @@ class LearnedSensor:
         if self.one:
             pmap = cells.map
             signal.extra[FRAGMENTS] = Fragments(
-                now, (pmap.added, pmap.cuts, len(pmap), pmap.graph.number_of_edges()),
+                pmap.name, now, (pmap.added, pmap.cuts, len(pmap), pmap.graph.number_of_edges()),
                 pmap.components)
         signal.handover = None
         if same and self.readings.handover == "progress":

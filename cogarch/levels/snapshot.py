@@ -67,6 +67,8 @@ class LevelView:
     active: str | None = None
     context: str | None = None
     fields: tuple[FieldView, ...] = ()
+    parts: tuple[tuple[str, str, tuple[int, ...]], ...] = ()
+    """Contexts that are parts of a map of a level below: ``(map name, context, its nodes)``."""
 
 
 @dataclass(frozen=True)

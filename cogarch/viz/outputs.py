@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from cogarch.levels.snapshot import MapView
 from cogarch.observers import Observer
 from cogarch.viz.frame import PINNED
 from cogarch.viz.replay import ReplayRecorder
@@ -12,14 +14,15 @@ from cogarch.viz.replay import ReplayRecorder
 if TYPE_CHECKING:
     from cogarch.runner import Runner, RunResult
 
-__all__ = ["RunPictures", "run_outputs"]
+__all__ = ["RunPictures", "by_context", "run_outputs"]
 
 
 class RunPictures(Observer):
     """Draws the run's learning curve and its learned maps into ``out`` when it ends.
 
     ``map.png`` shows the maps of places (space ``world``, such as a learned sensor map)
-    together on one plane, each in its own colour, then every map in space ``motor`` or
+    together on one plane, each in its own colour (a map whose nodes a level above parts
+    into contexts: each context in its own colour), then every map in space ``motor`` or
     ``abstract`` (bearing cells, space ``body``, are left out).
     """
 
@@ -35,11 +38,33 @@ class RunPictures(Observer):
         snapshot = getattr(runner.controller, "snapshot", None)  # baselines have none
         if snapshot is None:
             return
-        every = [m for level in snapshot("all").levels for m in level.maps if m.nodes]
+        view = snapshot("all")
+        every = [m for level in view.levels for m in level.maps if m.nodes]
         maps = [m for m in every if m.space not in PINNED]
-        places = [m for m in every if m.space == "world"]
+        parts = [p for level in view.levels for p in level.parts]
+        places = [c for m in every if m.space == "world" for c in by_context(m, parts)]
         if maps or places:
             plot_maps(maps, self.out / "map.png", places)
+
+
+def by_context(view: MapView, parts: Sequence[tuple[str, str, tuple[int, ...]]]
+               ) -> list[MapView]:
+    """``view`` as one map a context, where ``parts`` part its nodes (edges within a context
+    only; nodes of no context as one more map), else ``view`` itself."""
+    mine = [(context, set(nodes)) for name, context, nodes in parts if name == view.name]
+    if not mine or view.nodes is None:
+        return [view]
+    placed = set().union(*(nodes for _, nodes in mine))
+    groups = [*mine, ("no context", {n for n, _ in view.nodes} - placed)]
+    out = []
+    for context, nodes in groups:
+        kept = tuple((n, v) for n, v in view.nodes if n in nodes)
+        if kept:
+            edges = tuple(e for e in view.edges or () if e[0] in nodes and e[1] in nodes)
+            firing = view.firing if view.firing in nodes else None
+            out.append(MapView(f"{view.name} {context}", view.space, view.dim, firing, kept,
+                               edges))
+    return out
 
 
 def run_outputs(out: Path) -> list[Observer]:
