@@ -139,6 +139,20 @@ def test_a_cut_feedback_edge_leaves_the_map_in_two_fragments_one_map_reports_the
     assert len(s.extra[FRAGMENTS].parts()) == 1
 
 
+def test_entering_after_feedback_fires_the_nearest_and_makes_no_surprise_prototype():
+    lv = sensor(maps="one", feedback_edge="enter", reach=0.5)
+    for x in range(4):
+        sense(lv, (float(x), 0.0))
+    s = sense(lv, (3.2, 0.0), Feedback(HIDDEN, 1.0, HIDDEN))  # unexpected, but 3 is in reach
+    assert s.owner == "all.s3" and lv.surprises == 0 and len(lv.cells["all"].map) == 4
+    cut = sensor(maps="one", feedback_edge="cut", reach=0.5)
+    for x in range(4):
+        sense(cut, (float(x), 0.0))
+    s = sense(cut, (3.2, 0.0), Feedback(HIDDEN, 1.0, HIDDEN))
+    assert s.owner == "all.s4" and cut.surprises == 1
+    assert list(cut.cells["all"].map.graph.pred[4]) == []  # the surprise's edge is cut
+
+
 def test_conforms():
     check_level(LearnedContexts, settings=AROUND)
 

@@ -119,9 +119,10 @@ class LearnedSensorReadings(Params):
     )
     feedback_edge: str = param(
         "learn",
-        choices=("learn", "cut"),
-        doc="across a phase's feedback the transition is learned, or cut: the prototype "
-        "after it fires as on entering a map, with no edge from the one before",
+        choices=("learn", "cut", "enter"),
+        doc="across a phase's feedback the transition is learned; or cut: the prototype "
+        "after it (a surprise's, or the nearest) has no edge from the one before; or enter: "
+        "no edge, and no surprise prototype: the nearest fires as on entering a map",
     )
     trace_weight: float = param(
         0.0, lo=0.0, hi=100.0,
@@ -404,8 +405,9 @@ class LearnedSensor:
         self._remember(signal)
         x = self.sensed(signal)
         fb = signal.feedback
-        cut = fb.ended is not None and self.readings.feedback_edge == "cut"
+        cut = fb.ended is not None and self.readings.feedback_edge != "learn"
         if (self.readings.factual == "feedback" and fb.ended is not None
+                and self.readings.feedback_edge != "enter"
                 and self._context is not None and self._key(self._context) in self.cells):
             self._feedback(self.cells[self._key(self._context)], x, fb.value, signal, cut=cut)
         key = self._key(ctx)
