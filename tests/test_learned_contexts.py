@@ -236,3 +236,27 @@ def test_map_png_draws_the_sensor_map_one_context_a_colour():
         ("all.sensor no context", [2], (), None),
     ]
     assert by_context(view, []) == [view]
+
+
+def test_the_viewer_gets_the_context_map_as_an_abstract_map_with_the_firing_context():
+    from cogarch.bench.learning import run_controller
+    from cogarch.observers import Observer
+    from cogarch.session import prepare_config
+    from cogarch.viz.frame import frame_of
+
+    config = prepare_config(EXAMPLE, body="kinematic", max_cycles=400)
+    holder = {}
+
+    class Keep(Observer):
+        def on_end(self, runner, result):
+            holder["view"] = runner.controller.snapshot("all")
+
+    run_controller("agent", config, 0, 1, 400, [Keep()])
+    view = holder["view"]
+    frame = frame_of(400, (0.0, 0.0, 0.0), None, view)
+    contexts = view.level("context")
+    assert frame.context == contexts.context
+    assert ("context.contexts", int(contexts.context.removeprefix("c"))) in frame.firing
+    drawn = [m for m in frame.maps if m.name == "context.contexts"]
+    assert drawn and drawn[0].space == "abstract"
+    assert {c for _, c, _ in contexts.parts} <= {f"c{n}" for n, _, _ in drawn[0].nodes}
