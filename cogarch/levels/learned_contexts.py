@@ -41,7 +41,10 @@ __all__ = ["LearnedContexts", "LearnedContextsParams", "LearnedContextsReadings"
 
 LearnedContextsReadings = MemoryParams
 """The readings of the learned context level: how each context learns its points, and its
-search before it knows a positive one (``points`` can only be ``learned``)."""
+search (``points`` can only be ``learned``; ``search`` defaults to ``first``, the reading
+that measured best here: docs/model.md, "Contexts that split off")."""
+
+_DEFAULTS = {"points": "learned", "search": "first"}
 
 
 _GENERALISATION = {"kind": "thesis", "drop_fragments": False}
@@ -52,7 +55,7 @@ _GENERALISATION = {"kind": "thesis", "drop_fragments": False}
 class LearnedContextsParams:
     """The readings, the ``evaluation`` and the ``generalisation`` component tables."""
 
-    readings: MemoryParams = field(default_factory=lambda: MemoryParams(points="learned"))
+    readings: MemoryParams = field(default_factory=lambda: MemoryParams(**_DEFAULTS))
     evaluation: Choice | None = None
     generalisation: Choice | None = None
 
@@ -65,8 +68,7 @@ class LearnedContextsParams:
                             "extrapolated")
         generalisation = choose("generalisation", data.pop("generalisation", _GENERALISATION),
                                 f"{path}.generalisation", "thesis")
-        data.setdefault("points", "learned")
-        readings = MemoryParams.from_mapping(data, path)
+        readings = MemoryParams.from_mapping({**_DEFAULTS, **data}, path)
         if readings.points != "learned":
             raise ConfigError(
                 f"{path}.points: learned contexts learn their points from feedback (got "
