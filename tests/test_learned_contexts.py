@@ -260,3 +260,18 @@ def test_the_viewer_gets_the_context_map_as_an_abstract_map_with_the_firing_cont
     drawn = [m for m in frame.maps if m.name == "context.contexts"]
     assert drawn and drawn[0].space == "abstract"
     assert {c for _, c, _ in contexts.parts} <= {f"c{n}" for n, _, _ in drawn[0].nodes}
+
+
+def test_the_benchmark_figures_of_the_learned_agent():
+    from cogarch.bench.learning import learning_benchmark
+
+    report = learning_benchmark(EXAMPLE, body="kinematic", seeds=1, iterations=2,
+                                baselines=(), max_cycles=20000)
+    assert report["levels"] == [
+        {"name": "context", "kind": "learned-contexts", "learns": True},
+        {"name": "sensor", "kind": "learned-sensor", "learns": True},
+        {"name": "motor", "kind": "motor", "learns": True},
+    ]
+    assert report["task_visible"] is False and report["evaluation_supplied"] is False
+    assert report["contexts_median"] >= 2  # explore, and the retreat from the first target
+    assert 0.5 <= report["context_purity_last10"] <= 1.0
