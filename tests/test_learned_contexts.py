@@ -275,3 +275,43 @@ def test_the_benchmark_figures_of_the_learned_agent():
     assert report["task_visible"] is False and report["evaluation_supplied"] is False
     assert report["contexts_median"] >= 2  # explore, and the retreat from the first target
     assert 0.5 <= report["context_purity_last10"] <= 1.0
+
+
+def test_the_agent_calls_ascend_bottom_first_with_the_cycle_s_final_signal():
+    from cogarch.agent import Agent
+
+    heard = []
+
+    class Top:
+        name = "top"
+
+        def step(self, signal, rng):
+            signal.extra["path"] = ["top"]
+            return signal
+
+        def ascend(self, signal):
+            heard.append(("top", list(signal.extra["path"])))
+
+    class Middle:  # no ascend: skipped on the way up
+        name = "middle"
+
+        def step(self, signal, rng):
+            signal.extra["path"].append("middle")
+            return signal
+
+    class Bottom:
+        name = "bottom"
+
+        def step(self, signal, rng):
+            signal.extra["path"].append("bottom")
+            signal.motor = (0.0, 0.0)
+            return signal
+
+        def ascend(self, signal):
+            heard.append(("bottom", list(signal.extra["path"])))
+            signal.extra["path"].append("up")
+
+    Agent([Top(), Middle(), Bottom()], RandomStream(0)).step(percept((0.0, 0.0)),
+                                                             Feedback(HIDDEN))
+    assert heard == [("bottom", ["top", "middle", "bottom"]),
+                     ("top", ["top", "middle", "bottom", "up"])]
