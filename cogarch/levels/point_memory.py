@@ -11,6 +11,9 @@ cells' width around the cell's centre. The field is local, so the evaluation ris
 towards the nearest ground less covered (an evaluation extrapolated like XI over many
 marks would rise only away from their mass, towards the walls). The counts go once a
 positive point is learned ("first") or whenever a phase of the context ends ("phase").
+The default, ``"auto"``, is resolved by the level that owns the memory
+(:meth:`MemoryParams.for_world`): a search in a bounded world, none on the open plane;
+left unresolved it searches nothing.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import numpy as np
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError
 from cogarch.params import LENGTH_LIMIT, Params, param
+from cogarch.worlds.shape import bounded
 
 __all__ = ["MemoryParams", "PointMemory"]
 
@@ -45,12 +49,18 @@ class MemoryParams(Params):
         0.5, lo=0.0, hi=LENGTH_LIMIT,
         doc="learned points: feedback within this distance of a known point is expected",
     )
+    refine: float = param(
+        0.0, lo=0.0, hi=1.0,
+        doc="learned points: feedback a known point explains moves the nearest such point this "
+        "share of the way to where it came (0: points stay where first learned, thesis)",
+    )
     search: str = param(
-        "phase",
-        choices=("first", "phase", "none"),
+        "auto",
+        choices=("auto", "first", "phase", "none"),
         doc="learned points: visited cells lower the evaluation until the context knows a "
         "positive point (first), or in every phase, forgotten when one of the context's phases "
-        "ends (phase), or never: flat until the first feedback (none, thesis)",
+        "ends (phase), or never: flat until the first feedback (none, thesis); auto: phase in "
+        "a bounded world, none on the unbounded plane",
     )
     novelty: float = param(
         0.001, lo=0.0, lo_open=True, hi=1.0,
@@ -61,6 +71,14 @@ class MemoryParams(Params):
         1.0, lo=0.0, lo_open=True, hi=LENGTH_LIMIT,
         doc="width of the cells of sensor space that novelty counts, and of their Gaussian",
     )
+
+
+    def for_world(self, world: object) -> MemoryParams:
+        """The readings with ``auto`` resolved: a search in a bounded world, none on the open
+        plane, where there is always fresh ground further out (docs/model.md)."""
+        if self.search != "auto":
+            return self
+        return self.replace(search="phase" if bounded(world) else "none")
 
 
 class PointMemory:
@@ -75,6 +93,7 @@ class PointMemory:
         self.params = params
         self.points = [tuple(map(float, p)) for p in points]
         self.values = [float(v) for v in values]
+        self._version = 0
         self.cells: dict[tuple[int, ...], int] = {}  # cell -> its index in the arrays
         self._centres = np.zeros((0, 0))
         self._counts = np.zeros(0)
@@ -84,18 +103,19 @@ class PointMemory:
         """Whether visited cells count: learned points, a search, and (``first``) no positive
         point yet."""
         p = self.params
-        if p.points != "learned" or p.search == "none":
+        if p.points != "learned" or p.search in ("none", "auto"):
             return False
         return p.search == "phase" or not any(v > 0.0 for v in self.values)
 
     @property
     def version(self) -> int:
-        """Changes whenever a point is added (points only ever grow)."""
-        return len(self.points)
+        """Changes whenever a point is added or moved."""
+        return self._version
 
     def learn(self, vs: Sequence[float], value: float) -> bool:
         """A phase of the context ended at ``vs`` with ``value``: memorise it unless no points
-        are learned or a known point explains it. Returns whether a point was added.
+        are learned or a known point explains it (that point then moves ``refine`` of the way
+        to ``vs``). Returns whether a point was added.
 
         The visited cells go when a positive point is added (``first``) or at every phase end
         with feedback (``phase``).
@@ -106,11 +126,19 @@ class PointMemory:
         if p.search == "phase":
             self._set_cells({}, np.zeros((0, 0)), np.zeros(0))
         tol2 = p.learn_tolerance * p.learn_tolerance
-        for q in self.points:
-            if sum((a - b) ** 2 for a, b in zip(q, vs, strict=True)) <= tol2:
-                return False
+        near = [(sum((a - b) ** 2 for a, b in zip(q, vs, strict=True)), i)
+                for i, q in enumerate(self.points)]
+        explained = [(d2, i) for d2, i in near if d2 <= tol2]
+        if explained:
+            if p.refine > 0.0:
+                i = min(explained)[1]
+                q = self.points[i]
+                self.points[i] = tuple(a + p.refine * (b - a) for a, b in zip(q, vs, strict=True))
+                self._version += 1
+            return False
         self.points.append(tuple(map(float, vs)))
         self.values.append(float(value))
+        self._version += 1
         if value > 0.0:
             self._set_cells({}, np.zeros((0, 0)), np.zeros(0))
         return True
@@ -186,6 +214,7 @@ class PointMemory:
         s = self.params.spacing
         centres = np.array([[(i + 0.5) * s for i in cell] for cell in cells]).reshape(-1, dim)
         self.points, self.values = points, values
+        self._version += 1
         self._set_cells(cells, centres if cells else np.zeros((0, 0)), np.array(counts))
 
     def _set_cells(self, cells: dict[tuple[int, ...], int], centres: np.ndarray,
