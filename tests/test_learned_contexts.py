@@ -73,6 +73,22 @@ def test_a_split_that_does_not_fire_waits_for_its_context_and_a_context_left_bar
     assert list(lv.map) == [0] and set(lv.memories) == {0}
 
 
+def test_a_split_off_part_whose_parent_went_starts_afresh_and_the_state_restores():
+    lv = LearnedContexts(world=WORLD)
+    step(lv)
+    ascend(lv, 0, [{0, 1, 2}], 1)
+    step(lv, (5.0, 5.0), Feedback(HIDDEN, 1.0, HIDDEN))  # c0 knows (5, 5)
+    ascend(lv, 0, [{0, 1}, {2, 3}], 2)  # {2, 3} splits off c0 and does not fire yet
+    assert lv.heir == {2: 0, 3: 0}
+    ascend(lv, 4, [{2, 3}, {4}], 3)  # 0 and 1 pruned: c0 holds nothing and goes
+    assert lv.heir == {} and 0 not in lv.memories
+    fresh = LearnedContexts(world=WORLD)
+    fresh.restore(Fields(lv.state(), "context"))  # no heir names a context that went
+    assert fresh.label == lv.label
+    ascend(lv, 2, [{2, 3}, {4}], 3)
+    assert step(lv).context == "c2" and lv.memories[2].points == []  # nothing to copy
+
+
 def test_the_delta_is_taken_within_a_context_and_zero_when_it_changes():
     lv = LearnedContexts(world=WORLD)
     step(lv)

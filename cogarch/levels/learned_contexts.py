@@ -210,7 +210,8 @@ class LearnedContexts:
                 new_heir.update(dict.fromkeys(part, min(left, key=lambda k: (-left[k], k))))
         for ctx in set(label.values()) - taken:  # held a fragment, holds none now
             self._forget(ctx)
-        self.label, self.heir = new_label, new_heir
+        self.label = new_label
+        self.heir = {n: c for n, c in new_heir.items() if c in self.memories}
         self.parts = parts
         self.part_of = {n: i for i, part in enumerate(parts) for n in part}
 
@@ -243,6 +244,8 @@ class LearnedContexts:
         if ctx in self.map:
             self.map.remove_node(ctx)
         self.memories.pop(ctx, None)
+        if self._active == ctx:  # the next step changes context (its delta is 0)
+            self._active = -1
 
     def _transition(self, old: int, new: int) -> None:
         """Learn ``old -> new`` in the context map; contexts the generalisation prunes go."""
@@ -255,6 +258,7 @@ class LearnedContexts:
         if gone:
             dropped = set(gone)
             self.label = {n: c for n, c in self.label.items() if c not in dropped}
+            self.heir = {n: c for n, c in self.heir.items() if c not in dropped}
 
     def snapshot(self, detail: Detail = "all") -> LevelView:
         """The context map (abstract space), the firing context and each context's points."""
