@@ -106,6 +106,10 @@ class LearnedContexts:
     role: ClassVar[str] = "context"
     needs: ClassVar[tuple[str, ...]] = ()
     gives: ClassVar[tuple[str, ...]] = ("context", "evaluation", "delta", "gradient")
+    select_with: ClassVar[tuple[str, ...]] = (  # the sensor map whose fragments it reads
+        "--set", 'levels.sensor={kind = "learned-sensor", maps = "one", feedback_edge = '
+        '"enter", recall_weight = 0.5}', "--set", "world.bounded=true",
+    )
 
     def __init__(
         self,
