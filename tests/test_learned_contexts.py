@@ -331,3 +331,18 @@ def test_the_agent_calls_ascend_bottom_first_with_the_cycle_s_final_signal():
                                                              Feedback(HIDDEN))
     assert heard == [("bottom", ["top", "middle", "bottom"]),
                      ("top", ["top", "middle", "bottom", "up"])]
+
+
+def test_an_auto_search_of_the_learned_contexts_follows_the_world():
+    from cogarch.levels.learned_contexts import LearnedContexts, LearnedContextsParams
+
+    class Walled:
+        bounded = True
+
+        @staticmethod
+        def contexts():
+            return {}
+
+    level = LearnedContexts(LearnedContextsParams.from_mapping({"search": "auto"}),
+                            world=Walled())
+    assert level._memory().params.search == "phase"

@@ -120,6 +120,7 @@ class LearnedContexts:
         above: Sequence[object] = (),
     ) -> None:
         self.params = (params or LearnedContextsParams()).with_defaults()
+        self._readings = self.params.readings.for_world(world)  # search = "auto" resolved
         self.name = name
         assert self.params.evaluation is not None and self.params.generalisation is not None
         self.evaluation_kind = self.params.evaluation.id
@@ -241,7 +242,7 @@ class LearnedContexts:
 
     def _memory(self, points: Sequence[Sequence[float]] = (), values: Sequence[float] = ()
                 ) -> PointMemory:
-        return PointMemory(self.params.readings, points, values)
+        return PointMemory(self._readings, points, values)
 
     def _forget(self, ctx: int) -> None:
         """Drop context ``ctx``: its node, its points; its prototypes keep no label."""
