@@ -44,7 +44,7 @@ LearnedContextsReadings = MemoryParams
 search (``points`` can only be ``learned``; ``search`` defaults to ``first``, the reading
 that measured best here: docs/model.md, "Contexts that split off")."""
 
-_DEFAULTS = {"points": "learned", "search": "first"}
+_DEFAULTS: dict[str, Any] = {"points": "learned", "search": "first"}
 
 
 _GENERALISATION = {"kind": "thesis", "drop_fragments": False}
