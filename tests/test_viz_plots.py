@@ -112,3 +112,20 @@ def test_maps_of_places_share_the_first_plane_each_in_its_own_colour():
     assert len(scatters) == 2 and len(faces) == 2
     assert second.get_title().startswith("m: 1 nodes")
     assert len(map_figure([motor]).axes) == 1  # without maps of places, no such plane
+
+
+def test_of_many_maps_those_with_the_most_nodes_are_drawn_and_the_rest_counted():
+    from cogarch.viz.plots import MAX_MAPS
+
+    def motor(name: str, nodes: int) -> MapView:
+        return MapView(name, "motor", 2, None,
+                       tuple((i, (0.1 * i, 0.0)) for i in range(nodes)), ())
+
+    maps = [motor(f"s{k}", 1 + (k % 3 == 0)) for k in range(MAX_MAPS + 5)]
+    fig = map_figure(maps)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert len(titles) == MAX_MAPS
+    # the 18 maps of 2 nodes (k = 0, 3, ..., 51) all drawn, and the first maps of 1 node
+    assert all(f"s{k}: 2 nodes" in " ".join(titles) for k in range(0, MAX_MAPS + 5, 3))
+    assert fig._suptitle.get_text() == "5 more maps not drawn (those with the fewest nodes)"
+    assert titles[0].startswith("s0:") and titles[1].startswith("s1:")

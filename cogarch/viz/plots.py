@@ -83,10 +83,12 @@ def map_figure(maps: Sequence[MapView], places: Sequence[MapView] = ()) -> Figur
     """Each map: nodes at their vectors, edges as thick as reliable, arrowheads to the target.
 
     Maps hold their content (``nodes``, ``edges``); a map in space ``motor`` is drawn
-    over the wheels' range, any other over its own. A map's edges are one
+    over the wheels' range, any other over its own. Of more than ``MAX_MAPS`` maps, those
+    with the most nodes are drawn, and the figure says how many were left out. A map's edges are one
     LineCollection and their heads one quiver, so drawing costs the same few artists
     whatever the number of edges.
     """
+    maps, left_out = _most(maps, MAX_MAPS)
     first = 1 if places else 0
     n = max(1, len(maps) + first)
     cols = min(n, 3)
@@ -115,8 +117,25 @@ def map_figure(maps: Sequence[MapView], places: Sequence[MapView] = ()) -> Figur
         ax.set_xlabel(x_label)
         ax.set_ylabel(y_label)
         ax.set_title(f"{view.name}: {len(at)} nodes, {len(edges)} edges", fontsize=9)
+    if left_out:
+        fig.suptitle(f"{left_out} more maps not drawn (those with the fewest nodes)",
+                     fontsize=10)
     fig.tight_layout()
     return fig
+
+
+MAX_MAPS = 47
+"""Maps drawn in one ``map.png`` beside the plane of places (16 rows of 3): an agent whose
+sensor prototypes each own a motor map can hold hundreds."""
+
+
+def _most(maps: Sequence[MapView], limit: int) -> tuple[list[MapView], int]:
+    """At most ``limit`` of ``maps``, those with the most nodes, in their order; how many go."""
+    if len(maps) <= limit:
+        return list(maps), 0
+    ranked = sorted(range(len(maps)), key=lambda k: (-len(maps[k].nodes or ()), k))
+    keep = sorted(ranked[:limit])
+    return [maps[k] for k in keep], len(maps) - limit
 
 
 def _places(ax: Any, maps: Sequence[MapView]) -> None:
