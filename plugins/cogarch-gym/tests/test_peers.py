@@ -12,7 +12,7 @@ import gymnasium
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from cogarch_gym.peers import Iteration, _Recorder, figures, median_of
+from cogarch_gym.peers import LEARNED, Iteration, _Recorder, figures, median_of
 
 from cogarch.cli import cli
 
@@ -108,13 +108,17 @@ def test_without_the_extra_the_command_says_how_to_install_it(
     assert "Traceback" not in res.output
 
 
+LEARNED_ROW = {"learned"} if LEARNED.exists() else set()
+"""The learned agent runs beside the default where its file is (a source checkout)."""
+
+
 def test_controllers_alone_need_no_extra(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "stable_baselines3", None)
     res = CliRunner().invoke(cli, ["bench", "peers", "--algos", "", "--steps", "3000",
                                    "--seeds", "2", "--json"])
     assert res.exit_code == 0, res.output
     rows = json.loads(res.output[res.output.index("{"):])["rows"]
-    assert set(rows) == {"cogarch", "oracle", "random"}
+    assert set(rows) == {"cogarch", "oracle", "random"} | LEARNED_ROW
     # the oracle steers straight at the goals: iterations and near-optimal paths from the start
     assert all(s["iterations"] >= 10 for s in rows["oracle"]["seeds"])
     assert rows["oracle"]["median"]["path_efficiency_last10"] > 0.7
@@ -140,8 +144,10 @@ def smoke(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], Pat
 
 def test_smoke_run_has_every_row_and_a_plot(smoke: tuple[dict[str, Any], Path]) -> None:
     report, plot = smoke
-    assert set(report["rows"]) == {"ppo", "cogarch", "oracle", "random"}
-    assert report["skipped"] == {"learned": "skipped: learned.toml does not exist yet"}
+    assert set(report["rows"]) == {"ppo", "cogarch", "oracle", "random"} | LEARNED_ROW
+    assert report["skipped"] == (
+        {} if LEARNED_ROW else {"learned": "skipped: learned.toml does not exist yet"}
+    )
     assert (report["steps"], report["seeds"], report["reward"]) == (SMOKE_STEPS, 2, "shaped")
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
