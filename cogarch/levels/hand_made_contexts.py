@@ -78,10 +78,6 @@ def numeric_gradient(evaluate: Evaluate) -> Callable[..., list[float]]:
     return gradient
 
 
-def _sum(a: Sequence[float], b: Sequence[float]) -> list[float]:
-    return [x + y for x, y in zip(a, b, strict=True)]
-
-
 class HandMadeContexts:
     """Contexts given by the world, one per task; the active one evaluates the sensor vector.
 
@@ -145,14 +141,13 @@ class HandMadeContexts:
                 f"world's context {name!r} have {self.dims[name]}: body and world do not fit"
             )
         context.visit(vs)
-        points, values = context.points, context.values
-        evaluation = self._evaluate(vs, points, values) + context.novelty(vs)
+        evaluation = context.evaluate(self._evaluate, vs)
         same = name == self._active
         signal.context = name
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if same else 0.0
         gradient = self._gradient
-        signal.gradient = lambda: _sum(gradient(vs, points, values), context.novelty_gradient(vs))
+        signal.gradient = lambda: context.gradient(gradient, vs)
         self._active, self._prev_eval = name, evaluation
         return signal
 
@@ -167,8 +162,7 @@ class HandMadeContexts:
 
     def evaluate(self, context: str, vs: Sequence[float]) -> float:
         """The evaluation of ``vs`` in ``context``."""
-        c = self.contexts[context]
-        return self._evaluate(vs, c.points, c.values) + c.novelty(vs)
+        return self.contexts[context].evaluate(self._evaluate, vs)
 
     def snapshot(self, detail: Detail = "all") -> LevelView:
         """The contexts' evaluation fields and the active context (this level has no map)."""

@@ -161,14 +161,12 @@ class LearnedContexts:
         self.rule.touch(self.map, ctx, self.clock)
         memory = self.memories[ctx]
         memory.visit(vs)
-        points, values = memory.points, memory.values
-        evaluation = self._evaluate(vs, points, values) + memory.novelty(vs)
+        evaluation = memory.evaluate(self._evaluate, vs)
         signal.context = f"c{ctx}"
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if ctx == self._active else 0.0
         gradient = self._gradient
-        signal.gradient = lambda: [a + b for a, b in zip(
-            gradient(vs, points, values), memory.novelty_gradient(vs), strict=True)]
+        signal.gradient = lambda: memory.gradient(gradient, vs)
         self._active, self._prev_eval = ctx, evaluation
         return signal
 

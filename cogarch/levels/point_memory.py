@@ -19,7 +19,7 @@ left unresolved it searches nothing.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -31,6 +31,9 @@ from cogarch.params import LENGTH_LIMIT, Params, param
 from cogarch.worlds.shape import bounded
 
 __all__ = ["MemoryParams", "PointMemory"]
+
+Extrapolate = Callable[[Sequence[float], Sequence[Sequence[float]], Sequence[float]], Any]
+"""An evaluation component (or its gradient) over a context's points and values."""
 
 
 @dataclass(frozen=True)
@@ -179,6 +182,15 @@ class PointMemory:
         weights, diff = self._weights(vs)
         s = self.params.spacing
         return [float(g) for g in self.params.novelty * (weights @ diff) / (s * s)]
+
+    def evaluate(self, evaluate: Extrapolate, vs: Sequence[float]) -> float:
+        """The context's evaluation of ``vs``: ``evaluate`` over its points, plus the search's."""
+        return float(evaluate(vs, self.points, self.values)) + self.novelty(vs)
+
+    def gradient(self, gradient: Extrapolate, vs: Sequence[float]) -> list[float]:
+        """Where that evaluation rises at ``vs``: ``gradient`` over the points, plus search."""
+        return [a + b for a, b in zip(gradient(vs, self.points, self.values),
+                                      self.novelty_gradient(vs), strict=True)]
 
     def state(self) -> dict[str, Any]:
         """Points, values and visited cells, as JSON data."""
