@@ -269,6 +269,27 @@ def test_the_grid_index_finds_the_nearest_prototype_of_the_whole_map():
         assert cells.grid.nearest(x.tolist()) == cells.map.nearest(x)
 
 
+def test_the_grid_search_bounds_the_second_distance_from_below():
+    """The last answer stands within half the gap it reports: the gap must not overstate."""
+    import numpy as np
+
+    from cogarch.levels.learned_sensor import _Cells
+    from cogarch.maps import PrototypeMap
+
+    gen = np.random.default_rng(11)
+    cells = _Cells(PrototypeMap(4), _RemoveAll(), 1.0)
+    points = gen.uniform(-8, 8, (200, 4))
+    for row in points:
+        cells.add(row.tolist())
+    for _ in range(300):
+        x = gen.uniform(-10, 10, 4)
+        dists = np.sort(np.linalg.norm(points - x, axis=1))
+        best, best_d, second = cells.grid._search(x.tolist())
+        assert math.isclose(best_d, dists[0]) and math.isclose(
+            float(np.linalg.norm(points[best] - x)), dists[0])
+        assert best_d <= second <= dists[1] + 1e-12
+
+
 def test_the_cost_benchmark_keeps_each_map_at_its_size():
     from cogarch.bench.level_cost import _agent, _filled, level_cost
 

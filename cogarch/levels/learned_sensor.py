@@ -14,6 +14,7 @@ is dropped.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -242,29 +243,38 @@ class _Grid:
             rows = None
         ix, iy = self._key(x)
         last = self.extent + max(abs(ix), abs(iy))
+        cells = self.cells
         for r in range(last + 1):
-            for cell in rows or (self.cells.get(key, _EMPTY).items() for key in _ring(ix, iy, r)):
+            if rows is None:
+                rows = [cells[ix + dx, iy + dy].items() for dx, dy in _ring(r)
+                        if (ix + dx, iy + dy) in cells]
+            for cell in rows:
                 for node, v in cell:
                     d = math.dist(v, x)
                     if d < best_d:
                         best, best_d, second = node, d, best_d
                     elif d < second:
                         second = d
-            if rows is not None or second <= r * self.cell:
+            if len(self.points) <= _BRUTE:
                 break
+            # every node beyond this ring is at least r * cell away: a bound for the second
+            if best_d <= r * self.cell:
+                return best, best_d, min(second, r * self.cell)
+            rows = None
         return best, best_d, second
 
 
 _EMPTY: dict[int, tuple[float, ...]] = {}
 
 
-def _ring(ix: int, iy: int, r: int) -> list[tuple[int, int]]:
-    """The cells at Chebyshev distance ``r`` from cell ``(ix, iy)``."""
+@functools.cache
+def _ring(r: int) -> tuple[tuple[int, int], ...]:
+    """The offsets of the cells at Chebyshev distance ``r`` from a cell."""
     if r == 0:
-        return [(ix, iy)]
-    out = [(ix + dx, iy + dy) for dx in range(-r, r + 1) for dy in (-r, r)]
-    out += [(ix + dx, iy + dy) for dx in (-r, r) for dy in range(-r + 1, r)]
-    return out
+        return ((0, 0),)
+    out = [(dx, dy) for dx in range(-r, r + 1) for dy in (-r, r)]
+    out += [(dx, dy) for dx in (-r, r) for dy in range(-r + 1, r)]
+    return tuple(out)
 
 
 class _Cells:
