@@ -96,6 +96,7 @@ class PrototypeMap:
         self._next = 0
         self._floor = _state_at(self.edge_params.thresh, self.edge_params)  # state at thresh
         self.cuts = 0  # edges ever removed by local pressure: fragmentation needs one
+        self.linked = 0  # edges ever created: with cuts and the nodes, a change of shape
         self._rows: dict[str, list[list[float]]] = {}  # vectors as lists, until one changes
 
     # -- nodes ------------------------------------------------------------------
@@ -233,6 +234,7 @@ class PrototypeMap:
             out[v]["s"] += p.conf  # II
         else:
             self.graph.add_edge(u, v, s=p.s0)
+            self.linked += 1
         removed = []
         floor = self._floor
         weak = p.weak
@@ -262,7 +264,7 @@ class PrototypeMap:
         """The whole map (``state`` is an edge's) for a checkpoint.
 
         Networkx node-link data (without the node attributes ``exclude``), the row order
-        of the nodes, their vectors and origins, and the id and cut counters.
+        of the nodes, their vectors and origins, and the id, cut and edge counters.
         """
         graph = nx.DiGraph()
         graph.graph.update(self.graph.graph)
@@ -278,6 +280,7 @@ class PrototypeMap:
             "ids": ids,
             "next": self._next,
             "cuts": self.cuts,
+            "linked": self.linked,
             "node_link": nx.node_link_data(graph, edges="edges"),
             "vectors": vectors,
             "origins": self.origins()[1],
@@ -329,6 +332,8 @@ class PrototypeMap:
         self._ids = list(ids)
         self._row = {node: row for row, node in enumerate(ids)}
         self._next, self.cuts = nxt, cuts
+        # older checkpoints kept no count: the edges there are
+        self.linked = f.integer("linked", 0) if "linked" in f.data else graph.number_of_edges()
         self.graph = graph
 
     def _finite(self, vector: Vector, what: str) -> Vector:

@@ -295,10 +295,12 @@ def test_the_cost_benchmark_keeps_each_map_at_its_size():
 
     report = level_cost((10, 50), cycles=50, repeats=1)
     assert [row["prototypes"] for row in report["sizes"]] == [10, 50]
-    assert report["sizes"][0]["ratio"] == 1.0 and report["sizes"][0]["agent_ratio"] == 1.0
+    first = report["sizes"][0]
+    assert first["ratio"] == first["agent_ratio"] == first["learned_agent_ratio"] == 1.0
     for row in report["sizes"]:
-        assert row["agent_cycles_per_s"] == pytest.approx(1e6 / row["agent_us_per_cycle"],
-                                                          rel=1e-3)
+        for name in ("agent", "learned_agent"):
+            assert row[f"{name}_cycles_per_s"] == pytest.approx(
+                1e6 / row[f"{name}_us_per_cycle"], rel=1e-3)
     level = _filled(50, LearnedSensorReadings())
     assert len(level.cells["explore"].map) == 50
     agent = _agent(50, LearnedSensorReadings(), RandomStream(0))
@@ -307,5 +309,12 @@ def test_the_cost_benchmark_keeps_each_map_at_its_size():
         xy = (2.0 * math.cos(k / 20), 2.0 * math.sin(k / 20))
         agent.step(percept(xy, k / 20 + math.pi / 2), Feedback("explore"))
     assert len(sensor.cells["explore"].map) == 50
+    learned = _agent(50, LearnedSensorReadings(), RandomStream(0), learned=True)
+    context, sensor = learned.levels[0], learned.levels[1]
+    for k in range(200):  # the learned contexts above see one fragment of the same size
+        xy = (2.0 * math.cos(k / 20), 2.0 * math.sin(k / 20))
+        learned.step(percept(xy, k / 20 + math.pi / 2), Feedback("explore"))
+    assert [len(c.map) for c in sensor.cells.values()] == [50]
+    assert [len(part) for part in context.parts] == [50]
     with pytest.raises(ValidationError, match="prototypes must be sizes >= 1"):
         level_cost((0,))

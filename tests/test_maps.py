@@ -251,3 +251,26 @@ def test_orphans_and_components():
     assert m.orphans() == [e]
     parts = sorted(m.components(), key=min)
     assert parts == [{a, b}, {c, d}, {e}]
+
+
+def test_linked_counts_edges_created_and_survives_a_checkpoint():
+    """A new edge counts once; confirming it, cutting it or removing a node does not count."""
+    from cogarch.checkpoint.fields import Fields
+
+    m = PrototypeMap(2, EdgeParams(weak=0.5))
+    a, b, c = m.add_node([0, 0]), m.add_node([1, 0]), m.add_node([0, 1])
+    m.transition(a, c)
+    assert m.linked == 1
+    for _ in range(10):  # a -> b created once, confirmed nine times; a -> c cut at the tenth
+        m.transition(a, b)
+    assert (m.linked, m.cuts, m.graph.number_of_edges()) == (2, 1, 1)
+    m.transition(b, c)
+    m.remove_node(c)
+    assert (m.linked, m.graph.number_of_edges()) == (3, 1)
+    saved = m.snapshot()
+    back = PrototypeMap(2)
+    back.restore(Fields(saved, "map"))
+    assert back.linked == 3
+    older = {k: v for k, v in saved.items() if k != "linked"}  # before the count was kept
+    back.restore(Fields(older, "map"))
+    assert back.linked == 1

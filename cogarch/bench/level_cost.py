@@ -5,8 +5,10 @@ drawn from one seeded generator, a chain of transitions between them), then the 
 ``cycles`` cycles of a robot driving a circle through them at 0.1 units per cycle, so that
 every size sees as many prototypes per cycle and only the map's size differs; the best of
 ``repeats`` rounds, in microseconds per cycle, is reported beside the ratio to the smallest.
-The same stream is then run through a whole agent over the filled level (a context level
-above it, its motor maps below), whose cycles per second are reported alike.
+The same stream is then run through two whole agents over the filled level, whose cycles
+per second are reported alike: hand-made contexts above it and its motor maps below
+(``agent_*``), and the learned agent's stack, learned contexts above a one-map level whose
+fragments they are (``learned_agent_*``).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import numpy as np
 from cogarch.agent import Agent
 from cogarch.errors import ValidationError
 from cogarch.levels.hand_made_contexts import HandMadeContexts
+from cogarch.levels.learned_contexts import LearnedContexts
 from cogarch.levels.learned_sensor import LearnedSensor, LearnedSensorParams, LearnedSensorReadings
 from cogarch.levels.motor_maps import MotorMaps
 from cogarch.levels.signal import Feedback, Percept, Signal
@@ -41,7 +44,7 @@ def _filled(size: int, readings: LearnedSensorReadings) -> LearnedSensor:
     """A level whose explore map holds ``size`` prototypes, one per ``_AREA`` square units."""
     level = LearnedSensor(LearnedSensorParams(readings), world=_World())  # type: ignore[arg-type]
     level.readings = readings.replace(reach=1e6)  # the grid as at reach 2; no growth
-    cells = level.cells["explore"]
+    cells = level.cells[level._key("explore")]
     pmap = cells.map
     gen = np.random.default_rng(size)
     w = readings.heading_weight
@@ -89,6 +92,7 @@ def level_cost(
     rng = RandomStream(0)
     best = {n: math.inf for n in prototypes}
     whole = {n: math.inf for n in prototypes}
+    learned = {n: math.inf for n in prototypes}
     for _ in range(repeats):
         for n in prototypes:
             level, signals = _filled(n, readings), _signals(cycles, n)
@@ -97,32 +101,44 @@ def level_cost(
                 s.extra.clear()
                 level.step(s, rng)
             best[n] = min(best[n], (time.perf_counter() - start) / cycles * 1e6)
-            agent, percepts = _agent(n, readings, rng), [s.percept for s in signals]
-            feedback = signals[0].feedback
-            start = time.perf_counter()
-            for p in percepts:
-                agent.step(p, feedback)
-            whole[n] = min(whole[n], (time.perf_counter() - start) / cycles * 1e6)
-    base, agent_base = best[prototypes[0]], whole[prototypes[0]]
+            percepts, feedback = [s.percept for s in signals], signals[0].feedback
+            for times, agent in ((whole, _agent(n, readings, rng)),
+                                 (learned, _agent(n, readings, rng, learned=True))):
+                start = time.perf_counter()
+                for p in percepts:
+                    agent.step(p, feedback)
+                times[n] = min(times[n], (time.perf_counter() - start) / cycles * 1e6)
+    first = prototypes[0]
     return {
         "scope": scope,
         "cycles": cycles,
         "sizes": [
             {"prototypes": n, "us_per_cycle": round(best[n], 3),
-             "ratio": round(best[n] / base, 3),
-             "agent_cycles_per_s": round(1e6 / whole[n], 1),
-             "agent_us_per_cycle": round(whole[n], 3),
-             "agent_ratio": round(whole[n] / agent_base, 3)}
+             "ratio": round(best[n] / best[first], 3),
+             **_agent_row("agent", whole[n], whole[first]),
+             **_agent_row("learned_agent", learned[n], learned[first])}
             for n in prototypes
         ],
     }
 
 
-def _agent(size: int, readings: LearnedSensorReadings, rng: RandomStream) -> Agent:
-    """The filled level under the context level of ``_World`` and over its motor maps."""
+def _agent_row(name: str, us: float, base: float) -> dict[str, float]:
+    """One agent's figures at one size: cycles per second, microseconds, ratio to the first."""
+    return {f"{name}_cycles_per_s": round(1e6 / us, 1), f"{name}_us_per_cycle": round(us, 3),
+            f"{name}_ratio": round(us / base, 3)}
+
+
+def _agent(size: int, readings: LearnedSensorReadings, rng: RandomStream, *,
+           learned: bool = False) -> Agent:
+    """The filled level over its motor maps, under the hand-made contexts of ``_World`` or,
+    ``learned``, as the one map whose fragments the learned contexts above it are."""
     world = _World()
-    context = HandMadeContexts(world=world)  # type: ignore[arg-type]
-    sensor = _filled(size, readings)
+    if learned:
+        context: Any = LearnedContexts(world=world)  # type: ignore[arg-type]
+        sensor = _filled(size, readings.replace(maps="one"))
+    else:
+        context = HandMadeContexts(world=world)  # type: ignore[arg-type]
+        sensor = _filled(size, readings)
     motor = MotorMaps(world=world, above=(context, sensor))  # type: ignore[arg-type]
     return Agent([context, sensor, motor], rng)
 
@@ -134,5 +150,8 @@ def text_report(report: dict[str, Any]) -> str:
         lines.append(f"  {row['prototypes']:>6} prototypes: {row['us_per_cycle']:8.2f} us/cycle "
                      f"({row['ratio']:.2f}x); the whole agent {row['agent_cycles_per_s']:,.0f} "
                      f"cycles/s, {row['agent_us_per_cycle']:.2f} us/cycle "
-                     f"({row['agent_ratio']:.2f}x)")
+                     f"({row['agent_ratio']:.2f}x); with learned contexts "
+                     f"{row['learned_agent_cycles_per_s']:,.0f} cycles/s, "
+                     f"{row['learned_agent_us_per_cycle']:.2f} us/cycle "
+                     f"({row['learned_agent_ratio']:.2f}x)")
     return "\n".join(lines)

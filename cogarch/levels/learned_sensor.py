@@ -431,7 +431,7 @@ class LearnedSensor:
         if self.one:
             pmap = cells.map
             signal.extra[FRAGMENTS] = Fragments(
-                pmap.name, now, (pmap.added, pmap.cuts, len(pmap), pmap.graph.number_of_edges()),
+                pmap.name, now, (pmap.added, pmap.cuts, len(pmap), pmap.linked),
                 pmap.components)
         signal.handover = None
         if same and self.readings.handover == "progress":
