@@ -269,8 +269,8 @@ def test_the_grid_index_finds_the_nearest_prototype_of_the_whole_map():
         assert cells.grid.nearest(x.tolist()) == cells.map.nearest(x)
 
 
-def test_the_grid_search_bounds_the_second_distance_from_below():
-    """The last answer stands within half the gap it reports: the gap must not overstate."""
+def test_the_grid_search_keeps_every_prototype_within_its_radius():
+    """A kept answer is only right if the search kept every prototype within ``rho``."""
     import numpy as np
 
     from cogarch.levels.learned_sensor import _Cells
@@ -283,11 +283,10 @@ def test_the_grid_search_bounds_the_second_distance_from_below():
         cells.add(row.tolist())
     for _ in range(300):
         x = gen.uniform(-10, 10, 4)
-        dists = np.sort(np.linalg.norm(points - x, axis=1))
-        best, best_d, second = cells.grid._search(x.tolist())
-        assert math.isclose(best_d, dists[0]) and math.isclose(
-            float(np.linalg.norm(points[best] - x)), dists[0])
-        assert best_d <= second <= dists[1] + 1e-12
+        dists = np.linalg.norm(points - x, axis=1)
+        best, near, rho = cells.grid._search(x.tolist())
+        assert best == int(np.argmin(dists)) and rho == pytest.approx(dists.min() + 0.5)
+        assert sorted(node for node, _ in near) == [int(k) for k in np.flatnonzero(dists <= rho)]
 
 
 def test_the_cost_benchmark_keeps_each_map_at_its_size():

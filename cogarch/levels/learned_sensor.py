@@ -183,14 +183,17 @@ class LearnedSensorParams:
 _BRUTE = 32
 """Up to this many prototypes the index compares them all; beyond, it searches its grid."""
 
+_MARGIN = 0.5
+"""Cells beyond the nearest distance within which a search keeps every prototype."""
+
 
 class _Grid:
     """A uniform grid over the position part of the prototypes: exact 1-NN in near-flat time.
 
     Its cells are the level's ``reach`` wide: about the spacing of the prototypes.
     Prototypes never move in this level, so the grid changes only when one is added or
-    removed. A prototype in the ring of cells ``r`` around the input's cell is at least
-    ``(r - 1) * cell`` away, so the search stops once the best distance is within reach.
+    removed. A prototype beyond the ring of cells ``r`` around the input's cell is at least
+    ``r * cell`` away, so a search stops at the first ring that bounds what it must see.
     """
 
     def __init__(self, cell: float) -> None:
@@ -199,7 +202,8 @@ class _Grid:
         self.points: dict[int, tuple[float, ...]] = {}  # every node's vector
         self.keys: dict[int, tuple[int, int]] = {}  # each node's cell
         self.extent = 0  # the largest |cell index| in use: no ring beyond it holds anything
-        self._ref: tuple[tuple[float, ...], int, float] | None = None  # the last search
+        self._ref: tuple[tuple[float, ...], float, list[tuple[int, tuple[float, ...]]]] | None = (
+            None)  # the last search: its input, its radius and the prototypes within it
 
     def _key(self, x: Sequence[float]) -> tuple[int, int]:
         return math.floor(x[0] / self.cell), math.floor(x[1] / self.cell)
@@ -223,45 +227,51 @@ class _Grid:
     def nearest(self, x: Sequence[float]) -> int:
         """The node nearest to ``x`` over every dimension (the grid must hold one).
 
-        The last answer stands while ``x`` stays within half the gap between the nearest
-        and the second nearest distance of the query that found it (triangle inequality):
-        the input moves a little each cycle, so most cycles need no search.
+        The last search kept every prototype within ``rho`` of its input ``q``. While the
+        nearest of those to ``x`` is within ``rho - |x - q|``, no other prototype can be
+        nearer (triangle inequality); the input moves a little each cycle, so most cycles
+        compare a handful of prototypes.
         """
         ref = self._ref
-        if ref is not None and math.dist(ref[0], x) < ref[2]:
-            return ref[1]
-        best, best_d, second = self._search(x)
-        self._ref = (tuple(x), best, (second - best_d) / 2.0)
-        return best
-
-    def _search(self, x: Sequence[float]) -> tuple[int, float, float]:
-        """The nearest node, its distance and the second nearest distance."""
-        best, best_d, second = -1, math.inf, math.inf
-        if len(self.points) <= _BRUTE:
-            rows: Any = [self.points.items()]
-        else:
-            rows = None
-        ix, iy = self._key(x)
-        last = self.extent + max(abs(ix), abs(iy))
-        cells = self.cells
-        for r in range(last + 1):
-            if rows is None:
-                rows = [cells[ix + dx, iy + dy].items() for dx, dy in _ring(r)
-                        if (ix + dx, iy + dy) in cells]
-            for cell in rows:
-                for node, v in cell:
+        if ref is not None:
+            q, rho, near = ref
+            slack = rho - math.dist(q, x)
+            if slack > 0.0:
+                best, best_d = -1, math.inf
+                for node, v in near:
                     d = math.dist(v, x)
                     if d < best_d:
-                        best, best_d, second = node, d, best_d
-                    elif d < second:
-                        second = d
-            if len(self.points) <= _BRUTE:
+                        best, best_d = node, d
+                if best_d <= slack:
+                    return best
+        best, near, rho = self._search(x)
+        self._ref = (tuple(x), rho, near)
+        return best
+
+    def _search(self, x: Sequence[float]) -> tuple[int, list[tuple[int, tuple[float, ...]]], float]:
+        """The nearest node, every node within ``rho`` of ``x``, and ``rho``: the nearest
+        distance plus ``_MARGIN`` cells."""
+        brute = len(self.points) <= _BRUTE
+        ix, iy = self._key(x)
+        last = self.extent + max(abs(ix), abs(iy))
+        cells, cell = self.cells, self.cell
+        seen: list[tuple[int, tuple[float, ...], float]] = []
+        best, best_d = -1, math.inf
+        for r in range(last + 1):
+            rows = [self.points.items()] if brute else [
+                cells[ix + dx, iy + dy].items() for dx, dy in _ring(r)
+                if (ix + dx, iy + dy) in cells]
+            for row in rows:
+                for node, v in row:
+                    d = math.dist(v, x)
+                    seen.append((node, v, d))
+                    if d < best_d:
+                        best, best_d = node, d
+            # every node beyond this ring is at least r * cell away
+            if brute or best_d + _MARGIN * cell <= r * cell:
                 break
-            # every node beyond this ring is at least r * cell away: a bound for the second
-            if best_d <= r * self.cell:
-                return best, best_d, min(second, r * self.cell)
-            rows = None
-        return best, best_d, second
+        rho = best_d + _MARGIN * cell
+        return best, [(node, v) for node, v, d in seen if d <= rho], rho
 
 
 _EMPTY: dict[int, tuple[float, ...]] = {}
