@@ -442,6 +442,9 @@ def bench_speed(cycles: int, repeats: int, as_json: bool) -> None:
 def bench_levels(cycles: int, scope: str, as_json: bool) -> None:
     """Step cost of the learned sensor level at 10, 100 and 1,000 prototypes.
 
+    Also the cycles per second of two agents over it: under hand-made contexts, and
+    under learned contexts (the learned agent's stack).
+
     \b
     Example:
       cogarch bench levels --scope successors --json
