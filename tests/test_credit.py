@@ -13,7 +13,7 @@ from cogarch.bodies.base import Pose
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody
 from cogarch.levels.motor import MotorLevel, MotorSettings
-from cogarch.levels.signal import Feedback
+from cogarch.levels.signal import Feedback, Signal
 from cogarch.rng import RandomStream
 
 
@@ -87,10 +87,12 @@ def test_progress_is_a_running_mean_per_sensor_prototype():
     _, sense, _ = stack({"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])},
                         prototypes="points", handover="progress", progress_rate=0.5)
     cells = sense.cells["explore"]
-    sense._observe(cells, 0, 0.2)
-    sense._observe(cells, 0, 0.2)
-    assert sense.progress(cells, 0) == pytest.approx(0.15)  # 0.1, then 0.1 + 0.5 (0.2 - 0.1)
-    assert sense.progress(cells, 1) == 0.0
+    for _ in range(3):  # near point 0; the first cycle enters the context and counts nothing
+        signal = Signal(percept((1.0, 0.0)), Feedback("explore"))
+        signal.context, signal.delta = "explore", 0.2
+        sense.step(signal, RandomStream(0))
+        assert signal.handover is None  # point 0 kept firing
+    assert cells.progress == {0: pytest.approx(0.15)}  # 0.1, then 0.1 + 0.5 (0.2 - 0.1)
 
 
 def test_a_handover_credits_the_old_map_with_the_progress_it_leads_to(monkeypatch):

@@ -18,6 +18,7 @@ from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.base import owners_of
 from cogarch.levels.components import Choice, choose
+from cogarch.levels.handover import progress_handover
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
 from cogarch.maps import PrototypeMap
@@ -197,13 +198,10 @@ class HandMadeSensor:
         now = self._fire(cells, signal)
         signal.owner = cells.owners[now]
         signal.handover = None
-        if same and self.readings.handover == "progress":
-            delta = signal.delta or 0.0
-            if now != before and delta != 0.0:
-                signal.handover = self.readings.horizon * (
-                    self.progress(cells, now) - self.progress(cells, before)
-                )
-            self._observe(cells, before, delta)
+        if same and self.readings.handover == "progress" and before in cells.owners:
+            signal.handover = progress_handover(
+                cells.progress, before, now, signal.delta or 0.0,
+                horizon=self.readings.horizon, rate=self.readings.progress_rate)
         self._context, self._firing = ctx, now
         return signal
 
@@ -240,18 +238,6 @@ class HandMadeSensor:
             return (1.0, 0.0)
         angle = math.atan2(gy, gx) - heading[0]
         return (math.cos(angle), math.sin(angle))
-
-    @staticmethod
-    def progress(cells: _Cells, node: int) -> float:
-        """Mean change of evaluation per cycle while sensor prototype ``node`` fired."""
-        return cells.progress.get(node, 0.0)
-
-    def _observe(self, cells: _Cells, node: int, change: float) -> None:
-        """Fold one cycle's change of evaluation under ``node`` into its mean progress."""
-        if node not in cells.owners:
-            return
-        mean = cells.progress.get(node, 0.0)
-        cells.progress[node] = mean + self.readings.progress_rate * (change - mean)
 
     @staticmethod
     def _progress(f: Fields, cells: _Cells) -> dict[int, float]:

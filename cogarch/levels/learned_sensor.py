@@ -24,6 +24,7 @@ from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ValidationError
 from cogarch.levels.base import owners_of
 from cogarch.levels.components import Choice, choose
+from cogarch.levels.handover import NodeMeans, progress_handover
 from cogarch.levels.motor_maps import COPY_FROM, DROP
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
@@ -444,16 +445,10 @@ class LearnedSensor:
                 pmap.name, now, (pmap.added, pmap.cuts, len(pmap), pmap.linked),
                 pmap.components)
         signal.handover = None
-        if same and self.readings.handover == "progress":
-            delta = signal.delta or 0.0
-            attrs = cells.map.graph.nodes
-            if now != before and delta != 0.0 and before in cells.map:
-                signal.handover = self.readings.horizon * (
-                    attrs[now].get("progress", 0.0) - attrs[before].get("progress", 0.0)
-                )
-            if before in cells.map:
-                mean = attrs[before].get("progress", 0.0)
-                attrs[before]["progress"] = mean + self.readings.progress_rate * (delta - mean)
+        if same and self.readings.handover == "progress" and before in cells.map:
+            signal.handover = progress_handover(
+                NodeMeans(cells.map.graph.nodes), before, now, signal.delta or 0.0,
+                horizon=self.readings.horizon, rate=self.readings.progress_rate)
         self._context, self._last_eval = ctx, evaluation
         return signal
 
