@@ -275,9 +275,6 @@ class _Grid:
         return best, [(node, v) for node, v, d in seen if d <= rho], rho
 
 
-_EMPTY: dict[int, tuple[float, ...]] = {}
-
-
 @functools.cache
 def _ring(r: int) -> tuple[tuple[int, int], ...]:
     """The offsets of the cells at Chebyshev distance ``r`` from a cell."""
