@@ -76,6 +76,21 @@ def test_a_level_credits_its_probes_only_once_it_has_settled_in(settle):
     assert level.map.vector(level.active).tolist() != [0.0, 0.0]
 
 
+@pytest.mark.parametrize(("off", "settling"), [(0.05, 1), (0.5, 3)])
+def test_a_level_settles_until_its_body_follows_its_probe(off, settling):
+    # follow_within 0.1: wheels 0.05 off the probe follow it, 0.5 off lag it (settle = 3)
+    level = _level(settle=3, follow_within=0.1)
+    rng = RandomStream(1)
+    level.resume()
+    level.actuated = [0.0, 0.0]  # the takeover cycle: the wheels did the previous level's command
+    for _ in range(settling):
+        level.step(0.2, 0.0, rng)
+        assert level.map.vector(level.active).tolist() == [0.0, 0.0]
+        level.actuated = [x + off for x in level.executed]
+    level.step(0.2, 0.0, rng)
+    assert level.map.vector(level.active).tolist() != [0.0, 0.0]
+
+
 def test_a_settling_level_earns_nothing_from_a_handover():
     level = _level(settle=3)
     level.resume()

@@ -164,7 +164,9 @@ def test_resuming_with_the_fcl_detector_says_it_may_drift(tmp_path: Path):
 FORMAT_2 = Path(__file__).parent / "data" / "format-2-run"
 """A run of 3 iterations (kinematic body, seed 5) with its checkpoint, as format 2 saved it."""
 
-THEN = ["levels.motor.advantage.away=1"]
+THEN = [
+    "levels.motor.advantage.away=1", "levels.motor.follow_within=0", "levels.motor.edges.weak=0.05"
+]
 """The default agent as it was when that run was saved (its checkpoint keeps its agent file)."""
 
 

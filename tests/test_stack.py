@@ -243,6 +243,10 @@ def test_an_agent_file_of_the_older_form_runs_the_same_with_warnings(tmp_path: P
         gain = "advantage"
         toward = "actuated"
         settle = 3
+        follow_within = 0.2
+
+        [levels.motor.edges]
+        weak = 0.5
 
         [levels.motor.advantage]
         scale = 0.3

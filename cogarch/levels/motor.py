@@ -81,6 +81,12 @@ class MotorParams(Params):
         1, lo=1, hi=1000,
         doc="cycles a level runs after taking over before it credits its own probes (thesis 1)",
     )
+    follow_within: float = param(
+        0.0, lo=0.0, hi=2.0,
+        doc="settling ends after the first cycle once the body's actuators are within this of "
+        "the level's probe, in every motor dimension (0: always `settle` cycles; a body that "
+        "reports nothing follows at once; sanity limit: the width of the motor range)",
+    )
 
 
 @dataclass(frozen=True)
@@ -238,6 +244,8 @@ class MotorLevel:
         self.clock += 1
         smoother = self.smoother
         pmap = self.map
+        if self._fresh and self._followed():
+            self._fresh, self._wait = False, 0
         if self._fresh:  # no credit for commands another level chose, until the body follows
             self._wait -= 1
             self._fresh = self._wait > 0
@@ -255,6 +263,15 @@ class MotorLevel:
         self.generalisation.touch(pmap, self.active, self.clock)
         self.executed = self._explored(pmap.vector_list(self.active), evaluation, rng)
         return self.executed
+
+    def _followed(self) -> bool:
+        """Whether settling may end now: past the takeover cycle, the actuators did the probe."""
+        tol = self.params.follow_within
+        if not tol or self._wait >= self.params.settle:
+            return False
+        done = self.actuated
+        pairs = zip(done or (), self.executed, strict=False)  # the dimensions the body reports
+        return done is None or all(abs(a - e) <= tol for a, e in pairs)
 
     def _explored(self, vector: list[float], evaluation: float, rng: RandomStream) -> list[float]:
         """The exploration's probe around ``vector``, checked finite and clipped to the range."""
