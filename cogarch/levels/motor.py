@@ -270,8 +270,10 @@ class MotorLevel:
         if not tol or self._wait >= self.params.settle:
             return False
         done = self.actuated
-        pairs = zip(done or (), self.executed, strict=False)  # the dimensions the body reports
-        return done is None or all(abs(a - e) <= tol for a, e in pairs)
+        if done is None:  # a body that reports nothing follows at once
+            return True
+        # compare the dimensions the body reports
+        return all(abs(a - e) <= tol for a, e in zip(done, self.executed, strict=False))
 
     def _explored(self, vector: list[float], evaluation: float, rng: RandomStream) -> list[float]:
         """The exploration's probe around ``vector``, checked finite and clipped to the range."""
