@@ -238,6 +238,7 @@ def run(
     import contextlib
 
     from cogarch.session import run_session
+    from cogarch.stopping import StopSignals
 
     view = view or "meshcat" in named
     named = tuple(n for n in named if n != "meshcat")
@@ -248,10 +249,11 @@ def run(
     if out is not None:
         from cogarch.viz.outputs import run_outputs as outputs
     with contextlib.ExitStack() as stack:
+        # signals from here on only ask the run to stop: none is lost while it is being built
+        stop = stack.enter_context(StopSignals())
         if view:
             from cogarch.viz.live import live_viewer, viewer_params
             from cogarch.viz.server import exposure_warning
-            from cogarch.viz.signals import serve_until_interrupted
 
             viewer = stack.enter_context(live_viewer(viewer_params(view_overrides), host))
             if warning := exposure_warning(host):
@@ -263,11 +265,11 @@ def run(
         summary = run_session(
             config, body=body, overrides=overrides, iterations=iterations, seed=seed,
             out=out, overwrite=overwrite, outputs=outputs, progress=not quiet,
-            observers=watchers, checkpoint_every=checkpoint_every or 0, named=named,
+            observers=watchers, checkpoint_every=checkpoint_every or 0, named=named, stop=stop,
         )
         click.echo(summary.text())
         if view and keep_open and summary.signal is None:
-            serve_until_interrupted(f"viewer still open at {viewer.url} (Ctrl-C to stop)")
+            stop.wait(f"viewer still open at {viewer.url} (Ctrl-C to stop)")
         if summary.exit_status:
             ctx.exit(summary.exit_status)
 
@@ -285,11 +287,11 @@ def replay(folder: Path, port: int) -> None:
     Example:
       cogarch run --out runs/thesis && cogarch replay runs/thesis
     """
+    from cogarch.stopping import StopSignals
     from cogarch.viz.replay import serve_replay
-    from cogarch.viz.signals import serve_until_interrupted
 
-    with serve_replay(folder, port) as (url, _):
-        serve_until_interrupted(f"replay: {url} (Ctrl-C to stop)")
+    with StopSignals() as stop, serve_replay(folder, port) as (url, _):
+        stop.wait(f"replay: {url} (Ctrl-C to stop)")
 
 
 @cli.command()

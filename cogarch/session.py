@@ -148,6 +148,7 @@ def run_session(
     observers: Sequence[Observer] = (),
     checkpoint_every: int = 0,
     named: Sequence[str] = (),
+    stop: StopSignals | None = None,
 ) -> Summary:
     """Run an agent file; put its files into ``out`` together, even when a signal stops it.
 
@@ -156,12 +157,13 @@ def run_session(
     SIGINT/SIGTERM/SIGHUP ends the run at a cycle boundary with what exists. With
     ``out``, a checkpoint is written every ``checkpoint_every`` cycles (0: only at the end).
     ``observers`` are built already; ``named`` are observers to build by name (``--observer``).
+    ``stop``, entered already by the caller, catches signals from before the run is built.
     """
     config = prepare_config(path, body=body, overrides=overrides, iterations=iterations, seed=seed,
                             observers=named)
     return execute(
         lambda folder: Plan(config, checkpoint_every=checkpoint_every), out=out,
-        overwrite=overwrite, outputs=outputs, progress=progress, observers=observers,
+        overwrite=overwrite, outputs=outputs, progress=progress, observers=observers, stop=stop,
     )
 
 
@@ -183,6 +185,7 @@ def execute(
     progress: bool = True,
     observers: Sequence[Observer] = (),
     resuming: bool = False,
+    stop: StopSignals | None = None,
 ) -> Summary:
     """Run what ``plan`` gives, writing into ``out`` as :func:`run_session` describes.
 
@@ -191,7 +194,7 @@ def execute(
     config's observers chosen by name are built last; one of the class of a default
     observer (the progress bar; with ``out``, the replay) takes that one's place.
     """
-    with StopSignals() as stop, (
+    with (StopSignals() if stop is None else contextlib.nullcontext(stop)) as signals, (
         RunFolder(out, overwrite, resuming) if out is not None else contextlib.nullcontext()
     ) as folder, contextlib.ExitStack() as stack:
         planned = plan(folder)
@@ -215,12 +218,12 @@ def execute(
             runner.checkpoint_every = checkpoint_every
             runner.checkpoint = Checkpointer(folder.partial / "checkpoint", config,
                                              checkpoint_every)
-        stop.attach(runner)
+        signals.attach(runner)
         try:
             result = runner.run(config.run.iterations)
             summary = summarise(
                 config, result, out, int(getattr(runner.controller, "motor_nodes", 0)),
-                stop.signum,
+                signals.signum,
             )
             if folder is not None:
                 write_outputs(folder.partial, result, summary)

@@ -1,8 +1,9 @@
 """SIGINT, SIGTERM and SIGHUP as a request to stop a run at the next cycle boundary.
 
 Raising from a signal handler (KeyboardInterrupt, or the live viewer's SystemExit)
-would abandon the run mid-cycle; this handler only records the signal, the runner
-ends its loop, observers' ``on_end`` run and the outputs are written as usual.
+would abandon the run mid-cycle, and an exception raised while a finaliser runs is
+dropped by Python; this handler only records the signal, the runner ends its loop,
+observers' ``on_end`` run and the outputs are written as usual.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import signal
 import sys
+import time
 from types import FrameType, TracebackType
 from typing import TYPE_CHECKING, Any
 
@@ -27,6 +29,8 @@ class StopSignals:
 
     def __init__(self) -> None:
         self.signum: int | None = None
+        self.then = "stopping after this cycle, writing what exists"
+        """What the first signal's message says happens next."""
         self._runner: Runner | None = None
         self._old: dict[int, Any] = {}
 
@@ -39,6 +43,14 @@ class StopSignals:
         """Stop ``runner`` on a signal (at once if one already came)."""
         self._runner = runner
         runner.stop_reason = self.reason
+
+    def wait(self, message: str = "", poll: float = 0.2) -> None:
+        """Print ``message``, then block until a signal comes (at once if one came already)."""
+        self.then = "closing"
+        if message:
+            print(message, flush=True)
+        while self.signum is None:
+            time.sleep(poll)
 
     def __enter__(self) -> StopSignals:
         for sig in SIGNALS:
@@ -56,7 +68,7 @@ class StopSignals:
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         if self.signum is None:
             self.signum = signum
-            print(f"\n{self.reason}: stopping after this cycle, writing what exists",
+            print(f"\n{self.reason}: {self.then}",
                   file=sys.stderr, flush=True)
         else:
             print(f"already stopping: writing the run's files ({signal.Signals(signum).name})",

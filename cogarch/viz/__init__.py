@@ -10,7 +10,7 @@ nothing here imports ``cogarch.bench``. Modules, lower first:
 - ``transport``: meshcat commands sent to its server without waiting for each answer;
 - ``meshcat_server``: the server process (meshcat's, its web port bound to one address);
 - ``server``: starting, checking and stopping that process by its pid;
-- ``signals``: SIGTERM/SIGHUP as a clean exit, serving until Ctrl-C;
+- ``signals``: SIGTERM/SIGHUP as a clean exit for library code that serves;
 - ``live``: the viewer observer and ``live_viewer``; ``replay``: the recording observer,
   ``replay.html`` and ``cogarch replay``'s server (``recording_upgrade`` reads a
   recording of an older checkpoint); ``plots``: ``curve.png`` and ``map.png``;

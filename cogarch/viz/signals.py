@@ -1,15 +1,14 @@
-"""Signals while something is served: SIGTERM/SIGHUP end the process cleanly, Ctrl-C serving."""
+"""SIGTERM and SIGHUP as a clean exit while something is served from library code."""
 
 from __future__ import annotations
 
 import contextlib
 import signal
-import time
 from collections.abc import Iterator
 from types import FrameType
 from typing import Any
 
-__all__ = ["exit_on_signals", "serve_until_interrupted"]
+__all__ = ["exit_on_signals"]
 
 
 def _exit_on_signal(signum: int, frame: FrameType | None) -> None:
@@ -19,12 +18,16 @@ def _exit_on_signal(signum: int, frame: FrameType | None) -> None:
 
 @contextlib.contextmanager
 def exit_on_signals() -> Iterator[None]:
-    """Within the block SIGTERM and SIGHUP raise SystemExit; the old handlers come back after.
+    """Within the block SIGTERM and SIGHUP raise SystemExit where they would kill the process.
 
-    Outside the main thread signals are left alone (Python allows handlers only there).
+    Only default handlers are replaced: a handler the caller installed (the CLI's
+    :class:`~cogarch.stopping.StopSignals`) or an ignored signal (``nohup``) stays as it
+    is. Outside the main thread signals are left alone (Python allows handlers only there).
     """
     handlers: dict[int, Any] = {}
     for sig in (signal.SIGTERM, signal.SIGHUP):
+        if signal.getsignal(sig) is not signal.SIG_DFL:
+            continue
         with contextlib.suppress(ValueError):  # not the main thread
             handlers[sig] = signal.signal(sig, _exit_on_signal)
     try:
@@ -32,12 +35,3 @@ def exit_on_signals() -> Iterator[None]:
     finally:
         for signum, handler in handlers.items():
             signal.signal(signum, handler)
-
-
-def serve_until_interrupted(message: str = "", poll: float = 0.5) -> None:
-    """Print ``message``, then block until Ctrl-C (or SIGTERM under ``exit_on_signals``)."""
-    with contextlib.suppress(KeyboardInterrupt):
-        if message:
-            print(message, flush=True)
-        while True:
-            time.sleep(poll)
