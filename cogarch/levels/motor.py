@@ -87,6 +87,16 @@ class MotorParams(Params):
         "the level's probe, in every motor dimension (0: always `settle` cycles; a body that "
         "reports nothing follows at once; sanity limit: the width of the motor range)",
     )
+    hold_within: float = param(
+        0.0, lo=0.0, hi=2.0,
+        doc="keep the last probe, without new noise, while the same node fires and the body's "
+        "actuators are farther than this from it in some motor dimension (0: a new probe "
+        "every cycle, the thesis; a body that reports nothing never holds)",
+    )
+    hold_for: int = param(
+        8, lo=1, hi=1000,
+        doc="most cycles in a row a probe is kept by hold_within (sanity limit 1000)",
+    )
 
 
 @dataclass(frozen=True)
@@ -219,11 +229,14 @@ class MotorLevel:
         self._change = 0.0  # the last change of evaluation credited to this level
         self._fresh = True
         self._wait = self.params.settle
+        # cycles the last probe has been kept (hold_within); hold_for: not a probe to keep
+        self._held = self.params.hold_for
 
     def resume(self) -> None:
         """Mark that this level takes over from another: the last command was not its own."""
         self._fresh = True
         self._wait = self.params.settle
+        self._held = self.params.hold_for  # its last probe is long past: draw a new one
 
     def settle(self, change: float) -> None:
         """Credit this level's last probe with ``change`` as another level takes over.
@@ -244,6 +257,7 @@ class MotorLevel:
         self.clock += 1
         smoother = self.smoother
         pmap = self.map
+        drawn_at = self.active
         if self._fresh and self._followed():
             self._fresh, self._wait = False, 0
         if self._fresh:  # no credit for commands another level chose, until the body follows
@@ -261,8 +275,20 @@ class MotorLevel:
             else:
                 self._optimise(lo, hi)
         self.generalisation.touch(pmap, self.active, self.clock)
-        self.executed = self._explored(pmap.vector_list(self.active), evaluation, rng)
+        if self.active == drawn_at and self._holds():
+            self._held += 1
+        else:
+            self._held = 0
+            self.executed = self._explored(pmap.vector_list(self.active), evaluation, rng)
         return self.executed
+
+    def _holds(self) -> bool:
+        """Whether to keep the last probe: the body has not done it yet, and has had time left."""
+        tol = self.params.hold_within
+        done = self.actuated
+        if not tol or self._fresh or done is None or self._held >= self.params.hold_for:
+            return False
+        return any(abs(a - e) > tol for a, e in zip(done, self.executed, strict=False))
 
     def _followed(self) -> bool:
         """Whether settling may end now: past the takeover cycle, the actuators did the probe."""
@@ -309,6 +335,7 @@ class MotorLevel:
             "change": self._change,
             "fresh": self._fresh,
             "wait": self._wait,
+            "held": self._held,
         }
         for role in ("specialisation", "generalisation"):
             rule = getattr(self, role)
@@ -331,6 +358,7 @@ class MotorLevel:
         self.transitions = f.integer("transitions", 0)
         self._change, self._fresh = f.number("change"), f.flag("fresh")
         self._wait = f.integer("wait")
+        self._held = f.integer("held", 0) if f.has("held") else self.params.hold_for  # format 2
         for role in ("specialisation", "generalisation"):
             rule = getattr(self, role)
             if hasattr(rule, "restore"):
