@@ -48,10 +48,6 @@ class Fields:
             raise self._bad(key, "a list", value)
         return [Fields(v, f"{self.where}.{key}[{i}]") for i, v in enumerate(value)]
 
-    def has(self, key: str) -> bool:
-        """Whether ``key`` is present at all (a field a newer cogarch added)."""
-        return key in self.data
-
     def given(self, key: str) -> bool:
         """Whether ``key`` holds a value other than null (it must be present)."""
         return self._get(key) is not None

@@ -358,7 +358,8 @@ class MotorLevel:
         self.transitions = f.integer("transitions", 0)
         self._change, self._fresh = f.number("change"), f.flag("fresh")
         self._wait = f.integer("wait")
-        self._held = f.integer("held", 0) if f.has("held") else self.params.hold_for  # format 2
+        # format 2 had no hold: draw a new probe
+        self._held = f.integer("held", 0) if "held" in f.data else self.params.hold_for
         for role in ("specialisation", "generalisation"):
             rule = getattr(self, role)
             if hasattr(rule, "restore"):
