@@ -26,7 +26,15 @@ from cogarch.checkpoint.fields import Fields
 from cogarch.errors import PluginError
 from cogarch.level_conformance import check_level
 from cogarch.maps import PrototypeMap
-from cogarch.rules.decisions import Fire, Grow, Remove, apply_prune, apply_successor
+from cogarch.rules.decisions import (
+    Fire,
+    Grow,
+    Merge,
+    Remove,
+    apply_prune,
+    apply_release,
+    apply_successor,
+)
 from cogarch.worlds.tasks import tasks_of
 
 __all__ = ["check_body", "check_level", "check_rule", "check_world"]
@@ -272,7 +280,29 @@ def _drive_generalisation(
             _check_old_prune(out, pmap, active, before, at)
         removed = apply_prune(pmap, active, out, rule=rule)
         trace.append(sorted(int(n) for n in removed))
+        if callable(getattr(rule, "release", None)) and rng.uniform() < 0.25:
+            trace.append(_release(rule, pmap, active, clock, at))
     return [trace, _snapshot(pmap)]
+
+
+def _release(rule: Any, pmap: PrototypeMap, active: int, clock: int, at: str) -> list[Any]:
+    """Hand the map over: ``release`` must decide ``Merge`` or None and leave the map as it is."""
+    before, whole = set(pmap), _whole(pmap)
+    out = rule.release(pmap, active, clock)
+    assert _whole(pmap) == whole, (
+        f"{at}: release() changed the map; return Merge(into, vector, nodes) and leave "
+        "folding to the level"
+    )
+    assert out is None or isinstance(out, Merge), (
+        f"{at}: release() must return Merge or None (got {out!r})"
+    )
+    if out is not None:
+        unknown = sorted({out.into, *out.nodes} - before)
+        assert not unknown, f"{at}: Merge names nodes {unknown}, which are not in the map"
+        assert out.into not in out.nodes, f"{at}: Merge would remove node {out.into}, its target"
+        _finite(out.vector, f"{at}: Merge's vector")
+    into = apply_release(pmap, active, out, rule=rule)
+    return ["release", into, sorted(pmap)]
 
 
 def _check_old_prune(

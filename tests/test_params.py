@@ -25,6 +25,7 @@ from cogarch.levels.learned_sensor import LearnedSensorReadings
 from cogarch.levels.motor import MotorParams
 from cogarch.maps import EdgeParams
 from cogarch.params import Params, describe_params
+from cogarch.rules.fold import FoldParams
 from cogarch.rules.generalisation import GeneralisationParams
 
 
@@ -352,6 +353,10 @@ _BOUNDS = [
      "levels.motor.specialisation.adapt: must be <= 1.0 (got 1.5)"),
     (GWRParams, "blend", ['levels.motor.specialisation={rule="gwr", blend=-0.5}'],
      "levels.motor.specialisation.blend: must be >= 0.0 (got -0.5)"),
+    (FoldParams, "fold_after", ['levels.motor.generalisation={kind="fold", fold_after=-1}'],
+     "levels.motor.generalisation.fold_after: must be >= 0 (got -1)"),
+    (FoldParams, "prune_after", ['levels.motor.generalisation={kind="fold", prune_after=2e9}'],
+     "levels.motor.generalisation.prune_after: must be <= 1000000000 (got 2000000000)"),
 ]
 
 

@@ -19,7 +19,7 @@ from cogarch.params import Params, param
 from cogarch.plugins import NoParams, registry
 from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation, Specialisation
-from cogarch.rules.decisions import apply_prune, apply_successor
+from cogarch.rules.decisions import apply_prune, apply_release, apply_successor
 from cogarch.rules.generalisation import GeneralisationParams
 from cogarch.rules.specialisation import SpecialisationParams
 
@@ -237,6 +237,13 @@ class MotorLevel:
         self._fresh = True
         self._wait = self.params.settle
         self._held = self.params.hold_for  # its last probe is long past: draw a new one
+
+    def release(self) -> None:
+        """Hand over to another level: a generalisation rule with ``release`` may fold the map."""
+        release = getattr(self.generalisation, "release", None)
+        if release is not None:
+            decision = release(self.map, self.active, self.clock)
+            self.active = apply_release(self.map, self.active, decision, rule=self.generalisation)
 
     def settle(self, change: float) -> None:
         """Credit this level's last probe with ``change`` as another level takes over.

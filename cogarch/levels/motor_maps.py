@@ -32,7 +32,7 @@ class MotorMaps:
     (``signal.extra[COPY_FROM]``); maps named in ``signal.extra[DROP]`` go. A map that
     takes over from another starts afresh (``resume``); the one handing over is credited
     with the cycle's change plus what the handover is worth, when the level above says
-    (``signal.handover``).
+    (``signal.handover``), and then released (``release``: its generalisation rule may fold it).
     """
 
     role: ClassVar[str] = "motor"
@@ -70,9 +70,11 @@ class MotorMaps:
         actuated = signal.percept.channel("actuated")
         previous = self._running
         if motor is not previous:
-            if previous is not None and signal.handover is not None and delta != 0.0:
-                previous.actuated = actuated
-                previous.settle(delta + signal.handover)
+            if previous is not None:
+                if signal.handover is not None and delta != 0.0:
+                    previous.actuated = actuated
+                    previous.settle(delta + signal.handover)
+                previous.release()
             motor.resume()
             self._running = motor
         motor.actuated = actuated

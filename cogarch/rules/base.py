@@ -45,6 +45,9 @@ class Generalisation(Protocol):
         """Record that ``node`` fired at ``clock`` (in the rule's own state, not on ``pmap``)."""
         ...
 
+    # Optional: ``release(pmap, active, clock) -> Merge | None``, called as the map hands
+    # over to another; a ``Merge`` folds nodes into one, which fires when the map runs again.
+
 
 @runtime_checkable
 class Activation(Protocol):

@@ -2,8 +2,9 @@
 
 A specialisation rule returns :class:`Fire` (an existing node, optionally with a new
 origin) or :class:`Grow` (a new node, connected from the active one); a generalisation
-rule returns :class:`Remove` (nodes to drop). :func:`apply_successor` and
-:func:`apply_prune` make the change. Rules written before decisions, which changed the
+rule returns :class:`Remove` (nodes to drop) and, when its map hands over, may return
+:class:`Merge` (nodes folded into one). :func:`apply_successor`, :func:`apply_prune` and
+:func:`apply_release` make the change. Rules written before decisions, which changed the
 map themselves and returned ``(node, created)`` or the removed ids, still work, with one
 deprecation warning per rule class.
 """
@@ -19,7 +20,10 @@ from cogarch.deprecation import deprecated
 from cogarch.errors import ValidationError, shown
 from cogarch.maps import PrototypeMap, Vector
 
-__all__ = ["Fire", "Grow", "Remove", "Successor", "apply_prune", "apply_successor"]
+__all__ = [
+    "Fire", "Grow", "Merge", "Remove", "Successor", "apply_prune", "apply_release",
+    "apply_successor",
+]
 
 
 def _floats(vector: Vector) -> tuple[float, ...]:
@@ -61,6 +65,20 @@ class Remove:
     nodes: Iterable[int] = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "nodes", tuple(int(n) for n in self.nodes))
+
+
+@dataclass(frozen=True)
+class Merge:
+    """Move node ``into`` to ``vector`` and remove ``nodes``; ``into`` fires next."""
+
+    into: int
+    vector: Vector
+    nodes: Iterable[int] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "into", int(self.into))
+        object.__setattr__(self, "vector", _floats(self.vector))
         object.__setattr__(self, "nodes", tuple(int(n) for n in self.nodes))
 
 
@@ -147,3 +165,34 @@ def apply_prune(
             )
         return decision
     raise ValidationError(f"{_name(rule)}.prune(): must return Remove (got {shown(decision)})")
+
+
+def apply_release(
+    pmap: PrototypeMap, active: int, decision: object, *, rule: object
+) -> int:
+    """Make ``rule``'s ``release`` decision as its map hands over; the node to fire next.
+
+    ``None`` leaves the map as it is (``active`` stays the node).
+    """
+    if decision is None:
+        return active
+    if not isinstance(decision, Merge):
+        raise ValidationError(
+            f"{_name(rule)}.release(): must return Merge or None (got {shown(decision)})"
+        )
+    gone = list(dict.fromkeys(decision.nodes))
+    for node in [decision.into, *gone]:
+        if node not in pmap:
+            raise ValidationError(
+                f"{_name(rule)}.release(): Merge({decision.into}, ..., {shown(gone)}): node "
+                f"{node} is not in map {pmap.name!r}"
+            )
+    if decision.into in gone:
+        raise ValidationError(
+            f"{_name(rule)}.release(): Merge({decision.into}, ...) would remove the node it "
+            "merges into"
+        )
+    pmap.set_vector(decision.into, decision.vector)
+    for node in gone:
+        pmap.remove_node(node)
+    return decision.into
