@@ -274,8 +274,9 @@ def test_a_sweep_runs_on_a_real_cluster_by_address(tmp_path, dask_cluster):
 def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_path, signum):
     import psutil
 
-    # 400 runs of 20 iterations: far more than can finish before the signal, even on a slow day
-    path = _file(tmp_path, SMALL.replace("seeds = [0, 1]", f"seeds = {list(range(200))}")
+    # 4000 runs of 20 iterations (about 0.15 s each): far more than can finish before the signal,
+    # even when the first rows come late on a loaded machine
+    path = _file(tmp_path, SMALL.replace("seeds = [0, 1]", f"seeds = {list(range(2000))}")
                  .replace("iterations = 3", "iterations = 20"))
     out = tmp_path / "out"
     proc = subprocess.Popen([str(BIN / "cogarch"), "sweep", str(path), "--out", str(out),
@@ -290,6 +291,7 @@ def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_pat
                 break
             time.sleep(0.1)
         assert children, "the local cluster started no worker process"
+        assert proc.poll() is None, "the sweep ended before it could be stopped"
         proc.send_signal(signum)
         _, err = proc.communicate(timeout=60)
     finally:
@@ -297,7 +299,7 @@ def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_pat
     assert proc.returncode == 130, err
     assert "interrupted: the runs that finished are in" in err
     rows = _rows(out / "results.csv")
-    assert 2 <= len(rows) < 400 and {r["status"] for r in rows} == {"ok"}
+    assert 2 <= len(rows) < 4000 and {r["status"] for r in rows} == {"ok"}
     psutil.wait_procs(children, timeout=30)
     assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
 
