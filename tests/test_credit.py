@@ -5,14 +5,16 @@ from __future__ import annotations
 import math
 
 import pytest
-from stack_helpers import percept, stack
+from stack_helpers import percept, stack, through
 
 from cogarch.advantage import Advantage, AdvantageParams
 from cogarch.agent import Agent
 from cogarch.bodies.base import Pose
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody
-from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.errors import ValidationError
+from cogarch.levels.motor import MotorLevel, MotorParams, MotorSettings
+from cogarch.levels.motor_maps import MotorMaps
 from cogarch.levels.signal import Feedback, Signal
 from cogarch.rng import RandomStream
 
@@ -123,6 +125,61 @@ def test_a_handover_credits_the_old_map_with_the_progress_it_leads_to(monkeypatc
     e = [ctx.evaluate("explore", xy) for xy in path]
     # progress of point 0 after cycle 2: its last change e1 - e0 (rate 1); point 1 never fired
     assert credited == [pytest.approx((e[2] - e[1]) + 10.0 * (0.0 - (e[1] - e[0])))]
+
+
+def test_with_progress_up_the_slope_a_handover_is_worth_distance_times_the_slope(monkeypatch):
+    levels = stack({"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])}, prototypes="points",
+                   hysteresis=0.0, handover="progress", horizon=10.0, progress_rate=1.0,
+                   progress="slope")
+    ctx, _, maps = levels
+    credited: list[float] = []
+    monkeypatch.setattr(maps.maps["explore.motor0"], "settle", credited.append)
+    agent = Agent(levels, RandomStream(0))
+    path = [(1.0, 0.0), (2.0, 0.0), (8.5, 0.0)]  # nearest point 0, 0, then 1
+    for xy in path:
+        agent.step(percept(xy), Feedback("explore"))
+    e = [ctx.evaluate("explore", xy) for xy in path]
+    slope = [math.hypot(*through([ctx], xy).gradient()) for xy in path]
+    # point 0's progress after cycle 2: (e1 - e0) / slope there; the credit at cycle 3's slope
+    worth = 10.0 * (0.0 - (e[1] - e[0]) / slope[1]) * slope[2]
+    assert credited == [pytest.approx((e[2] - e[1]) + worth)]
+    assert worth != pytest.approx(10.0 * (0.0 - (e[1] - e[0])))  # not the change reading's
+
+
+def test_motor_maps_scored_up_the_slope_get_the_change_and_the_worth_over_the_slope(
+        monkeypatch):
+    levels = stack({"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])},
+                   motor=MotorSettings(motor=MotorParams(score="slope")), prototypes="points",
+                   hysteresis=0.0, handover="progress", horizon=10.0, progress_rate=1.0)
+    ctx, _, maps = levels
+    seen: list[tuple[str, str, float]] = []
+    for name, level in maps.maps.items():
+        monkeypatch.setattr(level, "settle", lambda c, n=name: seen.append(("settle", n, c)))
+        monkeypatch.setattr(level, "step",
+                            lambda d, e, rng, n=name: seen.append(("step", n, d)) or [0.0, 0.0])
+    agent = Agent(levels, RandomStream(0))
+    path = [(1.0, 0.0), (2.0, 0.0), (8.5, 0.0)]  # nearest point 0, 0, then 1
+    for xy in path:
+        agent.step(percept(xy), Feedback("explore"))
+    e = [ctx.evaluate("explore", xy) for xy in path]
+    slope = [math.hypot(*through([ctx], xy).gradient()) for xy in path]
+    worth = 10.0 * (0.0 - (e[1] - e[0]))  # the sensor level's change reading
+    assert seen == [
+        ("step", "explore.motor0", 0.0),  # entering the context: no change
+        ("step", "explore.motor0", pytest.approx((e[1] - e[0]) / slope[1])),
+        ("settle", "explore.motor0", pytest.approx((e[2] - e[1] + worth) / slope[2])),
+        ("step", "explore.motor1", pytest.approx((e[2] - e[1]) / slope[2])),
+    ]
+
+
+def test_motor_maps_scored_up_the_slope_need_a_gradient_from_above():
+    maps = MotorMaps(MotorSettings(motor=MotorParams(score="slope")))
+    signal = Signal(percept((1.0, 0.0)), Feedback("explore"))
+    signal.delta = 0.1
+    with pytest.raises(ValidationError, match=r"^levels\.motor\.score: 'slope' needs"):
+        maps.step(signal, RandomStream(0))
+    signal.delta = 0.0  # nothing changed: nothing to score, and no gradient needed
+    assert maps.step(signal, RandomStream(0)).motor is not None
 
 
 def test_kinematic_body_actuates_exactly_its_command():

@@ -7,6 +7,7 @@ from them by the selected ``evaluation`` component (thesis IX-XI).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -146,8 +147,8 @@ class HandMadeContexts:
         signal.context = name
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if same else 0.0
-        gradient = self._gradient
-        signal.gradient = lambda: context.gradient(gradient, vs)
+        gradient = self._gradient  # computed once a cycle, however many levels read it
+        signal.gradient = functools.cache(lambda: context.gradient(gradient, vs))
         self._active, self._prev_eval = name, evaluation
         return signal
 

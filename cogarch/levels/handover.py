@@ -1,12 +1,20 @@
 """Handover credit by mean progress, shared by the sensor levels (docs/model.md, "Credit beyond
-the thesis"): what a motor map earns when another sensor prototype takes over."""
+the thesis"): what a motor map earns when another sensor prototype takes over.
+
+Progress is counted as change of evaluation per cycle (``"change"``) or as distance gained
+up the evaluation's slope per cycle (``"slope"``): the change over the slope where the robot
+is, so that what a prototype is worth does not depend on where in the arena it fired.
+"""
 
 from __future__ import annotations
 
 from collections.abc import MutableMapping
 from typing import Any, Protocol
 
-__all__ = ["Means", "NodeMeans", "progress_handover"]
+from cogarch.levels.signal import Signal
+from cogarch.levels.slope import slope_unit
+
+__all__ = ["Means", "NodeMeans", "ProgressReadings", "handover_credit", "progress_handover"]
 
 
 class Means(Protocol):
@@ -15,6 +23,22 @@ class Means(Protocol):
     def get(self, node: int, default: float, /) -> float: ...
 
     def __setitem__(self, node: int, value: float, /) -> None: ...
+
+
+class ProgressReadings(Protocol):
+    """The sensor readings the handover credit reads."""
+
+    @property
+    def horizon(self) -> float: ...
+
+    @property
+    def progress_rate(self) -> float: ...
+
+    @property
+    def progress(self) -> str: ...
+
+    @property
+    def slope_min(self) -> float: ...
 
 
 class NodeMeans:
@@ -31,16 +55,29 @@ class NodeMeans:
 
 
 def progress_handover(means: Means, before: int, now: int, delta: float, *, horizon: float,
-                      rate: float) -> float | None:
+                      rate: float, unit: float = 1.0) -> float | None:
     """Fold ``delta`` into ``before``'s mean; when ``now`` took over from it, return the credit.
 
-    The credit is ``horizon`` times the new prototype's mean progress less the old one's,
-    both as they stood before this cycle; none when nothing changed hands or the
-    evaluation did not move.
+    ``delta`` and the credit are in evaluation, the means in progress: ``delta / unit``
+    (see :mod:`cogarch.levels.slope`). The credit is ``horizon`` times the new prototype's
+    mean progress less the old one's, both as they stood before this cycle, times
+    ``unit``; none when nothing changed hands or the evaluation did not move.
     """
     old = means.get(before, 0.0)
     credit = None
     if now != before and delta != 0.0:
-        credit = horizon * (means.get(now, 0.0) - old)
-    means[before] = old + rate * (delta - old)
+        credit = horizon * (means.get(now, 0.0) - old) * unit
+    means[before] = old + rate * (delta / unit - old)
     return credit
+
+
+def handover_credit(means: Means, before: int, now: int, signal: Signal,
+                    readings: ProgressReadings, level: str) -> float | None:
+    """This cycle's :func:`progress_handover` under ``readings`` of the sensor level named
+    ``level``; none (and no mean moved) on a cycle whose progress cannot be measured (see
+    :func:`~cogarch.levels.slope.slope_unit`)."""
+    unit = slope_unit(readings.progress, signal, readings.slope_min, level, "progress")
+    if unit is None:
+        return None
+    return progress_handover(means, before, now, signal.delta or 0.0, horizon=readings.horizon,
+                             rate=readings.progress_rate, unit=unit)

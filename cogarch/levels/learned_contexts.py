@@ -17,6 +17,7 @@ into a larger one, or pruned away) goes.
 
 from __future__ import annotations
 
+import functools
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -165,8 +166,8 @@ class LearnedContexts:
         signal.context = f"c{ctx}"
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if ctx == self._active else 0.0
-        gradient = self._gradient
-        signal.gradient = lambda: memory.gradient(gradient, vs)
+        gradient = self._gradient  # computed once a cycle, however many levels read it
+        signal.gradient = functools.cache(lambda: memory.gradient(gradient, vs))
         self._active, self._prev_eval = ctx, evaluation
         return signal
 

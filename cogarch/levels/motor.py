@@ -14,6 +14,7 @@ from cogarch.errors import CheckpointError, NonFiniteError
 from cogarch.evaluation import GradientParams, GradientSmoother
 from cogarch.exploration import ExplorationParams
 from cogarch.levels.components import choose
+from cogarch.levels.slope import SLOPE_READINGS
 from cogarch.maps import EdgeParams, PrototypeMap
 from cogarch.params import Params, param
 from cogarch.plugins import NoParams, registry
@@ -96,6 +97,17 @@ class MotorParams(Params):
     hold_for: int = param(
         8, lo=1, hi=1000,
         doc="most cycles in a row a probe is kept by hold_within (sanity limit 1000)",
+    )
+    score: str = param(
+        "change", choices=SLOPE_READINGS,
+        doc="what a cycle and a handover are scored in: the change of evaluation (thesis), or "
+        "the distance gained up the evaluation's slope (the change over the slope where the "
+        "robot is, so a score does not depend on where in the arena it was earned)",
+    )
+    slope_min: float = param(
+        1e-6, lo=0.0, lo_open=True, hi=1e6,
+        doc="slope scores: a cycle where the evaluation's slope is below this scores as no "
+        "change (no way up to measure along)",
     )
 
 

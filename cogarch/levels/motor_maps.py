@@ -11,6 +11,7 @@ from cogarch.errors import CheckpointError
 from cogarch.levels.base import owners_of
 from cogarch.levels.motor import MotorLevel, MotorSettings
 from cogarch.levels.signal import Signal
+from cogarch.levels.slope import slope_unit
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
@@ -66,14 +67,14 @@ class MotorMaps:
         if extra:
             self._copy(extra.get(COPY_FROM, {}))
         motor = self._map(signal.owner or self.name)
-        delta = signal.delta or 0.0
+        delta, handover = self._scores(signal)
         actuated = signal.percept.channel("actuated")
         previous = self._running
         if motor is not previous:
             if previous is not None:
-                if signal.handover is not None and delta != 0.0:
+                if handover is not None and delta != 0.0:
                     previous.actuated = actuated
-                    previous.settle(delta + signal.handover)
+                    previous.settle(delta + handover)
                 previous.release()
             motor.resume()
             self._running = motor
@@ -84,6 +85,18 @@ class MotorMaps:
                 if self.maps.get(owner) is not motor:  # the running map is never dropped
                     self.maps.pop(owner, None)
         return signal
+
+    def _scores(self, signal: Signal) -> tuple[float, float | None]:
+        """The cycle's change and the handover's worth, in the unit ``score`` reads."""
+        p = self.settings.motor
+        delta = signal.delta or 0.0
+        if p.score == "change" or delta == 0.0:
+            return delta, signal.handover
+        unit = slope_unit(p.score, signal, p.slope_min, self.name, "score")
+        if unit is None:
+            return 0.0, None
+        handover = signal.handover
+        return delta / unit, None if handover is None else handover / unit
 
     def _copy(self, copies: dict[str, str]) -> None:
         """Build each new map of ``copies`` as a copy of the map it names, if that exists."""
