@@ -165,7 +165,8 @@ FORMAT_2 = Path(__file__).parent / "data" / "format-2-run"
 """A run of 3 iterations (kinematic body, seed 5) with its checkpoint, as format 2 saved it."""
 
 THEN = [
-    "levels.motor.advantage.away=1", "levels.motor.follow_within=0", "levels.motor.edges.weak=0.05"
+    "levels.motor.advantage.away=1", "levels.motor.follow_within=0", "levels.motor.edges.weak=0.05",
+    "levels.sensor.progress=change", "levels.motor.score=change",
 ]
 """The default agent as it was when that run was saved (its checkpoint keeps its agent file)."""
 

@@ -237,6 +237,7 @@ def test_an_agent_file_of_the_older_form_runs_the_same_with_warnings(tmp_path: P
         handover = "progress"
         horizon = 10.0
         progress_rate = 0.01
+        progress = "slope"
 
         [levels.motor]
         fac = 10.0
@@ -244,6 +245,7 @@ def test_an_agent_file_of_the_older_form_runs_the_same_with_warnings(tmp_path: P
         toward = "actuated"
         settle = 3
         follow_within = 0.2
+        score = "slope"
 
         [levels.motor.edges]
         weak = 0.5
