@@ -34,6 +34,8 @@ class MotorMaps:
     takes over from another starts afresh (``resume``); the one handing over is credited
     with the cycle's change plus what the handover is worth, when the level above says
     (``signal.handover``), and then released (``release``: its generalisation rule may fold it).
+    Changes and worths are in evaluation, or with ``score = "slope"`` over the evaluation's
+    slope where the robot is.
     """
 
     role: ClassVar[str] = "motor"
