@@ -98,6 +98,12 @@ class MotorParams(Params):
         8, lo=1, hi=1000,
         doc="most cycles in a row a probe is kept by hold_within (sanity limit 1000)",
     )
+    search_within: float = param(
+        0.0, lo=0.0, hi=2.0,
+        doc="a decline searches for a successor (switch or grow) only once the body's "
+        "actuators are within this of the last probe in every motor dimension (0: at every "
+        "decline, the thesis; a body that reports nothing is always within)",
+    )
     score: str = param(
         "change", choices=SLOPE_READINGS,
         doc="what a cycle and a handover are scored in: the change of evaluation (thesis), or "
@@ -288,7 +294,8 @@ class MotorLevel:
             if gradient < 0.0 and smoother.value < 0.0:
                 if p.credit == "producer":
                     self._optimise(lo, hi)
-                self._switch(pmap)
+                if not self._lags(p.search_within):
+                    self._switch(pmap)
                 if p.credit == "active":
                     self._optimise(lo, hi)
             else:
@@ -303,9 +310,14 @@ class MotorLevel:
 
     def _holds(self) -> bool:
         """Whether to keep the last probe: the body has not done it yet, and has had time left."""
-        tol = self.params.hold_within
+        if self._fresh or self._held >= self.params.hold_for:
+            return False
+        return self._lags(self.params.hold_within)
+
+    def _lags(self, tol: float) -> bool:
+        """Whether the body's actuators are farther than ``tol`` (not 0) from the last probe."""
         done = self.actuated
-        if not tol or self._fresh or done is None or self._held >= self.params.hold_for:
+        if not tol or done is None:
             return False
         return any(abs(a - e) > tol for a, e in zip(done, self.executed, strict=False))
 
