@@ -112,34 +112,36 @@ def test_progress_is_a_running_mean_per_sensor_prototype():
     assert cells.progress == {0: pytest.approx(0.15)}  # 0.1, then 0.1 + 0.5 (0.2 - 0.1)
 
 
-def test_a_handover_credits_the_old_map_with_the_progress_it_leads_to(monkeypatch):
-    levels = stack({"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])}, prototypes="points",
-                   hysteresis=0.0, handover="progress", horizon=10.0, progress_rate=1.0)
+PATH = [(1.0, 0.0), (2.0, 0.0), (8.5, 0.0)]
+"""A walk past two evaluated points at (0, 0) and (10, 0): nearest point 0, 0, then 1."""
+
+
+def _walk(record, motor: MotorSettings | None = None, **sensor):
+    """Walk PATH with ``record(maps)`` patching the motor maps; the evaluations and slopes."""
+    levels = stack({"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])}, motor,
+                   prototypes="points", hysteresis=0.0, handover="progress", horizon=10.0,
+                   progress_rate=1.0, **sensor)
     ctx, _, maps = levels
-    credited: list[float] = []
-    monkeypatch.setattr(maps.maps["explore.motor0"], "settle", credited.append)
+    record(maps)
     agent = Agent(levels, RandomStream(0))
-    path = [(1.0, 0.0), (2.0, 0.0), (8.5, 0.0)]  # nearest point 0, 0, then 1
-    for xy in path:
+    for xy in PATH:
         agent.step(percept(xy), Feedback("explore"))
-    e = [ctx.evaluate("explore", xy) for xy in path]
+    e = [ctx.evaluate("explore", xy) for xy in PATH]
+    return e, [math.hypot(*through([ctx], xy).gradient()) for xy in PATH]
+
+
+def test_a_handover_credits_the_old_map_with_the_progress_it_leads_to(monkeypatch):
+    credited: list[float] = []
+    e, _ = _walk(lambda maps: monkeypatch.setattr(maps.maps["explore.motor0"], "settle",
+                                                  credited.append))
     # progress of point 0 after cycle 2: its last change e1 - e0 (rate 1); point 1 never fired
     assert credited == [pytest.approx((e[2] - e[1]) + 10.0 * (0.0 - (e[1] - e[0])))]
 
 
 def test_with_progress_up_the_slope_a_handover_is_worth_distance_times_the_slope(monkeypatch):
-    levels = stack({"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])}, prototypes="points",
-                   hysteresis=0.0, handover="progress", horizon=10.0, progress_rate=1.0,
-                   progress="slope")
-    ctx, _, maps = levels
     credited: list[float] = []
-    monkeypatch.setattr(maps.maps["explore.motor0"], "settle", credited.append)
-    agent = Agent(levels, RandomStream(0))
-    path = [(1.0, 0.0), (2.0, 0.0), (8.5, 0.0)]  # nearest point 0, 0, then 1
-    for xy in path:
-        agent.step(percept(xy), Feedback("explore"))
-    e = [ctx.evaluate("explore", xy) for xy in path]
-    slope = [math.hypot(*through([ctx], xy).gradient()) for xy in path]
+    e, slope = _walk(lambda maps: monkeypatch.setattr(maps.maps["explore.motor0"], "settle",
+                                                      credited.append), progress="slope")
     # point 0's progress after cycle 2: (e1 - e0) / slope there; the credit at cycle 3's slope
     worth = 10.0 * (0.0 - (e[1] - e[0]) / slope[1]) * slope[2]
     assert credited == [pytest.approx((e[2] - e[1]) + worth)]
@@ -148,21 +150,15 @@ def test_with_progress_up_the_slope_a_handover_is_worth_distance_times_the_slope
 
 def test_motor_maps_scored_up_the_slope_get_the_change_and_the_worth_over_the_slope(
         monkeypatch):
-    levels = stack({"explore": ([(0.0, 0.0), (10.0, 0.0)], [1.0, 1.0])},
-                   motor=MotorSettings(motor=MotorParams(score="slope")), prototypes="points",
-                   hysteresis=0.0, handover="progress", horizon=10.0, progress_rate=1.0)
-    ctx, _, maps = levels
     seen: list[tuple[str, str, float]] = []
-    for name, level in maps.maps.items():
-        monkeypatch.setattr(level, "settle", lambda c, n=name: seen.append(("settle", n, c)))
-        monkeypatch.setattr(level, "step",
-                            lambda d, e, rng, n=name: seen.append(("step", n, d)) or [0.0, 0.0])
-    agent = Agent(levels, RandomStream(0))
-    path = [(1.0, 0.0), (2.0, 0.0), (8.5, 0.0)]  # nearest point 0, 0, then 1
-    for xy in path:
-        agent.step(percept(xy), Feedback("explore"))
-    e = [ctx.evaluate("explore", xy) for xy in path]
-    slope = [math.hypot(*through([ctx], xy).gradient()) for xy in path]
+
+    def record(maps):
+        for name, level in maps.maps.items():
+            monkeypatch.setattr(level, "settle", lambda c, n=name: seen.append(("settle", n, c)))
+            monkeypatch.setattr(level, "step",
+                                lambda d, e, rng, n=name: seen.append(("step", n, d)) or [0, 0])
+
+    e, slope = _walk(record, MotorSettings(motor=MotorParams(score="slope")))
     worth = 10.0 * (0.0 - (e[1] - e[0]))  # the sensor level's change reading
     assert seen == [
         ("step", "explore.motor0", 0.0),  # entering the context: no change

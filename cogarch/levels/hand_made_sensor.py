@@ -18,9 +18,9 @@ from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.base import owners_of
 from cogarch.levels.components import Choice, choose
-from cogarch.levels.handover import handover_credit
+from cogarch.levels.handover import PROGRESS_DOC, SLOPE_MIN_DOC, handover_credit
 from cogarch.levels.signal import Signal
-from cogarch.levels.slope import SLOPE_READINGS
+from cogarch.levels.slope import reading_param, slope_min_param
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
 from cogarch.maps import PrototypeMap
 from cogarch.params import LENGTH_LIMIT, Params, param
@@ -67,16 +67,8 @@ class SensorReadings(Params):
                            doc="progress mode: cycles of progress a handover is worth")
     progress_rate: float = param(0.01, lo=0.0, lo_open=True, hi=1.0,
                                  doc="progress mode: weight of each cycle in a prototype's mean")
-    progress: str = param(
-        "change", choices=SLOPE_READINGS,
-        doc="progress mode: a prototype's progress is its mean change of evaluation per cycle "
-        "(change), or its mean distance gained up the evaluation's slope per cycle (slope)",
-    )
-    slope_min: float = param(
-        1e-6, lo=0.0, lo_open=True, hi=1e6,
-        doc="slope reading: a cycle where the evaluation's slope is below this neither counts "
-        "towards progress nor pays a handover (no way up to measure along)",
-    )
+    progress: str = reading_param(PROGRESS_DOC)
+    slope_min: float = slope_min_param(SLOPE_MIN_DOC)
 
     def conflict(self) -> tuple[str, str] | None:
         """In bearing mode a hysteresis of 2 or more would never let the first sector go."""

@@ -14,7 +14,15 @@ from typing import Any, Protocol
 from cogarch.levels.signal import Signal
 from cogarch.levels.slope import slope_unit
 
-__all__ = ["Means", "NodeMeans", "ProgressReadings", "handover_credit", "progress_handover"]
+__all__ = ["PROGRESS_DOC", "SLOPE_MIN_DOC", "Means", "NodeMeans", "ProgressReadings",
+           "handover_credit", "progress_handover"]
+
+PROGRESS_DOC = ("progress mode: a prototype's progress is its mean change of evaluation per "
+                "cycle (change), or its mean distance gained up the evaluation's slope per cycle "
+                "(slope)")
+SLOPE_MIN_DOC = ("slope reading: a cycle where the evaluation's slope is below this neither "
+                 "counts towards progress nor pays a handover (no way up to measure along)")
+"""The docs of the two sensor levels' ``progress`` and ``slope_min``."""
 
 
 class Means(Protocol):

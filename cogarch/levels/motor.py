@@ -14,7 +14,7 @@ from cogarch.errors import CheckpointError, NonFiniteError
 from cogarch.evaluation import GradientParams, GradientSmoother
 from cogarch.exploration import ExplorationParams
 from cogarch.levels.components import choose
-from cogarch.levels.slope import SLOPE_READINGS
+from cogarch.levels.slope import reading_param, slope_min_param
 from cogarch.maps import EdgeParams, PrototypeMap
 from cogarch.params import Params, param
 from cogarch.plugins import NoParams, registry
@@ -104,16 +104,14 @@ class MotorParams(Params):
         "actuators are within this of the last probe in every motor dimension (0: at every "
         "decline, the thesis; a body that reports nothing is always within)",
     )
-    score: str = param(
-        "change", choices=SLOPE_READINGS,
-        doc="what a cycle and a handover are scored in: the change of evaluation (thesis), or "
+    score: str = reading_param(
+        "what a cycle and a handover are scored in: the change of evaluation (thesis), or "
         "the distance gained up the evaluation's slope (the change over the slope where the "
-        "robot is, so a score does not depend on where in the arena it was earned)",
+        "robot is, so a score does not depend on where in the arena it was earned)"
     )
-    slope_min: float = param(
-        1e-6, lo=0.0, lo_open=True, hi=1e6,
-        doc="slope scores: a cycle where the evaluation's slope is below this scores as no "
-        "change (no way up to measure along)",
+    slope_min: float = slope_min_param(
+        "slope scores: a cycle where the evaluation's slope is below this scores as no "
+        "change (no way up to measure along)"
     )
 
 

@@ -8,14 +8,26 @@ up the slope, which depends on the heading and speed only.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from cogarch.errors import ValidationError
 from cogarch.levels.signal import Signal
+from cogarch.params import param
 
-__all__ = ["SLOPE_READINGS", "slope_unit"]
+__all__ = ["SLOPE_READINGS", "reading_param", "slope_min_param", "slope_unit"]
 
 SLOPE_READINGS = ("change", "slope")
 """Progress counted as change of evaluation, or as distance up the evaluation's slope."""
+
+
+def reading_param(doc: str) -> Any:
+    """A level's choice of :data:`SLOPE_READINGS` (default ``"change"``, the thesis's)."""
+    return param("change", choices=SLOPE_READINGS, doc=doc)
+
+
+def slope_min_param(doc: str) -> Any:
+    """A level's smallest slope to measure progress up (default 1e-6; sanity limit 1e6)."""
+    return param(1e-6, lo=0.0, lo_open=True, hi=1e6, doc=doc)
 
 
 def slope_unit(reading: str, signal: Signal, slope_min: float, level: str,
