@@ -17,7 +17,7 @@ from cogarch.observers import Observer, Recorder
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner
 from cogarch.session import run_session
-from cogarch.worlds import Arena
+from cogarch.worlds import Arena, Target
 
 KINEMATIC = ['body.kind="kinematic"']
 
@@ -344,9 +344,9 @@ def test_a_task_without_a_context_is_named():
 
 
 def test_a_hidden_task_tells_the_agent_only_that_a_phase_ended():
-    # a target within reach of home: explore and retreat each end on the cycle they start
-    config = load_config(overrides=[*KINEMATIC, "world.task_visible=false",
-                                    "world.targets=[{at = [0.5, 0.0], value = 0.7}]"])
+    # a target within reach of home, which a world file may not hold (built directly here):
+    # explore and retreat each end on the cycle they start
+    world = Arena((0.0, 0.0), (Target(0.5, 0.0, 0.7),), task_visible=False)
     controller = Recording()
     ends: list = []
 
@@ -354,7 +354,7 @@ def test_a_hidden_task_tells_the_agent_only_that_a_phase_ended():
         def on_phase(self, runner, end):
             ends.append(end)
 
-    runner = Runner(controller, KinematicBody(), config.world, RandomStream(0), [Phases()],
+    runner = Runner(controller, KinematicBody(), world, RandomStream(0), [Phases()],
                     max_cycles=100)
     result = runner.run(3)
     assert result.completed and [e.task for e in ends] == ["explore", "retreat"] * 3

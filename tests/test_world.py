@@ -19,7 +19,7 @@ def _arena(**extra) -> Arena:
         "home": [0.0, 0.0],
         "targets": [
             {"at": [3.0, 4.0], "value": 1.0},
-            {"at": [1.0, 0.0], "value": -1.0},
+            {"at": [1.5, 0.0], "value": -1.0},
             {"at": [0.0, -2.0], "value": 1.0},
         ],
     }
@@ -47,7 +47,7 @@ def test_the_thesis_default_world():
 
 def test_contexts():
     ctx = _arena().contexts()
-    assert ctx["explore"] == ([(3.0, 4.0), (1.0, 0.0), (0.0, -2.0)], [1.0, -1.0, 1.0])
+    assert ctx["explore"] == ([(3.0, 4.0), (1.5, 0.0), (0.0, -2.0)], [1.0, -1.0, 1.0])
     assert ctx["retreat"] == ([(0.0, 0.0)], [1.0])
 
 
@@ -118,6 +118,77 @@ def test_a_bounded_world_refuses_a_point_outside_its_walls():
     assert Arena.from_mapping({"targets": targets, "home": [0, -10.5]}).home == (0.0, -10.5)
 
 
+@pytest.mark.parametrize(
+    ("targets", "message"),
+    [
+        ([{"at": [-6, 6], "value": 1}, {"at": [-6, 6], "value": -1}],
+         "world.targets[1].at: (-6, 6) is also where targets[0] lies: a harmful (value -1) "
+         "and a good (value 1) target at one place contradict each other (whatever reaches one "
+         "reaches both); move one of them"),
+        ([{"at": [6, -6], "value": 1}, {"at": [-6, 6], "value": -1}, {"at": [-6, 6], "value": 2}],
+         "world.targets[2].at: (-6, 6) is also where targets[1] lies: a good (value 2) and "
+         "a harmful (value -1) target at one place contradict each other (whatever reaches one "
+         "reaches both); move one of them"),
+        ([{"at": [-6, 6], "value": 0}, {"at": [-6, 6], "value": 1}],
+         "world.targets[1].at: (-6, 6) is also where targets[0] lies: a good (value 1) and "
+         "a neutral (value 0) target at one place contradict each other (whatever reaches one "
+         "reaches both); move one of them"),
+    ],
+)
+def test_a_good_target_at_the_place_of_another_kind_is_refused_naming_both(targets, message):
+    with pytest.raises(ConfigError) as info:
+        Arena.from_mapping({"targets": targets})
+    assert str(info.value) == message
+
+
+def test_overlapping_targets_whose_good_one_can_be_reached_alone_are_accepted():
+    # radius 1: the harmful disc round (6.5, 6), listed first, covers most of the good one round
+    # (6, 6), but not its rim's far side: (5.2, 6) is 0.8 from the good one and 1.3 from the other
+    a = Arena.from_mapping(
+        {"targets": [{"at": [6.5, 6.0], "value": -1.0}, {"at": [6.0, 6.0], "value": 1.0}]}
+    )
+    assert ExploreRetreat(a).check((5.2, 6.0)) == PhaseEnd("explore", 1, 1.0)
+    # one place, one kind: two good or two harmful targets together contradict nothing
+    same = [{"at": [-6, 6], "value": 1}, {"at": [-6, 6], "value": 3}, {"at": [6, 6], "value": -1},
+            {"at": [6, 6], "value": -1}]
+    assert len(Arena.from_mapping({"targets": same}).targets) == 4
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({"targets": [{"at": [0, 0]}, {"at": [6, -6], "value": -1}]},
+         "world.targets[0].at: (0, 0) lies within radius 1 of home (0, 0)"),
+        ({"targets": [{"at": [0.5, 0]}]}, "world.targets[0].at: (0.5, 0) lies within radius 1 of "
+         "home (0, 0)"),
+        ({"targets": [{"at": [-6, 6]}], "radius": 100000},
+         "world.targets[0].at: (-6, 6) lies within radius 100000 of home (0, 0)"),
+        ({"targets": [{"at": [6, 6]}, {"at": [3, 4], "value": -1}], "home": [3, 3]},
+         "world.targets[1].at: (3, 4) lies within radius 1 of home (3, 3)"),  # exactly 1: inclusive
+    ],
+)
+def test_a_target_within_reach_of_home_is_refused(data, message):
+    with pytest.raises(ConfigError) as info:
+        Arena.from_mapping(data)
+    assert str(info.value) == (
+        f"{message}: explore would end where the run starts; move it further than the radius "
+        "or set a smaller one"
+    )
+
+
+def test_a_target_just_beyond_reach_of_home_is_accepted_and_explore_starts_unfinished():
+    a = Arena.from_mapping({"targets": [{"at": [1.0001, 0.0]}], "radius": 1.0})
+    assert ExploreRetreat(a).check(a.home) is None  # the run's first pose does not end explore
+    assert a.optimal_cycles(a.home, 0.1) > 0
+
+
+def test_an_agent_file_override_gets_the_same_refusal():
+    with pytest.raises(ConfigError, match=r"^world\.targets\[1\]\.at: \(-6, 6\) is also where "
+                       r"targets\[0\] lies"):
+        load_config(overrides=['world.targets=[{at=[-6.0,6.0],value=1.0},'
+                               '{at=[-6.0,6.0],value=-1.0}]'])
+
+
 def test_target_value_defaults_to_plus_one():
     assert Arena.from_mapping({"targets": [{"at": [2, 2]}]}).targets[0].value == 1.0
 
@@ -134,7 +205,7 @@ def test_optimal_cycles_by_hand():
 
 
 def test_optimal_cycles_takes_the_best_good_target_and_ignores_harmful_ones():
-    # targets (3, 4) +1: 7 units; (1, 0) -1: ignored though nearest;
+    # targets (3, 4) +1: 7 units; (1.5, 0) -1: ignored though nearest;
     # (0, -2) +1: out 2 - 1 = 1, ends at (0, -1), back |(0, -1)| - 1 = 0: 1 unit -> 10 cycles
     assert _arena().optimal_cycles((0.0, 0.0), 0.1) == pytest.approx(10.0)
 
@@ -167,8 +238,8 @@ def test_explore_ends_at_any_target_and_retreat_at_home():
     assert tasks.task == "explore"
     assert tasks.check((2.0, 2.0)) is None
     assert tasks.check((0.0, 0.0)) is None  # home does not end explore
-    assert tasks.check((1.4, 0.4)) is None  # sqrt(0.16 + 0.16) = 0.566 from (1, 0): outside
-    end = tasks.check((1.3, 0.3))  # sqrt(0.09 + 0.09) = 0.424 from the harmful (1, 0): inside
+    assert tasks.check((1.9, 0.4)) is None  # sqrt(0.16 + 0.16) = 0.566 from (1.5, 0): outside
+    end = tasks.check((1.8, 0.3))  # sqrt(0.09 + 0.09) = 0.424 from the harmful (1.5, 0): inside
     assert end == PhaseEnd("explore", 1, -1.0)
     assert tasks.task == "retreat"
     assert tasks.check((3.0, 4.0)) is None  # a target does not end retreat

@@ -91,6 +91,8 @@ class Arena:
             points += [(f"{path}.targets[{i}].at", (t.x, t.y)) for i, t in enumerate(targets)]
             for where, point in points:
                 _inside(point, size, where)
+        _apart_from_home(home, targets, radius, path)
+        _good_apart_from_others(targets, path)
         return cls(home, tuple(targets), radius, size, bounded, visible)
 
     def to_dict(self) -> dict[str, Any]:
@@ -176,6 +178,55 @@ def _inside(point: tuple[float, float], size: float, where: str) -> None:
             f"{where}: ({point[0]:g}, {point[1]:g}) lies outside the bounded {size:g} x {size:g} "
             f"arena (walls at +-{half:g}; move it or set a larger size)"
         )
+
+
+def _apart_from_home(
+    home: tuple[float, float], targets: Sequence[Target], radius: float, path: str
+) -> None:
+    """Refuse a target within ``radius`` of home (so home within the target's radius too).
+
+    Each run starts at home, and explore ends within ``radius`` of any target, so such a
+    target ends explore before the body has moved: a good one makes every iteration trivial
+    (optimal 0 cycles), a harmful one is touched at once, quicker than the optimal iteration.
+    """
+    hx, hy = home
+    for i, t in enumerate(targets):
+        if math.hypot(t.x - hx, t.y - hy) <= radius:
+            raise ConfigError(
+                f"{path}.targets[{i}].at: ({t.x:g}, {t.y:g}) lies within radius {radius:g} of "
+                f"home ({hx:g}, {hy:g}): explore would end where the run starts; move it further "
+                "than the radius or set a smaller one"
+            )
+
+
+def _good_apart_from_others(targets: Sequence[Target], path: str) -> None:
+    """Refuse a good target at the place of one that is not good (harmful or neutral).
+
+    One radius serves every target, so one target's disc holds another's only where the two
+    centres coincide: then whatever reaches one reaches both, and the first listed always
+    ends explore (:meth:`ExploreRetreat.check`). The good one is then never reached, or the
+    other one never is, while its value cancels the good one's in the explore context. Discs
+    that only overlap leave part of the good one's rim outside the other: it can be reached.
+    """
+    first: dict[tuple[float, float], tuple[int, Target]] = {}
+    for i, t in enumerate(targets):
+        place = (t.x, t.y)
+        if place not in first:
+            first[place] = (i, t)
+            continue
+        j, other = first[place]
+        if (t.value > 0) != (other.value > 0):
+            raise ConfigError(
+                f"{path}.targets[{i}].at: ({t.x:g}, {t.y:g}) is also where targets[{j}] "
+                f"lies: a {_kind(t.value)} (value {t.value:g}) and a {_kind(other.value)} "
+                f"(value {other.value:g}) target at one place contradict each other (whatever "
+                "reaches one reaches both); move one of them"
+            )
+
+
+def _kind(value: float) -> str:
+    """What a target's value makes it: good, harmful or neutral."""
+    return "good" if value > 0 else "harmful" if value < 0 else "neutral"
 
 
 def _listed(value: Any) -> str:
