@@ -20,6 +20,7 @@ from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, FieldView, LevelView
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
+from cogarch.worlds.fit import misfit, point_dims
 
 __all__ = ["HandMadeContexts", "HandMadeContextsParams", "numeric_gradient"]
 
@@ -116,10 +117,9 @@ class HandMadeContexts:
         readings = self.params.readings.for_world(world)
         supplied = readings.points == "supplied"
         self._readings = readings
-        self.dims: dict[str, int] = {}
         self.contexts: dict[str, PointMemory] = {}
+        self.dims = point_dims(world)
         for ctx, (points, values) in world.contexts().items():
-            self.dims[ctx] = len(points[0]) if points else 2
             self.contexts[ctx] = (PointMemory(readings, points, values) if supplied
                                   else PointMemory(readings))
         self._active: str | None = None
@@ -137,10 +137,7 @@ class HandMadeContexts:
         name = fb.task
         context = self._context(name)
         if len(vs) != self.dims[name]:
-            raise ValidationError(
-                f"levels.{self.name}: the body senses {len(vs)} values and the points of the "
-                f"world's context {name!r} have {self.dims[name]}: body and world do not fit"
-            )
+            raise ValidationError(f"levels.{self.name}: {misfit(len(vs), self.dims[name], name)}")
         context.visit(vs)
         evaluation = context.evaluate(self._evaluate, vs)
         same = name == self._active

@@ -36,6 +36,7 @@ from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation
 from cogarch.rules.decisions import apply_prune
 from cogarch.worlds.base import World
+from cogarch.worlds.fit import misfit
 
 __all__ = ["LearnedContexts", "LearnedContextsParams", "LearnedContextsReadings"]
 
@@ -149,10 +150,7 @@ class LearnedContexts:
         """Learn from a phase that ended, evaluate the sensor vector in the firing context."""
         fb, vs = signal.feedback, signal.percept.sensor
         if len(vs) != self.dim:
-            raise ValidationError(
-                f"levels.{self.name}: the body senses {len(vs)} values and the world's "
-                f"evaluated points have {self.dim}: body and world do not fit"
-            )
+            raise ValidationError(f"levels.{self.name}: {misfit(len(vs), self.dim)}")
         if fb.ended is not None and self._active in self.memories:
             self.memories[self._active].learn(vs, fb.value)
         if self.firing == -1:  # the first cycle: one context, before the map has a prototype

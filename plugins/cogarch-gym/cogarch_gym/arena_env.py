@@ -15,12 +15,15 @@ from typing import Any, ClassVar
 import gymnasium
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 
 from cogarch.bodies.base import Body, Pose
 from cogarch.build import build_body
 from cogarch.config import build_config, load_config, load_world
 from cogarch.errors import ValidationError, shown
+from cogarch.params import CYCLE_LIMIT
 from cogarch.worlds.base import World
+from cogarch.worlds.fit import misfit, point_dims
 from cogarch.worlds.tasks import PhaseEnd, Tasks, tasks_of
 
 __all__ = ["ArenaEnv", "EPISODES", "REWARDS"]
@@ -62,9 +65,12 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             raise ValidationError(
                 f"ArenaEnv.episodes: must be one of {EPISODES} (got {shown(episodes)})"
             )
-        if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+        if isinstance(max_steps, bool) or not isinstance(max_steps, int) or not (
+            1 <= max_steps <= CYCLE_LIMIT
+        ):
             raise ValidationError(
-                f"ArenaEnv.max_steps: must be an integer >= 1 (got {shown(max_steps)})"
+                f"ArenaEnv.max_steps: must be an integer from 1 to {CYCLE_LIMIT} "
+                f"(got {shown(max_steps)})"
             )
         if body_params is not None and not isinstance(body_params, Mapping):
             raise ValidationError(
@@ -82,6 +88,10 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         }
         self.body.reset(0, Pose(*self.world.home, 0.0))
         sensed = len(self.body.sense())
+        for context, dim in point_dims(self.world).items():
+            why = misfit(sensed, dim, context)
+            if why is not None:  # the check the context levels of ``cogarch run`` make
+                raise ValidationError(f"ArenaEnv.body: {why} (got {shown(body)})")
         # no step goes further than max_step (plus a sensor ahead of the axle): the reach
         reach = max(abs(v) for v in self.world.home) + max_steps * self.body.max_step + offset
         n = len(self.task_names)
@@ -91,6 +101,8 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self._cycle = self._iterations = self._iteration_start = 0
         self._start: tuple[float, float] = (float(self.world.home[0]), float(self.world.home[1]))
+        self._refusal: str | None = "ArenaEnv.step: called before reset(); call reset() first"
+        """Why a step is refused now: before the first reset and after an episode's end."""
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -104,12 +116,20 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.tasks.reset()
         self._cycle = self._iterations = self._iteration_start = 0
         self._start = (hx, hy)
+        self._refusal = None
         return self._observation(), self._info(None)
 
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """One control cycle: apply the wheel commands, judge the task at the chassis."""
+        """One control cycle: apply the wheel commands, judge the task at the chassis.
+
+        Once an episode has ended (terminated or truncated), and before the first
+        :meth:`reset`, it raises gymnasium's ``ResetNeeded``: what follows a step past the end
+        is no episode (gymnasium's ``OrderEnforcing`` refuses only a step before any reset).
+        """
+        if self._refusal is not None:
+            raise ResetNeeded(self._refusal)
         wheels = np.asarray(action, dtype=float)
         if wheels.size != 2:
             raise ValidationError(
@@ -136,6 +156,10 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             self._start = (float(self.body.pose.x), float(self.body.pose.y))
             terminated = self.episodes == "iteration"
         truncated = not terminated and self._cycle >= self.max_steps
+        if terminated or truncated:
+            how = "terminated" if terminated else "truncated"
+            self._refusal = (f"ArenaEnv.step: the episode has ended ({how}); call reset() "
+                             "before stepping again")
         return self._observation(), float(reward), terminated, truncated, info
 
     def _distance(self, task: str) -> float:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 import sys
 import warnings
@@ -12,6 +13,7 @@ import gymnasium
 import numpy as np
 import pytest
 from cogarch_gym.arena_env import ArenaEnv
+from gymnasium.error import ResetNeeded
 from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.seeding import np_random
 
@@ -152,7 +154,13 @@ def test_world_file_and_body_params(tmp_path):
     [
         ({"reward": "dense"}, ValidationError, "ArenaEnv.reward: must be one of"),
         ({"episodes": "episode"}, ValidationError, "ArenaEnv.episodes: must be one of"),
-        ({"max_steps": 0}, ValidationError, "ArenaEnv.max_steps: must be an integer >= 1"),
+        ({"max_steps": 0}, ValidationError,
+         "ArenaEnv.max_steps: must be an integer from 1 to 1000000000 (got 0)"),
+        ({"max_steps": 10**12}, ValidationError,
+         "ArenaEnv.max_steps: must be an integer from 1 to 1000000000 (got 1000000000000)"),
+        ({"body": "gym"}, ValidationError,
+         "ArenaEnv.body: the body senses 4 values and the points of the world's context "
+         "'explore' have 2: body and world do not fit (got 'gym')"),
         ({"body": "kinematc"}, PluginError, "unknown body 'kinematc'"),
         ({"body_params": {"max_step": -1.0}}, ValidationError, "max_step: must be > 0.0"),
         ({"world": "/nonexistent/world.toml"}, ConfigError, "/nonexistent/world.toml"),
@@ -161,7 +169,7 @@ def test_world_file_and_body_params(tmp_path):
     ],
 )
 def test_bad_arguments_are_named(kwargs, error, message):
-    with pytest.raises(error, match=message.replace("(", r"\(")):
+    with pytest.raises(error, match=re.escape(message)):
         ArenaEnv(**kwargs)
 
 
@@ -171,3 +179,52 @@ def test_an_action_that_is_not_two_wheel_commands_is_named():
     with pytest.raises(ValidationError, match=r"ArenaEnv.step: the action must be the 2 wheel "
                        r"commands \(got \[1.0, 0.0, 0.0\]\)"):
         env.step([1.0, 0.0, 0.0])
+
+
+def test_gymnasium_make_refuses_a_body_that_does_not_fit_as_cogarch_run_does():
+    with pytest.raises(ValidationError, match=r"^ArenaEnv\.body: the body senses 4 values and "
+                       r"the points of the world's context 'explore' have 2: body and world do "
+                       r"not fit \(got 'gym'\)$"):
+        gymnasium.make("cogarch/ThesisArena-v0", body="gym")
+
+
+@pytest.mark.parametrize(
+    ("world", "message"),
+    [
+        ("targets = [{ at = [-6.0, 6.0], value = 1.0 }, { at = [-6.0, 6.0], value = -1.0 }]\n",
+         r"world\.targets\[1\]\.at: \(-6, 6\) is also where targets\[0\] lies"),
+        ("targets = [{ at = [0.0, 0.0], value = 1.0 }, { at = [6.0, -6.0], value = -1.0 }]\n",
+         r"world\.targets\[0\]\.at: \(0, 0\) lies within radius 1 of home \(0, 0\)"),
+    ],
+)
+def test_a_world_file_cogarch_refuses_is_refused_by_the_env_alike(tmp_path, world, message):
+    path = tmp_path / "world.toml"
+    path.write_text(world)
+    with pytest.raises(ConfigError, match=message):
+        ArenaEnv(world=path)
+
+
+def test_a_step_after_the_episode_ended_needs_a_reset_first():
+    env = ArenaEnv(episodes="iteration")
+    obs, _ = env.reset(seed=0)
+    obs, _ = drive_to(env, obs, (-6.0, -6.0))
+    obs, out = drive_to(env, obs, (0.0, 0.0))
+    assert out[-1][1] is True  # terminated: the iteration is complete
+    cycle = out[-1][3]["cycle"]
+    for _ in range(2):  # refused every time, and nothing moves on
+        with pytest.raises(ResetNeeded, match=r"^ArenaEnv\.step: the episode has ended "
+                           r"\(terminated\); call reset\(\) before stepping again$"):
+            env.step(np.zeros(2, dtype=np.float32))
+    assert env.unwrapped._cycle == cycle
+    env.reset(seed=1)
+    assert env.step(np.zeros(2, dtype=np.float32))[4]["cycle"] == 1
+
+
+def test_a_step_after_truncation_or_before_any_reset_needs_a_reset_first():
+    env = ArenaEnv(max_steps=2)
+    with pytest.raises(ResetNeeded, match=r"^ArenaEnv\.step: called before reset\(\)"):
+        env.step(np.zeros(2, dtype=np.float32))
+    env.reset(seed=0)
+    assert [env.step(np.zeros(2, dtype=np.float32))[3] for _ in range(2)] == [False, True]
+    with pytest.raises(ResetNeeded, match=r"the episode has ended \(truncated\)"):
+        env.step(np.zeros(2, dtype=np.float32))
