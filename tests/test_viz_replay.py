@@ -8,9 +8,11 @@ import re
 import socket
 import subprocess
 import sys
+import tracemalloc
 import uuid
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any, BinaryIO
 from urllib.error import HTTPError
 from urllib.request import urlopen
 
@@ -88,6 +90,54 @@ def test_a_link_to_a_page_inside_the_folder_is_served(folder: Path) -> None:
     (folder / "replay.html").symlink_to(folder / "sub" / "real.html")
     with serve_replay(folder) as (url, _):
         assert status(url) == (200, PAGE)
+
+
+def test_a_large_page_is_sent_in_bounded_chunks(folder: Path,
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    size = 32 * 2**20 + 5  # sparse: 32 MiB of zeros and a tail that is no whole chunk
+    with (folder / "replay.html").open("wb") as page:
+        page.truncate(size)
+    reads: list[int] = []
+    opened = Path.open
+
+    class Counted:
+        """The page's file, recording the size of every read."""
+
+        def __init__(self, inner: BinaryIO) -> None:
+            self.inner = inner
+
+        def read(self, n: int = -1) -> bytes:
+            reads.append(n)
+            return self.inner.read(n)
+
+        def __getattr__(self, name: str) -> Any:
+            return getattr(self.inner, name)
+
+        def __enter__(self) -> Counted:
+            return self
+
+        def __exit__(self, *exc: object) -> None:
+            self.inner.close()
+
+    def counted(path: Path, *args: Any, **kwargs: Any) -> Any:
+        inner = opened(path, *args, **kwargs)
+        return Counted(inner) if path.name == "replay.html" else inner
+
+    monkeypatch.setattr(Path, "open", counted)
+    tracemalloc.start()
+    try:
+        with serve_replay(folder) as (url, _), urlopen(url, timeout=60) as answer:
+            got = 0
+            while chunk := answer.read(2**16):
+                got += len(chunk)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert got == size
+    assert peak < 4 * 2**20  # an eighth of the page: memory does not grow with it
+    chunk = 2**16  # replay.CHUNK, the most one read asks for
+    assert all(0 < n <= chunk for n in reads) and sum(reads) == size
+    assert len(reads) == -(-size // chunk)
 
 
 def test_a_busy_port_is_one_line_and_exit_1(folder: Path) -> None:

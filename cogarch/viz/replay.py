@@ -22,11 +22,13 @@ import contextlib
 import dataclasses
 import errno
 import http.server
+import io
+import os
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 import meshcat
 import numpy as np
@@ -432,7 +434,9 @@ class _Handler(http.server.BaseHTTPRequestHandler):
     """Serves one page, ``replay.html`` of ``folder``, at ``/`` and ``/replay.html``; nothing else.
 
     The page is self-contained, so every other path is 404: no listing, no other
-    file. The page is read only if its real path (symlinks resolved) is in the folder.
+    file. The page is read only if its real path (symlinks resolved) is in the folder,
+    and it is sent in chunks of :data:`CHUNK` bytes, so that a request holds no more of
+    it in memory whatever its size.
     """
 
     folder: Path
@@ -444,17 +448,20 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         self._answer(body=False)
 
     def _answer(self, body: bool) -> None:
-        data = _page_of(self.folder) if self.path.split("?", 1)[0] in _PAGE_PATHS else None
-        if data is None:
+        page = _page_of(self.folder) if self.path.split("?", 1)[0] in _PAGE_PATHS else None
+        source = _open(page) if page is not None else None
+        if source is None:
             self.send_error(404, "only the replay page is served here")
             return
-        self.send_response(200)
-        self.send_header("Content-Type", "text/html; charset=utf-8")
-        self.send_header("Content-Length", str(len(data)))
-        self.send_header("Cache-Control", "no-store")
-        self.end_headers()
-        if body:
-            self.wfile.write(data)
+        with source:
+            size = os.fstat(source.fileno()).st_size  # of the file opened, if it is replaced
+            self.send_response(200)
+            self.send_header("Content-Type", "text/html; charset=utf-8")
+            self.send_header("Content-Length", str(size))
+            self.send_header("Cache-Control", "no-store")
+            self.end_headers()
+            if body:
+                _send(source, self.wfile, size)
 
     def log_message(self, format: str, *args: Any) -> None:
         """No request log on stderr."""
@@ -462,17 +469,36 @@ class _Handler(http.server.BaseHTTPRequestHandler):
 
 _PAGE_PATHS = ("/", "/replay.html")
 
+CHUNK = 1 << 16
+"""Bytes of the page read and sent at a time (64 KiB)."""
 
-def _page_of(folder: Path) -> bytes | None:
-    """``folder/replay.html``'s bytes if it is a file whose real path lies inside ``folder``."""
+
+def _open(page: Path) -> BinaryIO | None:
+    """``page`` opened for reading, or None if it cannot be (it went away meanwhile)."""
+    try:
+        return page.open("rb")
+    except OSError:
+        return None
+
+
+def _send(source: BinaryIO, out: io.BufferedIOBase, size: int) -> None:
+    """Copy ``size`` bytes of ``source`` to ``out``, :data:`CHUNK` at a time (fewer if it ends)."""
+    left = size
+    while left > 0:
+        chunk = source.read(min(CHUNK, left))
+        if not chunk:
+            return
+        out.write(chunk)
+        left -= len(chunk)
+
+
+def _page_of(folder: Path) -> Path | None:
+    """``folder/replay.html``'s real path if it is a file that lies inside ``folder``."""
     root = folder.resolve()
     page = (folder / "replay.html").resolve()
     if not page.is_relative_to(root) or not page.is_file():
         return None
-    try:
-        return page.read_bytes()
-    except OSError:
-        return None
+    return page
 
 
 def check_replay_folder(folder: Path) -> None:
