@@ -209,6 +209,23 @@ MODULES = {
 
             role = "planner"
     ''',
+    "fixture_evaluation.py": '''
+        """Evaluation components that go wrong: a NaN evaluation, and a NaN gradient."""
+        import math
+
+
+        def nan_evaluation(vs, points, values):
+            """NaN wherever it is asked."""
+            return math.nan
+
+
+        def flat(vs, points, values):
+            """0 everywhere, but its own gradient is NaN."""
+            return 0.0
+
+
+        flat.gradient = lambda vs, points, values: [math.nan] * len(vs)
+    ''',
 }
 
 DISTS = {
@@ -253,6 +270,11 @@ DISTS = {
         sensor-stand-in = fixture_observe:SensorStandIn
         norole = fixture_observe:NoRole
         planner = fixture_observe:Planner
+    """,
+    "fixture_evaluation-1.0": """
+        [cogarch.evaluation]
+        nan = fixture_evaluation:nan_evaluation
+        nangradient = fixture_evaluation:flat
     """,
     "fixture_dup-1.0": """
         [cogarch.body]

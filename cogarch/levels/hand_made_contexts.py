@@ -15,6 +15,7 @@ from typing import Any, ClassVar
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.components import Choice, choose
+from cogarch.levels.finite_evaluation import finite_evaluation, finite_gradient
 from cogarch.levels.point_memory import MemoryParams, PointMemory
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, FieldView, LevelView
@@ -104,6 +105,7 @@ class HandMadeContexts:
         self.name = name
         choice = self.params.evaluation or _default_evaluation()
         self.evaluation_kind = choice.id
+        self._where = f"levels.{name}.evaluation"  # the component's key, in its errors
         self._evaluate: Evaluate = choice.build()
         self._gradient = getattr(self._evaluate, "gradient", None) or numeric_gradient(
             self._evaluate
@@ -139,13 +141,16 @@ class HandMadeContexts:
         if len(vs) != self.dims[name]:
             raise ValidationError(f"levels.{self.name}: {misfit(len(vs), self.dims[name], name)}")
         context.visit(vs)
-        evaluation = context.evaluate(self._evaluate, vs)
+        where, kind = self._where, self.evaluation_kind
+        evaluation = finite_evaluation(context.evaluate(self._evaluate, vs), where, kind, vs)
         same = name == self._active
         signal.context = name
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if same else 0.0
         gradient = self._gradient  # computed once a cycle, however many levels read it
-        signal.gradient = functools.cache(lambda: context.gradient(gradient, vs))
+        signal.gradient = functools.cache(
+            lambda: finite_gradient(context.gradient(gradient, vs), where, kind, vs)
+        )
         self._active, self._prev_eval = name, evaluation
         return signal
 

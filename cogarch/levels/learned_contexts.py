@@ -26,6 +26,7 @@ from typing import Any, ClassVar
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.components import Choice, choose
+from cogarch.levels.finite_evaluation import finite_evaluation, finite_gradient
 from cogarch.levels.hand_made_contexts import Evaluate, numeric_gradient
 from cogarch.levels.learned_sensor import FRAGMENTS, Fragments
 from cogarch.levels.point_memory import MemoryParams, PointMemory
@@ -126,6 +127,7 @@ class LearnedContexts:
         self.name = name
         assert self.params.evaluation is not None and self.params.generalisation is not None
         self.evaluation_kind = self.params.evaluation.id
+        self._where = f"levels.{name}.evaluation"  # the component's key, in its errors
         self._evaluate: Evaluate = self.params.evaluation.build()
         self._gradient = getattr(self._evaluate, "gradient", None) or numeric_gradient(
             self._evaluate
@@ -160,12 +162,15 @@ class LearnedContexts:
         self.rule.touch(self.map, ctx, self.clock)
         memory = self.memories[ctx]
         memory.visit(vs)
-        evaluation = memory.evaluate(self._evaluate, vs)
+        where, kind = self._where, self.evaluation_kind
+        evaluation = finite_evaluation(memory.evaluate(self._evaluate, vs), where, kind, vs)
         signal.context = f"c{ctx}"
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if ctx == self._active else 0.0
         gradient = self._gradient  # computed once a cycle, however many levels read it
-        signal.gradient = functools.cache(lambda: memory.gradient(gradient, vs))
+        signal.gradient = functools.cache(
+            lambda: finite_gradient(memory.gradient(gradient, vs), where, kind, vs)
+        )
         self._active, self._prev_eval = ctx, evaluation
         return signal
 
