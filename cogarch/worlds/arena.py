@@ -205,8 +205,9 @@ def _good_apart_from_others(targets: Sequence[Target], path: str) -> None:
     One radius serves every target, so one target's disc holds another's only where the two
     centres coincide: then whatever reaches one reaches both, and the first listed always
     ends explore (:meth:`ExploreRetreat.check`). The good one is then never reached, or the
-    other one never is, while its value cancels the good one's in the explore context. Discs
-    that only overlap leave part of the good one's rim outside the other: it can be reached.
+    other one never is while the explore context still gives the place both values (a harmful
+    one's cancels the good one's pull). Discs that only overlap leave part of the good one's
+    rim outside the other's disc, where it can be reached.
     """
     first: dict[tuple[float, float], tuple[int, Target]] = {}
     for i, t in enumerate(targets):
