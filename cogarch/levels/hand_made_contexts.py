@@ -15,11 +15,13 @@ from typing import Any, ClassVar
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.components import Choice, choose
+from cogarch.levels.finite_evaluation import finite_evaluation, finite_gradient
 from cogarch.levels.point_memory import MemoryParams, PointMemory
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, FieldView, LevelView
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
+from cogarch.worlds.fit import misfit, point_dims
 
 __all__ = ["HandMadeContexts", "HandMadeContextsParams", "numeric_gradient"]
 
@@ -103,6 +105,7 @@ class HandMadeContexts:
         self.name = name
         choice = self.params.evaluation or _default_evaluation()
         self.evaluation_kind = choice.id
+        self._where = f"levels.{name}.evaluation"  # the component's key, in its errors
         self._evaluate: Evaluate = choice.build()
         self._gradient = getattr(self._evaluate, "gradient", None) or numeric_gradient(
             self._evaluate
@@ -116,10 +119,9 @@ class HandMadeContexts:
         readings = self.params.readings.for_world(world)
         supplied = readings.points == "supplied"
         self._readings = readings
-        self.dims: dict[str, int] = {}
         self.contexts: dict[str, PointMemory] = {}
+        self.dims = point_dims(world)
         for ctx, (points, values) in world.contexts().items():
-            self.dims[ctx] = len(points[0]) if points else 2
             self.contexts[ctx] = (PointMemory(readings, points, values) if supplied
                                   else PointMemory(readings))
         self._active: str | None = None
@@ -137,18 +139,18 @@ class HandMadeContexts:
         name = fb.task
         context = self._context(name)
         if len(vs) != self.dims[name]:
-            raise ValidationError(
-                f"levels.{self.name}: the body senses {len(vs)} values and the points of the "
-                f"world's context {name!r} have {self.dims[name]}: body and world do not fit"
-            )
+            raise ValidationError(f"levels.{self.name}: {misfit(len(vs), self.dims[name], name)}")
         context.visit(vs)
-        evaluation = context.evaluate(self._evaluate, vs)
+        where, kind = self._where, self.evaluation_kind
+        evaluation = finite_evaluation(context.evaluate(self._evaluate, vs), where, kind, vs)
         same = name == self._active
         signal.context = name
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if same else 0.0
         gradient = self._gradient  # computed once a cycle, however many levels read it
-        signal.gradient = functools.cache(lambda: context.gradient(gradient, vs))
+        signal.gradient = functools.cache(
+            lambda: finite_gradient(context.gradient(gradient, vs), where, kind, vs)
+        )
         self._active, self._prev_eval = name, evaluation
         return signal
 
