@@ -219,7 +219,9 @@ def run(
     """Run an agent file (default: the embedded thesis agent) and write its learning curve.
 
     Ctrl-C or SIGTERM stops the run after the current cycle; what exists is written
-    (summary.json says "completed": false and why).
+    (summary.json says "completed": false and why). Before the first cycle (while the
+    inputs are read and the run is built) it ends the command, writing nothing; a run
+    with --overwrite stopped before its first iteration leaves DIR as it was.
 
     \b
     Exit status:
@@ -249,7 +251,7 @@ def run(
     if out is not None:
         from cogarch.viz.outputs import run_outputs as outputs
     with contextlib.ExitStack() as stack:
-        # signals from here on only ask the run to stop: none is lost while it is being built
+        # from here a signal ends the process until the run cycles, then asks it to stop
         stop = stack.enter_context(StopSignals())
         if view:
             from cogarch.viz.live import live_viewer, viewer_params
@@ -290,7 +292,7 @@ def replay(folder: Path, port: int) -> None:
     from cogarch.stopping import StopSignals
     from cogarch.viz.replay import serve_replay
 
-    with StopSignals() as stop, serve_replay(folder, port) as (url, _):
+    with StopSignals(early="stopped") as stop, serve_replay(folder, port) as (url, _):
         stop.wait(f"replay: {url} (Ctrl-C to stop)")
 
 

@@ -5,8 +5,10 @@ The files are written into ``.NAME.partial-PID`` beside the target and renamed t
 ``.NAME.lock`` (``fcntl.flock``) keeps a second live run out; a partial folder left by
 a killed run is removed by the next run into the same folder, unless it holds a
 checkpoint: then ``cogarch resume`` continues from it, and ``run`` refuses to start
-afresh without ``--overwrite`` (docs/checkpoints.md). :func:`write_atomic` writes one
-file of it whole or not at all.
+afresh without ``--overwrite`` (docs/checkpoints.md). A target that is a mount point
+cannot be renamed onto: then the partial folder, the lock and the old run's files wait
+inside it, and the files are moved in one by one (an interrupted move is undone by the
+next run). :func:`write_atomic` writes one file of it whole or not at all.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
+import re
 import shutil
 import tempfile
 from pathlib import Path
@@ -21,7 +24,7 @@ from types import TracebackType
 
 from cogarch.errors import CogarchError
 
-__all__ = ["OutputError", "RUN_FILES", "RunFolder", "holds_a_run", "write_atomic"]
+__all__ = ["OutputError", "RUN_FILES", "RunFolder", "holds_a_run", "is_mount", "write_atomic"]
 
 RUN_FILES = (
     "curve.csv", "summary.json", "curve.png", "map.png", "replay.html", "checkpoint", "observers",
@@ -31,7 +34,14 @@ a folder with the curve or the summary holds a run."""
 
 
 class OutputError(CogarchError):
-    """An output folder or file cannot be made or written; the message names it."""
+    """An output folder or file cannot be made or written; the message names it.
+
+    ``errno`` is the system's error (``ENOSPC``...) when the disk or the system refused,
+    None when the folder itself cannot take a run."""
+
+    def __init__(self, message: str, errno: int | None = None) -> None:
+        super().__init__(message)
+        self.errno = errno
 
 
 def holds_a_run(folder: Path) -> bool:
@@ -39,9 +49,27 @@ def holds_a_run(folder: Path) -> bool:
     return any((folder / name).exists() for name in ("curve.csv", "summary.json"))
 
 
+def _unescape(field: bytes) -> bytes:
+    r"""A path of ``/proc/self/mountinfo``, where a space is ``\040`` (octal escapes)."""
+    return re.sub(rb"\\([0-7]{3})", lambda m: bytes([int(m[1], 8)]), field)
+
+
+def is_mount(path: Path) -> bool:
+    """Whether ``path`` is a mount point, a bind mount from the same file system included
+    (``os.path.ismount`` sees only a change of device)."""
+    if os.path.ismount(path):
+        return True
+    try:
+        with open("/proc/self/mountinfo", "rb") as fh:
+            points = {_unescape(line.split()[4]) for line in fh}
+    except (OSError, IndexError):  # not Linux: the device check is all there is
+        return False
+    return os.fsencode(path) in points
+
+
 def _fail(target: Path, exc: OSError) -> OutputError:
     where = f" ({exc.filename})" if exc.filename and Path(exc.filename) != target else ""
-    return OutputError(f"--out {target}: cannot write: {exc.strerror or exc}{where}")
+    return OutputError(f"--out {target}: cannot write: {exc.strerror or exc}{where}", exc.errno)
 
 
 def _some(names: set[str] | list[str]) -> str:
@@ -55,8 +83,8 @@ class RunFolder:
     """Context manager: lock ``target``, give a fresh ``partial`` folder, ``commit`` it in place.
 
     Leaving the block without ``commit`` (an error, a signal turned into an exception)
-    removes the partial folder; the target is left as it was. With ``resuming`` the
-    partial folders of killed runs are kept until :meth:`remove_stale`.
+    removes the partial folder, unless :meth:`keep` kept it; the target is left as it was.
+    With ``resuming`` the partial folders of killed runs are kept until the commit.
     """
 
     def __init__(
@@ -69,11 +97,19 @@ class RunFolder:
         self.target = Path(os.path.realpath(target))  # a link's folder is replaced, not the link
         self.overwrite = overwrite
         self.resuming = resuming
-        name, parent = self.target.name, self.target.parent
-        self.partial = parent / f".{name}.partial-{os.getpid()}"
-        self._aside = parent / f".{name}.old-{os.getpid()}"
-        self._lock_path = parent / f".{name}.lock"
+        self.inside = self.target.is_dir() and is_mount(self.target)
+        """The target is a mount point: the run is built inside it and moved in file by file."""
+        self.home = self.target if self.inside else self.target.parent
+        """Where the partial folder, the lock and the old run set aside live."""
+        name, pid = self.target.name, os.getpid()
+        self.partial = self.home / f".{name}.partial-{pid}"
+        self._aside = self.home / f".{name}.old-{pid}"
+        self._moving = self.home / f".{name}.moving-{pid}"
+        self._lock_path = self.home / f".{name}.lock"
         self._lock: int | None = None
+        self.replacing = False
+        """Whether the target held a run when it was locked (set on entering)."""
+        self._kept = False
 
     def __enter__(self) -> RunFolder:
         self._check_target()
@@ -84,9 +120,11 @@ class RunFolder:
         self._acquire()
         try:
             self._put_back()
+            self._rename_dead_namesake()
             if not self.resuming:
                 self.remove_stale()
             self._check_target()  # again, under the lock
+            self.replacing = holds_a_run(self.target)
             self.partial.mkdir()
             (self.partial / ".probe").write_bytes(b"")
             (self.partial / ".probe").unlink()
@@ -104,9 +142,13 @@ class RunFolder:
         self._cleanup()
 
     def commit(self) -> None:
-        """Put the partial folder in place of the target (an old run is replaced whole)."""
+        """Put the partial folder in place of the target (an old run is replaced whole).
+
+        A resumed run's source, the partial folder of a killed run, is removed only now."""
         try:
-            if self.target.exists():
+            if self.inside:
+                self._move_in()
+            elif self.target.exists():
                 os.rename(self.target, self._aside)
                 try:
                     os.rename(self.partial, self.target)
@@ -117,7 +159,60 @@ class RunFolder:
             else:
                 os.rename(self.partial, self.target)
         except OSError as exc:
-            raise OutputError(f"cannot put the run in place: {exc.strerror or exc}") from None
+            raise OutputError(
+                f"cannot put the run in place: {exc.strerror or exc}", exc.errno
+            ) from None
+        if self.resuming:
+            self.remove_stale()
+
+    def keep(self, names: set[str]) -> None:
+        """Leave the partial folder in place on exit, with only ``names`` in it (a checkpoint
+        to resume from once the disk takes the rest)."""
+        for path in self.partial.iterdir():
+            if path.name not in names:
+                if path.is_dir() and not path.is_symlink():
+                    shutil.rmtree(path, ignore_errors=True)
+                else:
+                    path.unlink(missing_ok=True)
+        self._kept = True
+
+    def _move_in(self) -> None:
+        """Replace the run in a mount point file by file: the old files aside, the new ones in.
+
+        The old files go into ``.NAME.moving-PID``, renamed ``.NAME.old-PID`` once they are
+        all there; the new ones then leave the partial folder. :meth:`_put_back` undoes a
+        move cut at any point (on a failure here, or by the next run after a kill).
+        """
+        try:
+            self._moving.mkdir()
+            for name in RUN_FILES:
+                if os.path.lexists(self.target / name):
+                    os.rename(self.target / name, self._moving / name)
+            os.rename(self._moving, self._aside)
+            for name in sorted(os.listdir(self.partial)):
+                os.rename(self.partial / name, self.target / name)
+            self.partial.rmdir()
+        except OSError:
+            with contextlib.suppress(OSError):
+                self._put_back()
+            raise
+        shutil.rmtree(self._aside, ignore_errors=True)
+
+    def _ours(self, name: str) -> bool:
+        """A name inside a mount-point target that is no run's file: this module's lock,
+        partial or set-aside folders, or the file system's ``lost+found``."""
+        if not self.inside:
+            return False
+        if name in (self._lock_path.name, "lost+found"):
+            return True
+        stem, _, pid = name.rpartition("-")
+        kinds = ("partial", "old", "moving")
+        return pid.isdigit() and stem in {f".{self.target.name}.{kind}" for kind in kinds}
+
+    def _own(self, kind: str) -> list[Path]:
+        """This target's folders ``.NAME.KIND-PID`` of any run, in ``home``."""
+        prefix = f".{self.target.name}.{kind}-"
+        return sorted(p for p in self.home.glob(f"{prefix}*") if p.name[len(prefix):].isdigit())
 
     def _check_target(self) -> None:
         t = self.target
@@ -130,7 +225,7 @@ class RunFolder:
             raise OutputError(f"--out {t}: exists and is not a folder")
         if t == Path.cwd() or Path.cwd().is_relative_to(t):
             raise OutputError(f"--out {t}: the current folder or one above it")
-        names = {p.name for p in t.iterdir()}
+        names = {p.name for p in t.iterdir() if not self._ours(p.name)}
         if not holds_a_run(t):
             if names:
                 raise OutputError(
@@ -168,19 +263,45 @@ class RunFolder:
             os.close(fd)  # the holder removed the file as we opened it: take the new one
 
     def _put_back(self) -> None:
-        """A run killed between its two renames left the old run aside: put it back."""
-        parent, name = self.target.parent, self.target.name
-        aside = [p for p in parent.glob(f".{name}.old-*") if p.name.rsplit("-", 1)[1].isdigit()]
-        if aside and not self.target.exists():
-            os.rename(aside[0], self.target)
+        """A run killed between its renames left the old run aside: put it back.
+
+        In a mount point: old files still moving go back; if the new run's files were not
+        all moved in (its partial folder is not empty), they return to it and the old run
+        comes back, else the old run is dropped.
+        """
+        aside = self._own("old")
+        if not self.inside:
+            if aside and not self.target.exists():
+                os.rename(aside[0], self.target)
+            return
+        for moving in self._own("moving"):
+            for path in moving.iterdir():
+                os.rename(path, self.target / path.name)
+            moving.rmdir()
+        for old in aside:
+            pid = old.name.rsplit("-", 1)[1]
+            partial = self.home / f".{self.target.name}.partial-{pid}"
+            if partial.is_dir() and any(partial.iterdir()):
+                for path in self.target.iterdir():
+                    if not self._ours(path.name):
+                        os.rename(path, partial / path.name)
+                for path in old.iterdir():
+                    os.rename(path, self.target / path.name)
+            shutil.rmtree(old, ignore_errors=True)
+
+    def _rename_dead_namesake(self) -> None:
+        """A partial folder of this PID is a dead run's (PIDs are reused, in a container
+        often at once): give it another stale name, so that it is resumed or removed."""
+        k = 0
+        while os.path.lexists(self.partial):
+            other = self.home / f"{self.partial.name}{k}"
+            if not os.path.lexists(other):
+                os.rename(self.partial, other)
+            k += 1
 
     def stale(self) -> list[Path]:
         """Partial folders of killed runs into this target (under the lock, none is live)."""
-        prefix = f".{self.target.name}.partial-"
-        return sorted(
-            p for p in self.target.parent.glob(f"{prefix}*")
-            if p.name[len(prefix):].isdigit() and p != self.partial
-        )
+        return [p for p in self._own("partial") if p != self.partial]
 
     def remove_stale(self) -> None:
         """Remove partial or set-aside folders of earlier runs (call under the lock).
@@ -195,16 +316,14 @@ class RunFolder:
                     f"continue it with 'cogarch resume {self.target}', or use --overwrite to "
                     "start afresh"
                 )
-        name = self.target.name
         for stale in self.stale():
             shutil.rmtree(stale, ignore_errors=True)
-        prefix = f".{name}.old-"
-        for aside in self.target.parent.glob(f"{prefix}*"):
-            if aside.name[len(prefix):].isdigit():
-                shutil.rmtree(aside, ignore_errors=True)
+        for aside in self._own("old"):
+            shutil.rmtree(aside, ignore_errors=True)
 
     def _cleanup(self) -> None:
-        shutil.rmtree(self.partial, ignore_errors=True)
+        if not self._kept:
+            shutil.rmtree(self.partial, ignore_errors=True)
         if self._lock is not None:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(self._lock_path)
@@ -226,7 +345,7 @@ def write_atomic(path: Path, text: str | bytes) -> None:
     except FileExistsError:
         raise OutputError(f"cannot write {path}: {path.parent} is not a folder") from None
     except OSError as exc:
-        raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
+        raise OutputError(f"cannot write {path}: {exc.strerror or exc}", exc.errno) from None
     data = text.encode("utf-8") if isinstance(text, str) else text
     try:
         os.fchmod(fd, 0o666 & ~_umask())  # the mode an ordinary open() would give
@@ -236,5 +355,7 @@ def write_atomic(path: Path, text: str | bytes) -> None:
     except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
         if isinstance(exc, OSError):
-            raise OutputError(f"cannot write {path.name}: {exc.strerror or exc}") from None
+            raise OutputError(
+                f"cannot write {path.name}: {exc.strerror or exc}", exc.errno
+            ) from None
         raise

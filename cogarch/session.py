@@ -5,14 +5,17 @@ from __future__ import annotations
 import contextlib
 import csv
 import dataclasses
+import errno
 import io
 import json
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from cogarch import metrics
 from cogarch.build import build_runner
+from cogarch.checkpoint import files
 from cogarch.checkpoint.capture import Checkpointer, check_capturable
 from cogarch.config import AgentConfig, load_config
 from cogarch.observer_config import build_observers, named_observers
@@ -154,7 +157,8 @@ def run_session(
 
     ``out`` is checked and locked before the first cycle (cogarch.rundir); ``outputs``
     makes the observers that write the other files into the folder being built. A
-    SIGINT/SIGTERM/SIGHUP ends the run at a cycle boundary with what exists. With
+    SIGINT/SIGTERM/SIGHUP before the first cycle ends the process (cogarch.stopping), later
+    it ends the run at a cycle boundary with what exists. With
     ``out``, a checkpoint is written every ``checkpoint_every`` cycles (0: only at the end).
     ``observers`` are built already; ``named`` are observers to build by name (``--observer``).
     ``stop``, entered already by the caller, catches signals from before the run is built.
@@ -193,6 +197,9 @@ def execute(
     lock; ``resuming`` keeps an interrupted run's partial folder for it to read. The
     config's observers chosen by name are built last; one of the class of a default
     observer (the progress bar; with ``out``, the replay) takes that one's place.
+
+    A signal that stops a run replacing another before its first iteration leaves ``out``
+    as it was. A disk that fails the run's files keeps the partial folder's checkpoint.
     """
     with (StopSignals() if stop is None else contextlib.nullcontext(stop)) as signals, (
         RunFolder(out, overwrite, resuming) if out is not None else contextlib.nullcontext()
@@ -225,13 +232,44 @@ def execute(
                 config, result, out, int(getattr(runner.controller, "motor_nodes", 0)),
                 signals.signum,
             )
+            if folder is not None and _nothing_new(folder, result, signals, resuming):
+                print(f"--out {folder.target}: left as it was (interrupted before a first "
+                      "iteration: nothing new to keep)", file=sys.stderr, flush=True)
+                return dataclasses.replace(summary, out=None)
             if folder is not None:
                 write_outputs(folder.partial, result, summary)
                 folder.commit()
         except OutputError as exc:
-            where = folder.target if folder is not None else out
-            raise OutputError(f"--out {where}: {exc} (nothing written)") from None
+            if folder is None:
+                raise OutputError(f"--out {out}: {exc} (nothing written)") from None
+            raise OutputError(f"--out {folder.target}: {exc} ({_kept(folder, exc)})",
+                              exc.errno) from None
     return summary
+
+
+def _nothing_new(
+    folder: RunFolder, result: RunResult, signals: StopSignals, resuming: bool
+) -> bool:
+    """Whether a signal stopped a run that would replace another before it completed an
+    iteration (a resumed run goes on from its checkpoint's, so it always has something)."""
+    return signals.signum is not None and folder.replacing and not result.iterations \
+        and not resuming
+
+
+def _kept(folder: RunFolder, exc: OutputError) -> str:
+    """After a write refused by the system, keep the checkpoint and say how to go on.
+
+    The checkpoints written were whole (fsynced, renamed into place), so a full disk or any
+    other refusal of the system does not make them wrong; the run's other files are
+    removed, freeing their space. An error of the run itself removes everything.
+    """
+    if exc.errno is None or files.find(folder.partial) is None:
+        return "nothing written"
+    folder.keep({"checkpoint", files.OLD})
+    space = exc.errno in (errno.ENOSPC, errno.EDQUOT)
+    then = "free some space, then" if space else "once that is put right,"
+    return (f"the run's last checkpoint is kept in {folder.partial}: {then} continue it with "
+            f"'cogarch resume {folder.target}'")
 
 
 def _capturable(runner: Runner) -> bool:

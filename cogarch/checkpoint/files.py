@@ -131,7 +131,9 @@ def write(target: Path, manifest: dict[str, Any], agent: Any, body: dict[str, np
         shutil.rmtree(old, ignore_errors=True)
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise OutputError(f"checkpoint {target}: cannot write: {exc.strerror or exc}") from None
+        raise OutputError(
+            f"checkpoint {target}: cannot write: {exc.strerror or exc}", exc.errno
+        ) from None
 
 
 def _fsync_dir(folder: Path) -> None:
@@ -322,4 +324,6 @@ def copy(source: Path, target: Path) -> None:
         _fsync_dir(target.parent)
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise OutputError(f"checkpoint {target}: cannot write: {exc.strerror or exc}") from None
+        raise OutputError(
+            f"checkpoint {target}: cannot write: {exc.strerror or exc}", exc.errno
+        ) from None

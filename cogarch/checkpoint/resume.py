@@ -2,8 +2,10 @@
 
 The checkpoint is the one in ``DIR/checkpoint`` (a run that ended, was capped or was
 stopped by a signal) or, newer, the one in the partial folder a killed run left
-beside DIR. Every check is done before the run is built; the continued run is built
-from the checkpoint's own agent file and replaces DIR as a whole when it ends.
+beside DIR (or a run whose files the disk refused; if it had done all its iterations,
+the resume only writes them). Every check is done before the run is built; the continued
+run is built from the checkpoint's own agent file and replaces DIR as a whole when it
+ends, and only then is the killed run's folder removed.
 """
 
 from __future__ import annotations
@@ -49,7 +51,8 @@ def resume_session(
 
     def plan(folder: RunFolder | None) -> Plan:
         assert folder is not None
-        checkpoint = files.read(_source(folder))
+        source = _source(folder)
+        checkpoint = files.read(source)
         m = checkpoint.manifest
         raw = m.get("agent")
         if not isinstance(raw, dict):
@@ -59,7 +62,11 @@ def resume_session(
         if iterations is not None:
             apply_override(raw, f"run.iterations={iterations}")
         config = build_config(raw, str(m.get("source", "checkpoint")))
-        if isinstance(done, int) and config.run.iterations <= done:
+        # a run whose files never reached DIR (killed, or refused by the disk) may have done
+        # all its iterations: resuming it to as many only writes its files
+        unwritten = source.parent != folder.target
+        asked = config.run.iterations
+        if isinstance(done, int) and (asked < done or (asked == done and not unwritten)):
             raise CheckpointError(
                 f"resume {folder.target}: the run has done {done} iterations already; give "
                 f"--iterations more than {done} to extend it"
@@ -76,7 +83,6 @@ def resume_session(
             if caveat:
                 print(f"note: {caveat}", file=sys.stderr)
             files.copy(checkpoint.folder, folder.partial / "checkpoint")
-            folder.remove_stale()
 
         every = m.get("checkpoint_every")
         if isinstance(every, bool) or not isinstance(every, int) or every < 0:
