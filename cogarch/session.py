@@ -232,7 +232,7 @@ def execute(
                 config, result, out, int(getattr(runner.controller, "motor_nodes", 0)),
                 signals.signum,
             )
-            if folder is not None and _nothing_new(folder, result, signals, resuming):
+            if folder is not None and _nothing_new(folder, result, signals):
                 print(f"--out {folder.target}: left as it was (interrupted before a first "
                       "iteration: nothing new to keep)", file=sys.stderr, flush=True)
                 return dataclasses.replace(summary, out=None)
@@ -247,25 +247,26 @@ def execute(
     return summary
 
 
-def _nothing_new(
-    folder: RunFolder, result: RunResult, signals: StopSignals, resuming: bool
-) -> bool:
+def _nothing_new(folder: RunFolder, result: RunResult, signals: StopSignals) -> bool:
     """Whether a signal stopped a run that would replace another before it completed an
     iteration (a resumed run goes on from its checkpoint's, so it always has something)."""
-    return signals.signum is not None and folder.replacing and not result.iterations \
-        and not resuming
+    stopped = signals.signum is not None and not result.iterations
+    return stopped and folder.replacing and not folder.resuming
 
 
 def _kept(folder: RunFolder, exc: OutputError) -> str:
     """After a write refused by the system, keep the checkpoint and say how to go on.
 
     The checkpoints written were whole (fsynced, renamed into place), so a full disk or any
-    other refusal of the system does not make them wrong; the run's other files are
-    removed, freeing their space. An error of the run itself removes everything.
+    other refusal of the system does not make them wrong; the run's other files (and, for
+    a resumed run, the folder it went on from) are removed, freeing their space. An error
+    of the run itself removes everything.
     """
     if exc.errno is None or files.find(folder.partial) is None:
         return "nothing written"
     folder.keep({"checkpoint", files.OLD})
+    if folder.resuming:  # its checkpoint is that of the killed run it went on from, or newer
+        folder.remove_stale()
     space = exc.errno in (errno.ENOSPC, errno.EDQUOT)
     then = "free some space, then" if space else "once that is put right,"
     return (f"the run's last checkpoint is kept in {folder.partial}: {then} continue it with "

@@ -144,6 +144,9 @@ def test_a_full_disk_at_the_end_keeps_the_last_checkpoint_to_resume(tmp_path: Pa
         f"'cogarch resume {out}')"
     )
     assert _names(tmp_path) == [partial.name] and _names(partial) == ["checkpoint"]
+    with pytest.raises(OutputError, match="No space left on device"):
+        resume_session(out, progress=False)  # before space is freed: fails the same way
+    assert _names(tmp_path) == [partial.name]  # one checkpoint kept, not a copy more
     monkeypatch.undo()  # space is free again
     summary = resume_session(out, progress=False)  # all iterations were done: only writes
     assert summary.completed and summary.iterations_done == 2
