@@ -220,17 +220,17 @@ def test_console_script_invalid_parameter(tmp_path: Path):
 
 
 def _start_long_run(out: Path, *extra: str) -> subprocess.Popen[str]:
-    """A run far too long to finish, once its partial folder (and so its handlers) exist."""
+    """A run far too long to finish, once it cycles (its first checkpoint exists): a signal
+    before its first cycle would end it with nothing written."""
     proc = subprocess.Popen(
         [_script(), "run", "--body", "kinematic", "--quiet", "--iterations", "1000000",
-         "--out", str(out), *extra],
+         "--out", str(out), "--checkpoint-every", "2000", *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    partial = out.parent / f".{out.name}.partial-{proc.pid}"
-    while not partial.exists():
+    checkpoint = out.parent / f".{out.name}.partial-{proc.pid}" / "checkpoint"
+    while not checkpoint.exists():
         assert proc.poll() is None, proc.communicate()
         time.sleep(0.05)
-    time.sleep(1.0)  # let some iterations finish (the checks below hold for any number)
     return proc
 
 
