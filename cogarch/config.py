@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.errors import ConfigError, shown
+from cogarch.inputs import AGENT_FILE_LIMIT, read_input
 from cogarch.observer_config import ObserverChoice, parse_observers
 from cogarch.params import CYCLE_LIMIT, LENGTH_LIMIT, Params, param
 from cogarch.plugins import registry
@@ -98,10 +99,9 @@ def _read(path: str | Path | None, what: str = "agent file") -> tuple[dict[str, 
     if path is None:
         return tomllib.loads(default_text()), DEFAULT_SOURCE
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise ConfigError(f"{p}: cannot read {what} ({exc.strerror or exc})") from None
+    data = read_input(
+        p, AGENT_FILE_LIMIT, lambda why: ConfigError(f"{p}: cannot read {what} ({why})")
+    )
     try:
         text = data.decode("utf-8-sig")  # a leading byte-order mark is allowed
     except UnicodeDecodeError as exc:

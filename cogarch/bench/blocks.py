@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.errors import ValidationError
+from cogarch.inputs import REPORT_LIMIT, read_input
 
 __all__ = ["BLOCK", "Point", "Series", "block_efficiency", "plot_blocks", "read_point",
            "read_series", "table"]
@@ -67,10 +68,10 @@ def read_series(spec: str) -> Series:
     label, rest = _label(spec, "--report")
     name, _, baseline = rest.partition(":")
     path = Path(name)
+    data = read_input(path, REPORT_LIMIT, lambda why: ValidationError(
+        f"--report {spec!r}: cannot read {path}: {why}"))
     try:
-        report = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ValidationError(f"--report {spec!r}: cannot read {path}: {exc.strerror}") from None
+        report = json.loads(data.decode("utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ValidationError(f"--report {spec!r}: {path} is not JSON ({exc})") from None
     if not isinstance(report, dict) or not isinstance(report.get("runs"), list):

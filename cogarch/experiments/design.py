@@ -22,6 +22,7 @@ import numpy as np
 
 from cogarch.config import AgentConfig
 from cogarch.errors import CogarchError, ConfigError, shown
+from cogarch.inputs import SWEEP_FILE_LIMIT, read_input
 from cogarch.session import prepare_config
 
 __all__ = ["DESIGNS", "Point", "Sweep", "load_sweep", "toml_value"]
@@ -88,10 +89,11 @@ def toml_value(value: Value) -> str:
 def load_sweep(path: str | Path) -> Sweep:
     """Read and check a sweep file; every point is validated before this returns."""
     p = Path(path)
+    data = read_input(
+        p, SWEEP_FILE_LIMIT, lambda why: ConfigError(f"{p}: cannot read sweep file ({why})")
+    )
     try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8-sig"))
-    except OSError as exc:
-        raise ConfigError(f"{p}: cannot read sweep file ({exc.strerror or exc})") from None
+        doc = tomllib.loads(data.decode("utf-8-sig"))
     except UnicodeDecodeError:
         raise ConfigError(f"{p}: not UTF-8 text; TOML files are UTF-8") from None
     except tomllib.TOMLDecodeError as exc:

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.errors import ConfigError
+from cogarch.inputs import RESULTS_LIMIT, read_input
 from cogarch.session import write_atomic
 
 __all__ = ["FIRST_COLUMNS", "ResultsFile"]
@@ -53,9 +54,11 @@ class ResultsFile:
             self._load()
 
     def _load(self) -> None:
+        data = read_input(self.path, RESULTS_LIMIT, lambda why: ConfigError(
+            f"{self.path}: cannot read earlier results ({why})"))
         try:
-            text = self.path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
             raise ConfigError(f"{self.path}: cannot read earlier results ({exc})") from None
         reader = csv.DictReader(io.StringIO(text))
         if reader.fieldnames is None or "run" not in reader.fieldnames:
