@@ -5,16 +5,21 @@ import hashlib
 import io
 import json
 import os
+import resource
+import subprocess
+import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from cogarch.checkpoint import files
+from cogarch.checkpoint import arrays, files
 from cogarch.checkpoint.fields import Fields
 from cogarch.cli import cli
 from cogarch.errors import CheckpointError
+from cogarch.inputs import CHECKPOINT_FILE_LIMIT
 from cogarch.maps import PrototypeMap
 from cogarch.rundir import OutputError
 from cogarch.session import run_session
@@ -314,3 +319,106 @@ def test_a_huge_integer_is_refused_without_a_traceback(run: Path):
     path = run / "checkpoint" / "manifest.json"
     path.write_text(path.read_text().replace('"cycle": ', '"cycle": ' + "9" * 5000, 1))
     _assert_refused(run, "manifest.json", "not valid JSON")
+
+
+CLI = [sys.executable, "-c", "from cogarch.cli import main; main()"]
+
+
+def _refused_apart(run: Path, *words: str) -> str:
+    """As :func:`_assert_refused`, with the resume in a process of at most 4 GB of address
+    space killed after 60 s: a file that blocks or never ends fails instead of hanging."""
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
+
+    before = _snapshot(run)
+    proc = subprocess.run([*CLI, "resume", str(run), "--iterations", "6", "--quiet"],
+                          capture_output=True, text=True, timeout=60, preexec_fn=limit)
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: checkpoint"), proc.stderr
+    for word in words:
+        assert word in lines[0], lines[0]
+    assert _snapshot(run) == before
+    assert sorted(p.name for p in run.parent.iterdir()) == ["run"]
+    return lines[0]
+
+
+@pytest.mark.parametrize("name", ["manifest.json", "agent.json", "arrays.npz"])
+def test_a_checkpoint_file_that_is_a_named_pipe_is_refused_without_blocking(run: Path, name):
+    path = run / "checkpoint" / name
+    path.unlink()
+    os.mkfifo(path)  # no writer: open() for reading would wait for one
+    _refused_apart(run, f"{path}: cannot read: not a regular file: a named pipe")
+
+
+def test_a_checkpoint_file_linked_to_a_device_is_refused_unread(run: Path):
+    path = run / "checkpoint" / "maps.json"
+    path.unlink()
+    path.symlink_to("/dev/zero")  # read_bytes() would never end
+    _refused_apart(run, f"{path}: cannot read: not a regular file: a character device "
+                        "(/dev/zero)")
+
+
+def test_a_checkpoint_file_beyond_its_limit_is_refused_from_its_size(run: Path):
+    path = run / "checkpoint" / "observers.json"
+    with open(path, "wb") as fh:
+        fh.truncate(CHECKPOINT_FILE_LIMIT + 1)  # sparse: nothing need be read to refuse it
+    _assert_refused(run, f"{path}: cannot read: larger than its limit of 256 MiB "
+                         "(got 268,435,457 bytes)")
+
+
+def _npy(header: dict, payload: bytes) -> bytes:
+    """An npy member with the given header dict and data bytes (which need not fit it)."""
+    buf = io.BytesIO()
+    np.lib.format.write_array_header_1_0(buf, header)
+    return buf.getvalue() + payload
+
+
+def _replace_member(run: Path, name: str, key: str, data: bytes) -> None:
+    """Put ``key.npy`` = ``data`` into the checkpoint's ``name`` (in place of one so named)."""
+    path = run / "checkpoint" / name
+    with zipfile.ZipFile(path) as old:
+        members = {i.filename: old.read(i) for i in old.infolist()}
+    members[f"{key}.npy"] = data
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as new:
+        for member, content in members.items():
+            new.writestr(member, content)
+    _rehash(run)
+
+
+def test_an_array_whose_header_claims_a_huge_shape_is_refused_before_allocating(run: Path):
+    huge = _npy({"descr": "<f8", "fortran_order": False, "shape": (10**12,)}, b"\0" * 64)
+    _replace_member(run, "body.npz", "pose", huge)  # np.load would allocate 7.3 TiB
+    _assert_refused(run, "body.npz", "array 'pose' declares shape (1000000000000,) of float64 "
+                    "(8,000,000,000,000 bytes), beyond the limit of 256 MiB")
+
+
+def test_referred_arrays_declaring_more_than_the_limit_in_all_are_refused(run: Path,
+                                                                         monkeypatch):
+    monkeypatch.setattr(arrays, "ARRAYS_LIMIT", 2**20)  # 1 MiB, so the zeros stay small
+    zeros = _npy({"descr": "<f8", "fortran_order": False, "shape": (2**17 + 1,)},
+                 bytes(2**20 + 8))
+    _replace_member(run, "arrays.npz", "random/normal", zeros)  # the first; deflated to 1 KB
+    assert (run / "checkpoint" / "arrays.npz").stat().st_size < 2**18
+    _assert_refused(run, "arrays.npz", "array 'random/normal' declares shape (131073,) of "
+                    "float64 (1,048,584 bytes), beyond the limit of 1 MiB of arrays in one archive")
+    _replace_member(run, "arrays.npz", "random/normal", _npy(
+        {"descr": "<f8", "fortran_order": False, "shape": (2**17 - 1,)}, bytes(2**20 - 8)))
+    _assert_refused(run, "arrays.npz", "array 'random/uniform' declares shape (4096,) of "
+                    "float64 (32,768 bytes, 1,081,336 with the arrays before it), beyond the "
+                    "limit of 1 MiB")
+
+
+def test_an_array_whose_header_claims_more_than_it_holds_is_refused(run: Path):
+    short = _npy({"descr": "<f8", "fortran_order": False, "shape": (1000,)}, b"\0" * 64)
+    _replace_member(run, "body.npz", "pose", short)
+    _assert_refused(run, "body.npz", "array 'pose' declares shape (1000,) of float64 "
+                    "(8,000 bytes) but holds 64 bytes (damaged)")
+
+
+def test_an_array_nothing_refers_to_is_refused_unread(run: Path):
+    buf = io.BytesIO()
+    np.save(buf, np.zeros(10**6))
+    _replace_member(run, "arrays.npz", "junk", buf.getvalue())
+    _assert_refused(run, "arrays.npz", "array 'junk' is referred to by nothing (refused unread)")

@@ -15,6 +15,7 @@ from typing import Any, Protocol, cast
 
 from cogarch.checkpoint import files
 from cogarch.checkpoint.fields import Fields
+from cogarch.checkpoint.fit import plugin_components
 from cogarch.config import AgentConfig
 from cogarch.errors import CheckpointError
 from cogarch.runner import Runner
@@ -77,12 +78,14 @@ class Checkpointer:
         self.config = config
         self.every = every
         self._versions = versions()
+        self._components = plugin_components()  # the run is built: what it loaded, it uses
 
     def __call__(self, runner: Runner) -> None:
         runner_state = runner.state()
         manifest = {
             "format": files.FORMAT_VERSION,
             **self._versions,
+            "components": self._components,
             "source": self.config.source,
             "agent": self.config.raw,
             "body": self.config.body,

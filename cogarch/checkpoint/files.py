@@ -7,27 +7,29 @@ task, and the sha256 of the others), ``agent.json`` (the levels' state),
 (map vectors, the random stream's blocks, the replay's map copies and fields) and
 ``body.npz`` (the body's state). Format 1 (before ``observers.json``) is still read. Arrays
 are referred to from the JSON files as ``{"$array": key}``, maps as ``{"$map": name}``.
-JSON is read with NaN and infinities refused and ``.npz`` with ``allow_pickle=False``:
-reading a checkpoint never runs code from it.
+Each file is read only if it is a regular file within its size limit
+(:mod:`cogarch.inputs`), JSON with NaN and infinities refused, and ``.npz`` members
+judged by their headers (:mod:`cogarch.checkpoint.arrays`): reading a checkpoint never
+blocks, never runs code from it and never takes more memory than its limits allow.
 """
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import io
 import json
 import os
 import shutil
-import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from cogarch.checkpoint.arrays import load_arrays
 from cogarch.checkpoint.upgrade import upgrade_agent
 from cogarch.errors import CheckpointError
+from cogarch.inputs import CHECKPOINT_FILE_LIMIT, read_input
 from cogarch.rundir import OutputError
 
 __all__ = [
@@ -57,7 +59,8 @@ OLD = ".checkpoint.old"
 class Checkpoint:
     """A checked checkpoint: the manifest, agent and observer state with arrays and maps in place.
 
-    ``observers`` is empty for a format 1 checkpoint (its observers start afresh).
+    ``observers`` is empty for a format 1 checkpoint (its observers start afresh);
+    ``files`` holds the bytes of every file as read and checked, for :func:`copy`.
     """
 
     folder: Path
@@ -65,6 +68,7 @@ class Checkpoint:
     agent: dict[str, Any]
     body: dict[str, np.ndarray]
     observers: dict[str, Any]
+    files: dict[str, bytes] = field(default_factory=dict, repr=False)
 
 
 def encode(tree: Any, path: str, maps: dict[str, Any], arrays: dict[str, np.ndarray]) -> Any:
@@ -112,6 +116,11 @@ def write(target: Path, manifest: dict[str, Any], agent: Any, body: dict[str, np
     files["body.npz"] = _npz(body)
     hashes = {name: hashlib.sha256(data).hexdigest() for name, data in files.items()}
     files["manifest.json"] = _json({**manifest, **parts, "files": hashes})
+    _put(target, files)
+
+
+def _put(target: Path, files: dict[str, bytes]) -> None:
+    """Write ``files`` as the folder ``target``, atomically, as :func:`write` describes."""
     tmp = target.parent / f".checkpoint.tmp-{os.getpid()}"
     old = target.parent / OLD
     try:
@@ -143,11 +152,22 @@ def _fsync_dir(folder: Path) -> None:
 
 
 def find(folder: Path) -> Path | None:
-    """The checkpoint in a run folder: ``checkpoint/``, or the previous one if a write was cut."""
+    """The checkpoint in a run folder: ``checkpoint/``, or the previous one if a write was cut.
+
+    A manifest that is there but no regular file (a named pipe, a broken link) is found,
+    so that :func:`read` names what is wrong with it.
+    """
     for name in ("checkpoint", OLD):
-        if (folder / name / "manifest.json").is_file():
+        if os.path.lexists(folder / name / "manifest.json"):
             return folder / name
     return None
+
+
+def _file(folder: Path, name: str) -> bytes:
+    """The bytes of one checkpoint file: a regular file within its limit."""
+    path = folder / name
+    return read_input(path, CHECKPOINT_FILE_LIMIT,
+                      lambda why: CheckpointError(f"checkpoint {path}: cannot read: {why}"))
 
 
 def _text(folder: Path, name: str, data: bytes) -> Any:
@@ -177,36 +197,15 @@ def _text(folder: Path, name: str, data: bytes) -> Any:
         raise CheckpointError(f"{where}: not valid JSON ({exc})") from None
 
 
-def _arrays(folder: Path, name: str, data: bytes) -> dict[str, np.ndarray]:
-    """The float arrays of one ``.npz``, loaded with ``allow_pickle=False``, all finite."""
-    where = f"checkpoint {folder / name}"
-    if not data.startswith((b"PK\x03\x04", b"PK\x05\x06")):  # a zip, or an empty one
-        raise CheckpointError(f"{where}: not an .npz archive (damaged or not a checkpoint)")
-    out = {}
-    try:
-        with np.load(io.BytesIO(data), allow_pickle=False) as npz:
-            for key in npz.files:
-                try:
-                    arr = npz[key]
-                except ValueError as exc:
-                    if "pickle" in str(exc):
-                        raise CheckpointError(
-                            f"{where}: array {key!r} holds pickled Python objects (refused: "
-                            "loading them could run code)"
-                        ) from None
-                    raise
-                if arr.dtype.kind not in "fiu":
-                    raise CheckpointError(
-                        f"{where}: array {key!r} has dtype {arr.dtype}, not numbers"
-                    )
-                if not np.isfinite(arr).all():
-                    raise CheckpointError(f"{where}: array {key!r} holds NaN or infinite values")
-                out[key] = arr.astype(float)
-    except CheckpointError:
-        raise
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
-        raise CheckpointError(f"{where}: damaged .npz archive ({exc})") from None
-    return out
+def _references(tree: Any) -> set[str]:
+    """The array keys ``tree`` refers to with ``{"$array": key}``."""
+    if isinstance(tree, dict):
+        if set(tree) == {"$array"} and isinstance(tree["$array"], str):
+            return {tree["$array"]}
+        return set().union(*map(_references, tree.values()))
+    if isinstance(tree, list):
+        return set().union(*map(_references, tree))
+    return set()
 
 
 def resolve(tree: Any, where: str, maps: dict[str, Any], arrays: dict[str, np.ndarray]) -> Any:
@@ -246,14 +245,14 @@ def _check_maps(maps: Any) -> None:
 def read(folder: Path) -> Checkpoint:
     """Read and check the checkpoint in ``folder``; any fault is a one-line CheckpointError.
 
-    Checked in turn: the manifest (JSON, format version, file list), every file's
-    sha256, strict JSON and pickle-free finite arrays, references and map shapes.
+    Checked in turn: each file a regular file within its limit, the manifest (JSON,
+    format version, file list), every file's sha256, strict JSON, each array's header
+    (referred to, within the limits) then its values (finite numbers), references and
+    map shapes.
     """
     path = folder / "manifest.json"
-    try:
-        manifest = _text(folder, "manifest.json", path.read_bytes())
-    except OSError as exc:
-        raise CheckpointError(f"checkpoint {path}: cannot read: {exc.strerror or exc}") from None
+    data = {"manifest.json": _file(folder, "manifest.json")}
+    manifest = _text(folder, "manifest.json", data["manifest.json"])
     if not isinstance(manifest, dict):
         raise CheckpointError(f"checkpoint {path}: expected a JSON table")
     version = manifest.get("format")
@@ -270,27 +269,23 @@ def read(folder: Path) -> Checkpoint:
     if not isinstance(hashes, dict) or set(hashes) != set(names):
         listed = sorted(hashes) if isinstance(hashes, dict) else hashes
         raise CheckpointError(f"checkpoint {path}: files lists {listed!r}, not {list(names)}")
-    data = {}
     for name in names:
-        try:
-            data[name] = (folder / name).read_bytes()
-        except OSError as exc:
-            raise CheckpointError(
-                f"checkpoint {folder / name}: cannot read: {exc.strerror or exc}"
-            ) from None
+        data[name] = _file(folder, name)
         if hashlib.sha256(data[name]).hexdigest() != hashes[name]:
             state = "empty" if not data[name] else f"{len(data[name])} bytes"
             raise CheckpointError(
                 f"checkpoint {folder / name}: sha256 does not match the manifest ({state}: "
                 "damaged, truncated or changed)"
             )
-    arrays = _arrays(folder, "arrays.npz", data["arrays.npz"])
-    body = _arrays(folder, "body.npz", data["body.npz"])
     maps = _text(folder, "maps.json", data["maps.json"])
     agent = _text(folder, "agent.json", data["agent.json"])
     observers = _text(folder, "observers.json", data["observers.json"]) if version >= 2 else {}
     if not isinstance(observers, dict):
         raise CheckpointError(f"checkpoint {folder / 'observers.json'}: expected a JSON table")
+    parts = [manifest.get(k) for k in ("random", "runner", "task")]
+    referred = _references([maps, agent, observers, *parts])
+    arrays = load_arrays(f"checkpoint {folder / 'arrays.npz'}", data["arrays.npz"], referred)
+    body = load_arrays(f"checkpoint {folder / 'body.npz'}", data["body.npz"], None)
     resolved_maps = {}
     if isinstance(maps, dict):
         resolved_maps = {n: resolve(m, f"maps.{n}", {}, arrays) for n, m in maps.items()}
@@ -303,23 +298,9 @@ def read(folder: Path) -> Checkpoint:
     if version < 3:
         agent = upgrade_agent(agent, "agent")
     return Checkpoint(folder, manifest, agent, body,
-                      resolve(observers, "observers", resolved_maps, arrays))
+                      resolve(observers, "observers", resolved_maps, arrays), data)
 
 
-def copy(source: Path, target: Path) -> None:
-    """Copy a checked checkpoint folder to ``target`` the same atomic way :func:`write` does."""
-    tmp = target.parent / f".checkpoint.tmp-{os.getpid()}"
-    try:
-        shutil.rmtree(tmp, ignore_errors=True)
-        shutil.copytree(source, tmp)
-        for path in sorted(tmp.iterdir()):
-            with open(path, "rb+") as fh:
-                os.fsync(fh.fileno())
-        _fsync_dir(tmp)
-        with contextlib.suppress(FileNotFoundError):
-            shutil.rmtree(target)
-        os.rename(tmp, target)
-        _fsync_dir(target.parent)
-    except OSError as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise OutputError(f"checkpoint {target}: cannot write: {exc.strerror or exc}") from None
+def copy(checkpoint: Checkpoint, target: Path) -> None:
+    """Write the files of a checked checkpoint, as they were read, to ``target`` atomically."""
+    _put(target, checkpoint.files)
