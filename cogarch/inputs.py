@@ -31,7 +31,7 @@ SWEEP_FILE_LIMIT = 16 * MIB
 """A sweep file (its 100,000-point limit written out at about 20 bytes a value is 2 MB)."""
 
 RESULTS_LIMIT = 256 * MIB
-"""A sweep's ``results.csv`` read back (a row is about 300 bytes)."""
+"""A sweep's ``results.csv`` read back (one row a run)."""
 
 REPORT_LIMIT = 256 * MIB
 """A ``cogarch bench learning --json`` report read by ``bench blocks``."""
@@ -41,7 +41,7 @@ CHECKPOINT_FILE_LIMIT = 256 * MIB
 grows about 130 bytes an iteration, so a million iterations fit)."""
 
 SUMMARY_LIMIT = 1 * MIB
-"""A run folder's ``summary.json`` (about 600 bytes)."""
+"""A run folder's ``summary.json`` (about 550 bytes)."""
 
 
 def size_text(n: int) -> str:
