@@ -111,13 +111,14 @@ def _move_sensor_keys(tables: dict[str, dict[str, Any]]) -> None:
 
 
 def check_stack(specs: Sequence[LevelSpec]) -> None:
-    """Refuse a stack where a level needs a signal field no level above gives."""
+    """Refuse a stack where a level needs a signal field no level above gives, where the
+    bottom level does not give the motor command, or where a level's work is lost."""
     if not specs:
         raise ConfigError("levels: the stack is empty; the bottom level must give the motor "
                           "command")
+    classes = [registry().load("level", s.kind, where=f"{s.where}.kind") for s in specs]
     given: set[str] = set()
-    for spec in specs:
-        cls = registry().load("level", spec.kind, where=f"{spec.where}.kind")
+    for spec, cls in zip(specs, classes, strict=True):
         for need in getattr(cls, "needs", ()):
             if need not in given:
                 above = ", ".join(s.name for s in specs[: specs.index(spec)]) or "none"
@@ -133,3 +134,32 @@ def check_stack(specs: Sequence[LevelSpec]) -> None:
             f"{bottom.where}: no level gives the motor command (the bottom level, kind "
             f"{bottom.kind!r}, must)"
         )
+    _refuse_lost_work(specs, classes)
+
+
+def _refuse_lost_work(specs: Sequence[LevelSpec], classes: Sequence[Any]) -> None:
+    """Refuse a level every field of whose ``gives`` a level below sets again before any
+    level reads it (``needs``): its work would be overwritten, unread, every cycle.
+
+    A field read on the way down, or left to the end of the descent (the final signal
+    that the body and ``ascend`` hear), is not lost; a level that gives nothing is left be.
+    """
+    for i, (spec, cls) in enumerate(zip(specs, classes, strict=True)):
+        gives = tuple(dict.fromkeys(getattr(cls, "gives", ())))
+        lost: dict[str, str] = {}  # field: the level below that sets it again unread
+        for name in gives:
+            for below, low in zip(specs[i + 1:], classes[i + 1:], strict=True):
+                if name in getattr(low, "needs", ()):
+                    break
+                if name in getattr(low, "gives", ()):
+                    lost[name] = below.where
+                    break
+        if gives and len(lost) == len(gives):
+            by: dict[str, list[str]] = {}
+            for name, where in lost.items():
+                by.setdefault(where, []).append(repr(name))
+            sets = "; ".join(f"{', '.join(names)} by {where}" for where, names in by.items())
+            raise ConfigError(
+                f"{spec.where}: every field it gives is set again below before any level reads "
+                f"it ({sets}): the work of kind {spec.kind!r} would be lost every cycle"
+            )

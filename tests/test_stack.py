@@ -98,11 +98,67 @@ class Straight:
 
     def restore(self, f):
         self.last, self.cycles = f.optional_text("last"), f.integer("cycles", 0)
+
+
+class _Plain:
+    """A level without maps that counts its cycles."""
+
+    def __init__(self, params=None, *, name, world, above):
+        self.name = name
+        self.cycles = 0
+
+    def snapshot(self, detail="all"):
+        return LevelView(self.name, type(self).__name__.lower())
+
+    def state(self):
+        return {"cycles": self.cycles}
+
+    def restore(self, f):
+        self.cycles = f.integer("cycles", 0)
+
+
+class Beacon(_Plain):
+    """Gives a field of its own: the target of this cycle's task, in the plane."""
+
+    role = "context"
+    needs = ()
+    gives = ("beacon",)
+
+    def step(self, signal, rng):
+        signal.extra["beacon"] = signal.feedback.task
+        self.cycles += 1
+        return signal
+
+
+class Follower(Straight):
+    """The one-cell sensor level, reading the beacon above as well as the context."""
+
+    needs = ("context", "beacon")
+
+    def step(self, signal, rng):
+        assert signal.extra["beacon"] == signal.feedback.task
+        return super().step(signal, rng)
+
+
+class Damper(_Plain):
+    """Reads the evaluation and sets it again, halved: a filter between two levels."""
+
+    role = "context"
+    needs = ("evaluation",)
+    gives = ("evaluation",)
+
+    def step(self, signal, rng):
+        signal.evaluation = 0.5 * signal.evaluation
+        self.cycles += 1
+        return signal
 '''
 
 ENTRY_POINTS = """
 [cogarch.level]
 straight = fixture_parts:Straight
+beacon = fixture_parts:Beacon
+follower = fixture_parts:Follower
+damper = fixture_parts:Damper
 
 [cogarch.evaluation]
 flat = fixture_parts:flat
@@ -188,6 +244,61 @@ def test_a_level_plugin_replaces_a_level_of_the_stack(reg):
     assert agent.level("sensor").cycles == 300
     view = agent.snapshot("active").level("sensor")
     assert view.kind == "straight" and view.maps[0].space == "abstract"
+
+
+def _stack(tmp_path: Path, *tables: str) -> Path:
+    """The example agent file with its level tables replaced by ``tables``, top first."""
+    text = (ROOT / "examples" / "thesis.toml").read_text()
+    path = tmp_path / "stack.toml"
+    path.write_text(text[: text.index("[levels.")] + "\n".join(tables))
+    return path
+
+
+CONTEXT, SENSOR, MOTOR = ('[levels.context]\nkind = "hand-made-contexts"\n',
+                          '[levels.sensor]\nkind = "hand-made-sensor"\n',
+                          '[levels.motor]\nkind = "motor"\n')
+
+
+@pytest.mark.parametrize(
+    ("tables", "message"),
+    [
+        # A01: a second motor level under the first: the upper one's command never reaches
+        ((CONTEXT, SENSOR, MOTOR, MOTOR.replace("motor]", "motor2]")),
+         r"levels\.motor: every field it gives is set again below before any level reads it "
+         r"\('motor' by levels\.motor2\): the work of kind 'motor' would be lost every cycle"),
+        # A03: a second context level under the first
+        ((CONTEXT, CONTEXT.replace("context]", "context2]"), SENSOR, MOTOR),
+         r"levels\.context: every field it gives is set again below before any level reads it "
+         r"\('context', 'evaluation', 'delta', 'gradient' by levels\.context2\)"),
+        # two different sensor kinds: the upper one's owner is overwritten before the motor
+        ((CONTEXT, '[levels.cell]\nkind = "straight"\n', SENSOR, MOTOR),
+         r"levels\.cell: every field it gives is set again below .*\('owner' by levels\.sensor\)"),
+    ],
+)
+def test_a_level_whose_work_is_overwritten_unread_is_refused(reg, tmp_path, tables, message):
+    with pytest.raises(ConfigError, match=message):
+        load_config(_stack(tmp_path, *tables), KINEMATIC)
+
+
+def test_a_level_with_an_extra_motor_level_set_from_the_command_line_is_refused():
+    # A02: a table added with --set goes to the bottom, under the motor level
+    with pytest.raises(ConfigError, match=r"levels\.motor: .*\('motor' by levels\.extra\)"):
+        load_config(None, [*KINEMATIC, 'levels.extra={kind = "motor"}'])
+
+
+def test_a_stack_of_four_whose_levels_all_reach_a_reader_is_accepted(reg, tmp_path):
+    # a beacon level gives a field of its own, read two levels down; a damper reads the
+    # evaluation and sets it again (it is read, then overwritten): no level's work is lost
+    tables = (CONTEXT, '[levels.beacon]\nkind = "beacon"\n', '[levels.damp]\nkind = "damper"\n',
+              '[levels.sensor]\nkind = "follower"\n', MOTOR)
+    config = load_config(_stack(tmp_path, *tables), KINEMATIC)
+    assert [s.name for s in config.levels] == ["context", "beacon", "damp", "sensor", "motor"]
+    runner = build_runner(config, seed=0)
+    runner.run(50)
+    agent = runner.controller
+    assert runner.cycle == 400
+    assert agent.level("beacon").cycles == agent.level("damp").cycles == 400
+    assert sorted(agent.level("motor").maps) == ["explore.straight", "retreat.straight"]
 
 
 def test_the_file_order_is_the_stack_order(tmp_path: Path):

@@ -27,7 +27,9 @@ class Level(Protocol):
     ``needs`` names the :class:`~cogarch.levels.signal.Signal` fields it reads, ``gives``
     those it sets every cycle (a field set only now and then, such as ``handover``, is
     read where present and listed in neither); the stack is refused when a need is not
-    given above, or when the bottom level does not give ``motor``. ``role`` names
+    given above, when the bottom level does not give ``motor``, or when every field a
+    level gives is set again by a level below before any level between needs it (that
+    level's work would be lost every cycle: a second motor or context level). ``role`` names
     the level of the default agent (``context``, ``sensor`` or ``motor``) that this kind
     can stand in for, which ``cogarch plugins`` uses to say how to select it.
 
