@@ -153,7 +153,9 @@ set_option = click.option(
     "overrides",
     multiple=True,
     metavar="KEY=VALUE",
-    help="Override a parameter of the agent file, e.g. levels.motor.fac=5 (repeatable).",
+    help="Override a parameter of the agent file, e.g. levels.motor.fac=5 (repeatable); VALUE "
+    "is one TOML value (a bare word is a string). An option such as --seed that gives the "
+    "same key another value is refused.",
 )
 class _BodyOption(click.Option):
     """``--body``, whose help lists the bodies registered when the help is shown."""

@@ -28,6 +28,7 @@ __all__ = [
     "DEFAULT_SOURCE",
     "DEFAULT_WORLD",
     "AgentConfig",
+    "Option",
     "RunParams",
     "apply_override",
     "build_world",
@@ -119,30 +120,86 @@ def _read(path: str | Path | None, what: str = "agent file") -> tuple[dict[str, 
 
 
 def _parse_value(text: str, assignment: str) -> Any:
+    """The value of a ``--set``: one TOML value, or a bare word (a string) on one line."""
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        parsed = tomllib.loads(f"v = {text}")
     except tomllib.TOMLDecodeError:
+        if "\n" in text or "\r" in text:
+            raise ConfigError(f"--set {shown(assignment)}: the value is not one TOML value "
+                              "(a line break outside a string)") from None
         return text  # a bare word is a string: --set levels.sensor.prototypes=points
     except ValueError:  # tomllib refuses to convert an integer that long
         raise ConfigError(f"--set {shown(assignment)}: {_TOO_LONG}") from None
+    if set(parsed) != {"v"}:
+        more = ", ".join(sorted(k for k in parsed if k != "v"))
+        raise ConfigError(f"--set {shown(assignment)}: the value is not one TOML value (it "
+                          f"also assigns {more}); give each key its own --set")
+    return parsed["v"]
 
 
-def apply_override(raw: dict[str, Any], assignment: str) -> None:
-    """Apply ``a.b.c=value`` (value in TOML syntax, bare words as strings) to ``raw`` in place."""
+def parse_override(assignment: str) -> tuple[str, Any]:
+    """The key path and value of ``a.b.c=value`` (value in TOML syntax, bare words as strings)."""
     key, sep, text = assignment.partition("=")
     key = key.strip()
     if not sep or not key or any(not part for part in key.split(".")):
         raise ConfigError(f"--set {shown(assignment)}: must look like key.path=value")
+    return key, _parse_value(text.strip(), assignment)
+
+
+def set_value(raw: dict[str, Any], key: str, value: Any, what: str) -> None:
+    """Put ``value`` at the dotted ``key`` of ``raw``, making missing tables; ``what`` (the
+    option that gives it) names a refusal when a table on the way is a value."""
     *parents, leaf = key.split(".")
     node = raw
     for i, part in enumerate(parents):
         child = node.setdefault(part, {})
         if not isinstance(child, dict):
             raise ConfigError(
-                f"--set {shown(assignment)}: {'.'.join(parents[: i + 1])} is not a table"
+                f"{what}: {'.'.join(parents[: i + 1])} is not a table (got {shown(child)})"
             )
         node = child
-    node[leaf] = _parse_value(text.strip(), assignment)
+    node[leaf] = value
+
+
+def apply_override(raw: dict[str, Any], assignment: str) -> None:
+    """Apply ``a.b.c=value`` (value in TOML syntax, bare words as strings) to ``raw`` in place."""
+    key, value = parse_override(assignment)
+    set_value(raw, key, value, f"--set {shown(assignment)}")
+
+
+@dataclass(frozen=True)
+class Option:
+    """A command-line option that sets one key of the agent file (``--seed`` is ``run.seed``).
+
+    Its value is data, put in place as it is (never read as TOML text), and validated
+    with the rest of the file.
+    """
+
+    flag: str
+    key: str
+    value: Any
+
+
+_MISSING = object()
+
+
+def _given(overrides: Sequence[tuple[str, str, Any]], key: str) -> tuple[str, Any] | None:
+    """The ``--set`` that last gives ``key`` (itself or a table holding it), and its value."""
+    found = None
+    for assignment, path, value in overrides:
+        if key == path:
+            found = (assignment, value)
+        elif key.startswith(f"{path}."):
+            rest = key.removeprefix(f"{path}.").split(".")
+            for part in rest:
+                value = value.get(part, _MISSING) if isinstance(value, dict) else _MISSING
+            found = None if value is _MISSING else (assignment, value)
+    return found
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Equal and of one type: ``--iterations 2`` and ``--set run.iterations=2.0`` are not."""
+    return type(a) is type(b) and a == b
 
 
 def _table(raw: Mapping[str, Any], key: str, path: str) -> dict[str, Any]:
@@ -244,14 +301,31 @@ def load_config(
     overrides: Sequence[str] = (),
     *,
     world: str | Path | None = None,
+    options: Sequence[Option] = (),
 ) -> AgentConfig:
-    """Read an agent file (or the embedded default), apply overrides and validate it all."""
+    """Read an agent file (or the embedded default), apply overrides and validate it all.
+
+    ``options`` (``--body``, ``--seed`` ...) are applied after the ``--set`` overrides; an
+    option and a ``--set`` that give its key different values are refused, so whichever
+    comes first, the one value the run gets is the one validated.
+    """
     raw, source = _read(path)
     raw = copy.deepcopy(raw)
     if world is not None:
         raw["world"] = load_world(world)
+    parsed = []
     for assignment in overrides:
-        apply_override(raw, assignment)
+        key, value = parse_override(assignment)
+        set_value(raw, key, value, f"--set {shown(assignment)}")
+        parsed.append((assignment, key, copy.deepcopy(value)))
+    for option in options:
+        given = _given(parsed, option.key)
+        if given is not None and not _same(given[1], option.value):
+            raise ConfigError(
+                f"{option.key}: {option.flag} and --set {shown(given[0])} disagree (got "
+                f"{shown(option.value)} and {shown(given[1])}); give it once"
+            )
+        set_value(raw, option.key, option.value, option.flag)
     return build_config(raw, source)
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from cogarch import metrics
 from cogarch.build import build_runner
 from cogarch.checkpoint.capture import Checkpointer, check_capturable
-from cogarch.config import AgentConfig, load_config
+from cogarch.config import AgentConfig, Option, load_config
 from cogarch.observer_config import build_observers, named_observers
 from cogarch.observers import Observer, RunSetup
 from cogarch.progress import ProgressBar
@@ -103,6 +103,15 @@ def _num(value: float | None) -> str:
     return f"{value:,.0f}" if value == int(value) else f"{value:,.1f}"
 
 
+OPTION_KEYS = {
+    "body": ("--body", "body.kind"),
+    "iterations": ("--iterations", "run.iterations"),
+    "seed": ("--seed", "run.seed"),
+    "max_cycles": ("--max-cycles", "run.max_cycles"),
+}
+"""The options of :func:`prepare_config`: the flag of each and the key it sets."""
+
+
 def prepare_config(
     path: str | Path | None,
     *,
@@ -114,18 +123,17 @@ def prepare_config(
     max_cycles: int | None = None,
     observers: Sequence[str] = (),
 ) -> AgentConfig:
-    """Load an agent file with the CLI's shortcuts applied as overrides (validated alike).
+    """Load an agent file with the CLI's shortcuts applied to their keys (validated alike).
 
+    ``--body``, ``--iterations``, ``--seed`` and ``--max-cycles`` set ``body.kind`` and
+    ``run.*`` after the ``--set`` overrides; one that a ``--set`` contradicts is refused.
     ``observers`` (``--observer`` names) join the file's ``observers`` list, in the
     config and in the agent file a checkpoint keeps, so a resumed run has them too.
     """
-    extra = list(overrides)
-    if body is not None:
-        extra.insert(0, f'body.kind="{body}"')
-    for key, value in (("iterations", iterations), ("seed", seed), ("max_cycles", max_cycles)):
-        if value is not None:
-            extra.append(f"run.{key}={value}")
-    config = load_config(path, extra, world=world)
+    given = {"body": body, "iterations": iterations, "seed": seed, "max_cycles": max_cycles}
+    options = [Option(flag, key, given[name]) for name, (flag, key) in OPTION_KEYS.items()
+               if given[name] is not None]
+    config = load_config(path, overrides, world=world, options=options)
     if not observers:
         return config
     raw = {**config.raw, "observers": [*config.raw.get("observers", []), *observers]}

@@ -156,6 +156,28 @@ def test_unknown_body_and_missing_file(tmp_path: Path):
     assert "Traceback" not in result.output
 
 
+@pytest.mark.parametrize(
+    ("args", "line"),
+    [
+        (["--body", "kinematic", "--set", "body.kind=dart"],
+         "Error: body.kind: --body and --set 'body.kind=dart' disagree (got 'kinematic' and "
+         "'dart'); give it once"),
+        (["--body", "kinematic", "--iterations", "1", "--set", "run.iterations=-5"],
+         "Error: run.iterations: --iterations and --set 'run.iterations=-5' disagree (got 1 and "
+         "-5); give it once"),
+        (["--body", 'dart" #'],
+         "Error: body.kind: unknown body 'dart\" #'; did you mean 'dart'? (known: "),
+        (["--body", "kinematic", "--set", "run.seed=3\nrun.bogus = 1"],
+         "Error: --set 'run.seed=3\\nrun.bogus = 1': the value is not one TOML value (it also "
+         "assigns run); give each key its own --set"),
+    ],
+)
+def test_options_and_set_values_are_data_and_agree_or_are_refused(args, line):
+    result = CliRunner().invoke(cli, ["run", "--quiet", "--set", "run.max_cycles=300", *args])
+    assert result.exit_code == 1, result.output
+    assert result.output.startswith(line) and len(result.output.splitlines()) == 1, result.output
+
+
 class _NaNBody(KinematicBody):
     def __init__(self) -> None:
         super().__init__()

@@ -227,3 +227,81 @@ def test_a_folder_or_an_agent_file_without_world_is_no_world_file(tmp_path: Path
     with pytest.raises(ConfigError) as info:
         load_config(None, [KINEMATIC], world=agent)
     assert str(info.value) == f"{agent}: an agent file without a [world] table is no world file"
+
+
+@pytest.mark.parametrize(
+    ("options", "override", "message"),
+    [
+        # B02: --body first, then --set, ran the --set's body
+        ({"body": "kinematic"}, "body.kind=dart",
+         r"^body\.kind: --body and --set 'body\.kind=dart' disagree \(got 'kinematic' and "
+         r"'dart'\); give it once$"),
+        # B04, B05: the option won and the --set's value was never looked at
+        ({"iterations": 1}, "run.iterations=-5",
+         r"^run\.iterations: --iterations and --set 'run\.iterations=-5' disagree \(got 1 and "
+         r"-5\)"),
+        ({"seed": 2}, 'run.seed="abc"',
+         r"^run\.seed: --seed and --set 'run\.seed=\"abc\"' disagree"),
+        ({"max_cycles": 3000}, "run.max_cycles=1000000000000000000000",
+         r"^run\.max_cycles: --max-cycles and --set .* disagree \(got 3000 and an integer of "
+         r"about 22 digits\)"),
+        # a table holding the key, and a value of another type that compares equal
+        ({"seed": 2}, "run={seed = 3}",
+         r"^run\.seed: --seed and --set 'run=\{seed = 3\}' disagree"),
+        ({"iterations": 2}, "run.iterations=2.0", r"\(got 2 and 2\.0\)"),
+    ],
+)
+def test_an_option_and_a_set_that_disagree_are_refused(options, override, message):
+    from cogarch.session import prepare_config
+
+    with pytest.raises(ConfigError, match=message):
+        prepare_config(None, overrides=[KINEMATIC, override], **options)
+
+
+def test_an_option_and_a_set_that_agree_give_the_one_value_whichever_is_given():
+    from cogarch.session import prepare_config
+
+    assert prepare_config(None, body="kinematic", overrides=["body.kind=kinematic"]).body == (
+        "kinematic")
+    both = prepare_config(None, overrides=[KINEMATIC, "run.iterations=3"], iterations=3, seed=5)
+    assert (both.run.iterations, both.run.seed) == (3, 5)
+    # a table without the key leaves it to the option; the --set alone sets it too
+    table = prepare_config(None, overrides=[KINEMATIC, "run={max_cycles = 90}"], seed=4)
+    assert (table.run.seed, table.run.max_cycles, table.run.iterations) == (4, 90, 50)
+    assert prepare_config(None, overrides=[KINEMATIC, "run.seed=6"]).run.seed == 6
+    with pytest.raises(ValidationError, match=r"^run\.seed: must be >= 0 \(got -1\)$"):
+        prepare_config(None, overrides=[KINEMATIC, "run.seed=-1"], seed=-1)
+
+
+def test_body_option_is_data_not_toml():
+    from cogarch.session import prepare_config
+
+    # B12: spliced into body.kind="...", the quote ended the string and '#' the rest: DART ran
+    config = prepare_config(None, body='dart" #')
+    assert config.body == 'dart" #'
+    with pytest.raises(PluginError, match=r"^body\.kind: unknown body 'dart\" #'"):
+        build_runner(config)
+    sneaked = prepare_config(None, body='kinematic"\nrun.seed = 3 #')
+    assert sneaked.body == 'kinematic"\nrun.seed = 3 #' and sneaked.run.seed == 0
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        # B13: the second line's key was parsed and dropped: run.bogus was never reported
+        ("run.seed=3\nrun.bogus = 1", r"the value is not one TOML value \(it also assigns run\); "
+                                      r"give each key its own --set"),
+        ("run.seed=3\n[levels.motor]\nfac = -5", r"\(it also assigns levels\)"),
+        ("levels.sensor.prototypes=points\nrun.bogus", r"\(a line break outside a string\)"),
+    ],
+)
+def test_a_set_value_that_holds_more_than_one_value_is_refused(override, message):
+    with pytest.raises(ConfigError, match=r"^--set 'run\.seed=3\\n|^--set 'levels") as info:
+        load_config(None, [KINEMATIC, override])
+    assert len(str(info.value).splitlines()) == 1
+    assert info.match(message)
+
+
+def test_a_set_value_with_a_line_break_inside_a_string_is_one_value():
+    config = load_config(None, [KINEMATIC, 'levels.sensor.prototypes="""\npoints"""'])
+    assert config.level("sensor").params.readings.prototypes == "points"
