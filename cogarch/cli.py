@@ -195,7 +195,7 @@ body_option = click.option("--body", cls=_BodyOption, default=None, metavar="NAM
               help="With --view: serve the viewer on ADDRESS (default 127.0.0.1, this machine "
                    "only; 0.0.0.0 lets any machine that reaches this one watch).")
 @click.option("--view-set", "view_overrides", multiple=True, metavar="KEY=VALUE",
-              help="Viewer parameter, e.g. period=0.1 or max_cps=2000 (repeatable).")
+              help="With --view: viewer parameter, e.g. period=0.1 or max_cps=2000 (repeatable).")
 @click.option("--observer", "named", multiple=True, metavar="NAME",
               help="Attach the observer NAME (repeatable), as the agent file's observers list "
               "does; cogarch plugins --kind observer lists them. replay writes replay.html into "
@@ -264,6 +264,9 @@ def run(
             watchers.insert(0, viewer)
         elif host is not None:
             raise click.UsageError("--host needs --view (or --observer meshcat)")
+        elif view_overrides or keep_open:
+            flag = "--view-set" if view_overrides else "--keep-open"
+            raise click.UsageError(f"{flag} needs --view (or --observer meshcat)")
         summary = run_session(
             config, body=body, overrides=overrides, iterations=iterations, seed=seed,
             out=out, overwrite=overwrite, outputs=outputs, progress=not quiet,

@@ -19,6 +19,7 @@ import cogarch.session
 from cogarch.bodies import KinematicBody
 from cogarch.checkpoint import files
 from cogarch.cli import cli
+from cogarch.errors import CogarchError
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SHORT = ["--body", "kinematic", "--quiet", "--iterations", "1", "--seed", "1",
@@ -333,3 +334,43 @@ def test_an_unwritable_folder_is_refused_before_the_first_cycle(unwritable: Path
     assert result.output.startswith(f"Error: --out {out}: cannot write: ")
     assert result.output.count("\n") == 1 and "iterations" not in result.output
     assert list(unwritable.iterdir()) == []
+
+
+# -- the live viewer's options ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("host", ["::ffff:0.0.0.0", "::ffff:127.0.0.1"])
+def test_an_ipv4_mapped_host_is_refused_before_the_server_starts(host):
+    from cogarch.viz.server import MeshcatServer
+
+    # D14, D15: the probe bound it, then the server failed on every port: "it said []"
+    server = MeshcatServer(host=host)
+    mapped = host.removeprefix("::ffff:")
+    with pytest.raises(CogarchError) as info:
+        server.start()
+    assert str(info.value) == (
+        f"--host '{host}': cannot listen there (Invalid argument: an IPv4-mapped address, which "
+        f"the viewer listens on as IPv6 only; give {mapped})"
+    )
+    assert server.pid is None
+
+
+def test_the_wider_host_warning_reads_the_address_not_its_spelling():
+    from cogarch.viz.server import exposure_warning
+
+    for loopback in ("localhost", "127.0.0.2", "::1", "0:0:0:0:0:0:0:1", "::ffff:127.0.0.1"):
+        assert exposure_warning(loopback) is None, loopback
+    for wider in ("0.0.0.0", "::", "::ffff:10.1.2.3", "::ffff:0.0.0.0", "10.1.2.3", "example.org"):
+        assert f"--host {wider}: the viewer is served beyond" in (exposure_warning(wider) or "")
+
+
+@pytest.mark.parametrize(
+    ("args", "flag"),
+    [(["--view-set", "max_cps=10"], "--view-set"), (["--keep-open"], "--keep-open")],
+)
+def test_a_viewer_option_without_view_is_a_usage_error(args, flag):
+    # D19: --view-set max_cps=10 without --view ran at full speed, unsaid
+    result = CliRunner().invoke(cli, ["run", *SHORT, *args])
+    assert result.exit_code == 2, result.output
+    assert f"Error: {flag} needs --view (or --observer meshcat)" in result.output
+    assert "cycles/s" not in result.output

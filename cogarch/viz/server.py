@@ -8,6 +8,7 @@ its pid on every way out, and on Linux the kernel kills it if the CLI itself is 
 from __future__ import annotations
 
 import contextlib
+import ipaddress
 import os
 import selectors
 import signal
@@ -36,22 +37,53 @@ def _die_with_parent() -> None:
 
 
 def _check_host(host: str) -> None:
-    """Refuse an address this machine cannot listen on, in one line, before starting the server."""
+    """Refuse an address this machine cannot listen on, in one line, before starting the server.
+
+    The probe binds as the server's web server (tornado) will: an IPv6 socket with
+    ``IPV6_V6ONLY`` set, so an IPv4-mapped address (``::ffff:0.0.0.0``) fails here too.
+    """
     if not host.strip():
         raise CogarchError(f"--host {host!r}: give an address (0.0.0.0 for every interface)")
     try:
         infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
         family, kind, proto, _, address = infos[0]
         with socket.socket(family, kind, proto) as probe:
+            if family == socket.AF_INET6:
+                probe.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 1)
             probe.bind(address)
     except OSError as exc:
         reason = exc.strerror or str(exc)
+        if (mapped := _ipv4_mapped(host)) is not None:
+            reason += (f": an IPv4-mapped address, which the viewer listens on as IPv6 only; "
+                       f"give {mapped}")
         raise CogarchError(f"--host {host!r}: cannot listen there ({reason})") from None
 
 
+def _ip(host: str) -> ipaddress.IPv4Address | ipaddress.IPv6Address | None:
+    """``host`` as an IP address, or None for a name."""
+    try:
+        return ipaddress.ip_address(host)
+    except ValueError:
+        return None
+
+
+def _ipv4_mapped(host: str) -> ipaddress.IPv4Address | None:
+    """The IPv4 address an IPv4-mapped IPv6 ``host`` (``::ffff:a.b.c.d``) stands for."""
+    address = _ip(host)
+    return address.ipv4_mapped if isinstance(address, ipaddress.IPv6Address) else None
+
+
 def exposure_warning(host: str | None) -> str | None:
-    """The warning line for a viewer served beyond this machine (None on loopback)."""
-    if host is None or host in ("localhost", "::1") or host.startswith("127."):
+    """The warning line for a viewer served beyond this machine (None on loopback).
+
+    Loopback is ``localhost`` or a loopback address in any spelling (``127.0.0.2``,
+    ``0:0:0:0:0:0:0:1``, the IPv4-mapped ``::ffff:127.0.0.1``); any other name or
+    address, IPv4-mapped ones included, gets the warning.
+    """
+    if host is None or host == "localhost":
+        return None
+    address = _ipv4_mapped(host) or _ip(host)
+    if address is not None and address.is_loopback:
         return None
     return (f"warning: --host {host}: the viewer is served beyond this machine; "
             "anyone who can reach this address can watch the run")
