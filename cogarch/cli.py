@@ -12,6 +12,7 @@ import click
 
 from cogarch.deprecation import CogarchDeprecationWarning
 from cogarch.errors import CogarchError, PluginError
+from cogarch.params import CYCLE_LIMIT
 
 if TYPE_CHECKING:
     from cogarch.observers import Observer
@@ -19,6 +20,10 @@ if TYPE_CHECKING:
 MEMORY_MIN_CYCLES, MEMORY_MAX_CYCLES = 100, 10_000_000
 """Bounds of ``cogarch bench memory --cycles`` (10M cycles is about an hour)."""
 
+SPEED_MIN_CYCLES, SPEED_MIN_REPEATS = 100, 3
+"""Least ``cogarch bench speed --cycles`` and ``--repeats``: fewer cycles time start-up and
+the clock more than the loop, and the noise figure (max - min) / median needs three rounds
+at least to be a spread about a median rather than about one of two samples."""
 __all__ = ["cli", "main"]
 
 
@@ -353,8 +358,9 @@ def bench() -> None:
               help="Comma-separated reference controllers to run beside the agent ('' for none).")
 @click.option("--max-cycles", type=click.IntRange(1), default=None,
               help="Cap on cycles per seed (default: the agent file's run.max_cycles).")
-@click.option("--baseline-cycles", type=click.IntRange(1), default=None,
-              help="Cap on cycles per seed of the baselines (default: the same as the agent's).")
+@click.option("--baseline-cycles", type=click.IntRange(1, CYCLE_LIMIT), default=None,
+              help="Cap on cycles per seed of the baselines, at most 1e9 as run.max_cycles "
+              "(default: the same as the agent's).")
 @click.option("--json", "as_json", is_flag=True,
               help="Print one JSON object on stdout (progress stays on stderr).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
@@ -422,10 +428,12 @@ def bench_blocks(out: Path, reports: tuple[str, ...], points: tuple[str, ...], t
 
 
 @bench.command("speed")
-@click.option("--cycles", type=click.IntRange(1), default=10_000, show_default=True,
-              help="Control cycles per measurement.")
-@click.option("--repeats", type=click.IntRange(1), default=5, show_default=True,
-              help="Interleaved rounds; medians are reported.")
+@click.option("--cycles", type=click.IntRange(SPEED_MIN_CYCLES, CYCLE_LIMIT), default=10_000,
+              show_default=True,
+              help=f"Control cycles per measurement (at least {SPEED_MIN_CYCLES}).")
+@click.option("--repeats", type=click.IntRange(SPEED_MIN_REPEATS), default=5, show_default=True,
+              help=f"Interleaved rounds; medians are reported, and the noise figure over them "
+              f"(at least {SPEED_MIN_REPEATS}).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def bench_speed(cycles: int, repeats: int, as_json: bool) -> None:
     """Speed benchmark: cycles/s of the DART and kinematic bodies, alone and under the agent.

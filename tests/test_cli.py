@@ -374,3 +374,46 @@ def test_a_viewer_option_without_view_is_a_usage_error(args, flag):
     assert result.exit_code == 2, result.output
     assert f"Error: {flag} needs --view (or --observer meshcat)" in result.output
     assert "cycles/s" not in result.output
+
+
+# -- bench options -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        # L07: 10^21 was taken, and the random baseline ran without a usable cap
+        (["learning", "--baseline-cycles", "1000000000000000000000"],
+         "Invalid value for '--baseline-cycles': 1000000000000000000000 is not in the range "
+         "1<=x<=1000000000"),
+        (["learning", "--baseline-cycles", "1000000001"], "1<=x<=1000000000"),
+        # L01: one cycle, one round: timings of one sample each, noise 0.0
+        (["speed", "--cycles", "99"], "Invalid value for '--cycles': 99 is not in the range "
+                                      "100<=x<=1000000000"),
+        (["speed", "--repeats", "2"], "Invalid value for '--repeats': 2 is not in the range x>=3"),
+    ],
+)
+def test_bench_counts_are_bounded_before_anything_runs(args, message, monkeypatch):
+    import cogarch.bench.learning
+    import cogarch.bench.speed
+
+    def never(*args, **kwargs):
+        raise AssertionError("the benchmark ran")
+
+    monkeypatch.setattr(cogarch.bench.learning, "learning_benchmark", never)
+    monkeypatch.setattr(cogarch.bench.speed, "speed_benchmark", never)
+    result = CliRunner().invoke(cli, ["bench", *args])
+    assert result.exit_code == 2, result.output
+    assert message in result.output
+
+
+def test_bench_speed_takes_its_least_counts(monkeypatch):
+    import cogarch.bench.speed
+
+    asked = []
+    monkeypatch.setattr(cogarch.bench.speed, "speed_benchmark",
+                        lambda cycles, repeats: asked.append((cycles, repeats)) or {})
+    monkeypatch.setattr(cogarch.bench.speed, "text_report", lambda report: "done")
+    result = CliRunner().invoke(cli, ["bench", "speed", "--cycles", "100", "--repeats", "3"])
+    assert result.exit_code == 0, result.output
+    assert asked == [(100, 3)]
