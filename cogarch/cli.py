@@ -404,7 +404,7 @@ def bench_learning(
 @click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--report", "reports", multiple=True, metavar="LABEL=FILE[:BASELINE]",
               help="A `bench learning --json` report: its agent's runs, or a baseline's "
-              "(repeatable).")
+              "(repeatable); cycles from 1 to 1e9 and path efficiencies in [0, 10] a run.")
 @click.option("--point", "points", multiple=True, metavar="LABEL=BLOCK:VALUE",
               help="A figure measured elsewhere, e.g. PPO=5:0.546 (repeatable).")
 @click.option("--title", default="", help="Title of the plot.")

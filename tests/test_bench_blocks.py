@@ -98,3 +98,66 @@ def test_the_command_refuses_a_bad_report_in_one_line(tmp_path):
     assert result.exit_code == 1
     assert result.output.count("\n") == 1 and result.output.startswith("Error: --report")
     assert not (tmp_path / "b.png").exists()
+
+
+def _edited(tmp_path, edit, baseline=False):
+    """A 20-iteration report of two seeds (and an oracle's), then ``edit`` of one figure."""
+    runs = [_run(0, [200] * 20), _run(1, [250] * 20)]
+    oracle = {"runs": [_run(0, [100] * 20), _run(1, [100] * 20)]}
+    body = {"iterations": 20, "runs": runs, "baselines": {"oracle": oracle}}
+    edit(oracle["runs"] if baseline else runs, body)
+    path = tmp_path / "edited.json"
+    path.write_text(json.dumps(body))  # NaN and Infinity as Python's json writes them
+    return path
+
+
+def _set(run, field, i, value):
+    def edit(runs, body):
+        runs[run][field][i] = value
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    ("edit", "baseline", "message"),
+    [
+        # L09: a NaN in cycles was drawn as 0.000
+        (_set(0, "cycles", 4, float("nan")), False,
+         r"edited\.json runs\[0\]\.cycles\[4\]: must be a whole number of cycles from 1 to "
+         r"1,000,000,000 \(got nan\)$"),
+        # L10: a negative cycle count gave 0.479
+        (_set(1, "cycles", 0, -300), False, r"runs\[1\]\.cycles\[0\]: .* \(got -300\)$"),
+        (_set(0, "cycles", 2, 0), False, r"runs\[0\]\.cycles\[2\]: .* \(got 0\)$"),
+        (_set(0, "cycles", 2, 12.5), False, r"runs\[0\]\.cycles\[2\]: .* \(got 12\.5\)$"),
+        (_set(0, "cycles", 2, True), False, r"runs\[0\]\.cycles\[2\]: .* \(got True\)$"),
+        # L11: optimal 1e9 gave a path efficiency of 318066
+        (_set(1, "optimal", 3, 1e9), True,
+         r"edited\.json baselines\.oracle\.runs\[1\]\.optimal\[3\]: must give a path efficiency "
+         r"optimal / cycles in \[0, 10\] \(got 1000000000\.0 for 100 cycles\)$"),
+        (_set(0, "optimal", 0, -1.0), False, r"runs\[0\]\.optimal\[0\]: .* \(got -1\.0 for 200"),
+        (_set(0, "optimal", 0, float("inf")), False, r"runs\[0\]\.optimal\[0\]: .* \(got inf "),
+        (lambda runs, body: runs[0]["optimal"].pop(), False,
+         r"runs\[0\]\.optimal: must give one value per iteration \(got 19 for 20 iterations\)$"),
+        (lambda runs, body: body.update(iterations=float("nan")), False,
+         r"edited\.json iterations: must be a whole number from 1 to 1,000,000 \(got nan\)$"),
+        (lambda runs, body: body.update(iterations=1_000_001), False,
+         r"iterations: must be a whole number from 1 to 1,000,000 \(got 1000001\)$"),
+    ],
+)
+def test_a_report_whose_figures_cannot_be_is_refused_naming_run_and_field(tmp_path, edit,
+                                                                          baseline, message):
+    path = _edited(tmp_path, edit, baseline)
+    spec = f"a={path}:oracle" if baseline else f"a={path}"
+    with pytest.raises(ValidationError, match=rf"^--report '{spec}': .*{message}") as info:
+        read_series(spec)
+    assert len(str(info.value).splitlines()) == 1
+
+
+def test_a_report_at_the_edges_of_what_can_be_is_drawn(tmp_path):
+    # an optimal of ten times the cycles, or of none, is an efficiency of 10 or 0: allowed
+    def edit(runs, body):
+        runs[0]["optimal"][:10] = [2000.0] * 10
+        runs[1]["optimal"][:10] = [0.0] * 10
+
+    series = read_series(f"a={_edited(tmp_path, edit)}")
+    assert series.figures == pytest.approx((5.0, 0.45))  # medians of (10, 0) and (0.5, 0.4)

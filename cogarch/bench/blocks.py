@@ -15,13 +15,21 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from cogarch.errors import ValidationError
+from cogarch.errors import ValidationError, shown
+from cogarch.params import CYCLE_LIMIT
 
 __all__ = ["BLOCK", "Point", "Series", "block_efficiency", "plot_blocks", "read_point",
            "read_series", "table"]
 
 BLOCK = 10
 """Iterations per block: the windows of the thesis's Table 3 are ten iterations long."""
+
+EFFICIENCY_MAX = 10.0
+"""Largest path efficiency a figure may show: optimal cycles are an estimate, so a path
+may beat them, but not by ten times."""
+
+MAX_ITERATIONS = 1_000_000
+"""Most iterations a report may claim a seed, as ``bench learning --iterations``."""
 
 
 @dataclass(frozen=True)
@@ -84,14 +92,49 @@ def read_series(spec: str) -> Series:
             raise ValidationError(f"--report {spec!r}: {path} has no runs of baseline "
                                   f"{baseline!r} (baselines with runs: {have})")
         source = found
-    blocks = int(report.get("iterations", 50)) // BLOCK
+    iterations = report.get("iterations", 50)
+    if not _whole(iterations, 1, MAX_ITERATIONS):
+        raise ValidationError(f"--report {spec!r}: {path} iterations: must be a whole number "
+                              f"from 1 to {MAX_ITERATIONS:,} (got {shown(iterations)})")
+    blocks = int(iterations) // BLOCK
     if blocks < 1:
         raise ValidationError(f"--report {spec!r}: {path} has fewer than {BLOCK} iterations a seed")
-    try:
-        return Series(label, block_efficiency(source["runs"], blocks))
-    except (KeyError, TypeError):
-        raise ValidationError(f"--report {spec!r}: {path} has runs without cycles and "
-                              "optimal lists") from None
+    runs = f"baselines.{baseline}.runs" if baseline else "runs"
+    _check_runs(source["runs"], f"--report {spec!r}: {path} {runs}")
+    return Series(label, block_efficiency(source["runs"], blocks))
+
+
+def _whole(value: Any, lo: int, hi: int) -> bool:
+    """A whole number (an int, or a float without fraction) from ``lo`` to ``hi``; no bool."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    return lo <= value <= hi and float(value).is_integer()
+
+
+def _check_runs(runs: Sequence[Any], where: str) -> None:
+    """Refuse a report's run whose figures cannot be: per iteration a whole number of cycles
+    from 1 to the cycle cap, and optimal cycles giving a path efficiency in [0, 10]."""
+    for i, run in enumerate(runs):
+        at = f"{where}[{i}]"
+        if not isinstance(run, Mapping) or not all(
+            isinstance(run.get(key), list) for key in ("cycles", "optimal")
+        ):
+            raise ValidationError(f"{at}: has no cycles and optimal lists")
+        cycles, optimal = run["cycles"], run["optimal"]
+        if len(optimal) != len(cycles):
+            raise ValidationError(f"{at}.optimal: must give one value per iteration (got "
+                                  f"{len(optimal)} for {len(cycles)} iterations)")
+        for j, (c, o) in enumerate(zip(cycles, optimal, strict=True)):
+            if not _whole(c, 1, CYCLE_LIMIT):
+                raise ValidationError(f"{at}.cycles[{j}]: must be a whole number of cycles from "
+                                      f"1 to {CYCLE_LIMIT:,} (got {shown(c)})")
+            if isinstance(o, bool) or not isinstance(o, (int, float)) or not (
+                0.0 <= o <= EFFICIENCY_MAX * c
+            ):
+                raise ValidationError(
+                    f"{at}.optimal[{j}]: must give a path efficiency optimal / cycles in "
+                    f"[0, {EFFICIENCY_MAX:g}] (got {shown(o)} for {c} cycles)"
+                )
 
 
 def read_point(spec: str) -> Point:
@@ -102,9 +145,9 @@ def read_point(spec: str) -> Point:
         point = Point(label, int(block), float(value))
     except ValueError:
         point = None
-    if not sep or point is None or point.block < 1 or not 0.0 <= point.value <= 10.0:
+    if not sep or point is None or point.block < 1 or not 0.0 <= point.value <= EFFICIENCY_MAX:
         raise ValidationError(f"--point {spec!r}: expected LABEL=BLOCK:VALUE with BLOCK >= 1 "
-                              "and a path efficiency VALUE in [0, 10]")
+                              f"and a path efficiency VALUE in [0, {EFFICIENCY_MAX:g}]")
     return point
 
 
