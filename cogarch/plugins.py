@@ -671,16 +671,45 @@ def _parts(cls: type) -> dict[str, type[Params]]:
 
 
 def describe_component(cls: type | None) -> list[dict[str, Any]]:
-    """Parameter rows of a component's parameter class (parts of a composite prefixed ``part.``)."""
+    """Parameter rows of a component's parameter class, each named by its key in the
+    component's table (what ``--set levels.<name>.KEY`` takes).
+
+    A composite (a level's settings) reads some parts from sub-tables (``gradient.need``)
+    and others from its own table (a level's ``readings``, the motor's own constants):
+    which is which, and the defaults, come from the table its defaults write
+    (``from_mapping({}).to_dict()``), the table it reads.
+    """
     if cls is None:
         return []
     if issubclass(cls, Params):
         return describe_params(cls)
+    table = _default_table(cls)
     rows = []
     for part, sub in _parts(cls).items():
+        inline = table is not None and not isinstance(table.get(part), Mapping)
+        values = table if inline else (table or {}).get(part)
         for row in describe_params(sub):
-            rows.append({**row, "name": f"{part}.{row['name']}"})
+            name, default = row["name"], row["default"]
+            if isinstance(values, Mapping):
+                default = values.get(name, default)
+            rows.append({**row, "name": name if inline else f"{part}.{name}",
+                         "default": default})
     return rows
+
+
+def _default_table(cls: type) -> Mapping[str, Any] | None:
+    """The table of a composite's defaults (``from_mapping({}).to_dict()``); None when it
+    has no such pair, or no defaults (a table it cannot read without a key)."""
+    from_mapping = getattr(cls, "from_mapping", None)
+    if not callable(from_mapping):
+        return None
+    try:
+        defaults = from_mapping({})
+    except CogarchError:
+        return None
+    to_dict = getattr(defaults, "to_dict", None)
+    table = to_dict() if callable(to_dict) else None
+    return table if isinstance(table, Mapping) else None
 
 
 _REGISTRY: Registry | None = None

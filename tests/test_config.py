@@ -305,3 +305,37 @@ def test_a_set_value_that_holds_more_than_one_value_is_refused(override, message
 def test_a_set_value_with_a_line_break_inside_a_string_is_one_value():
     config = load_config(None, [KINEMATIC, 'levels.sensor.prototypes="""\npoints"""'])
     assert config.level("sensor").params.readings.prototypes == "points"
+
+
+def _toml(value):
+    """``value`` as a TOML value, the way one writes it after --set KEY=."""
+    import json
+
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return json.dumps(value) if isinstance(value, str) else repr(value)
+
+
+def test_every_key_describe_lists_for_a_level_kind_is_taken_by_set_with_its_default():
+    from cogarch.plugins import describe_component, registry
+
+    reg = registry()
+    kinds = [k for k in reg.names("level") if reg.spec("level", k).distribution == "cogarch"]
+    assert {"hand-made-contexts", "hand-made-sensor", "learned-contexts", "learned-sensor",
+            "motor"} <= set(kinds)
+    for kind in kinds:
+        cls = reg.load("level", kind)
+        spec = reg.spec("level", kind)  # loaded: its params and select are filled in
+        select = [arg for flag, arg in zip(spec.select[::2], spec.select[1::2], strict=True)
+                  if flag == "--set"]
+        role = cls.role
+        rows = describe_component(spec.params)
+        assert rows, kind
+        for row in rows:
+            # readings.prototypes was listed, and levels.sensor.readings.prototypes refused
+            override = f"levels.{role}.{row['name']}={_toml(row['default'])}"
+            config = load_config(None, [KINEMATIC, *select, override])
+            table = config.level(role).to_dict()
+            for part in row["name"].split("."):
+                table = table[part]
+            assert table == row["default"], (kind, row["name"])
