@@ -18,7 +18,9 @@ from cogarch.observers import Observer, RunSetup
 from cogarch.params import Params
 from cogarch.plugins import registry
 
-__all__ = ["ObserverChoice", "build_observers", "named_observers", "parse_observers"]
+__all__ = [
+    "ObserverChoice", "build_observers", "join_observers", "named_observers", "parse_observers",
+]
 
 
 @dataclass(frozen=True)
@@ -64,6 +66,30 @@ def parse_observers(value: Any, path: str = "observers") -> tuple[ObserverChoice
 def named_observers(names: Iterable[str], option: str = "--observer") -> tuple[ObserverChoice, ...]:
     """Observers named on the command line, with their default parameters."""
     return tuple(_choice(name, {}, f"{option} {name}", option) for name in names)
+
+
+def join_observers(
+    listed: Sequence[ObserverChoice], names: Iterable[str], option: str = "--observer"
+) -> tuple[ObserverChoice, ...]:
+    """The observers ``names`` adds to those ``listed`` already: one instance of each.
+
+    A name already listed with the same parameters (or named twice) adds nothing; one
+    listed with other parameters is refused, as the two cannot both be meant.
+    """
+    added: list[ObserverChoice] = []
+    for choice in named_observers(names, option):
+        same = [c for c in (*listed, *added) if c.kind == choice.kind]
+        if any(c.params == choice.params for c in same):
+            continue
+        if same:
+            ours, theirs = choice.params.to_dict(), same[0].params.to_dict()
+            differ = ", ".join(f"{k} = {shown(v)}" for k, v in theirs.items() if ours[k] != v)
+            raise ConfigError(
+                f"{option} {choice.kind}: {same[0].where} attaches it already, with other "
+                f"parameters (got {differ}); give it in one place"
+            )
+        added.append(choice)
+    return tuple(added)
 
 
 def build_observers(

@@ -15,7 +15,7 @@ from cogarch import metrics
 from cogarch.build import build_runner
 from cogarch.checkpoint.capture import Checkpointer, check_capturable
 from cogarch.config import AgentConfig, Option, load_config
-from cogarch.observer_config import build_observers, named_observers
+from cogarch.observer_config import build_observers, join_observers
 from cogarch.observers import Observer, RunSetup
 from cogarch.progress import ProgressBar
 from cogarch.rundir import OutputError, RunFolder, write_atomic
@@ -128,18 +128,18 @@ def prepare_config(
     ``--body``, ``--iterations``, ``--seed`` and ``--max-cycles`` set ``body.kind`` and
     ``run.*`` after the ``--set`` overrides; one that a ``--set`` contradicts is refused.
     ``observers`` (``--observer`` names) join the file's ``observers`` list, in the
-    config and in the agent file a checkpoint keeps, so a resumed run has them too.
+    config and in the agent file a checkpoint keeps, so a resumed run has them too; one
+    the list has already is not added twice (:func:`join_observers`).
     """
     given = {"body": body, "iterations": iterations, "seed": seed, "max_cycles": max_cycles}
     options = [Option(flag, key, given[name]) for name, (flag, key) in OPTION_KEYS.items()
                if given[name] is not None]
     config = load_config(path, overrides, world=world, options=options)
-    if not observers:
+    added = join_observers(config.observers, observers)
+    if not added:
         return config
-    raw = {**config.raw, "observers": [*config.raw.get("observers", []), *observers]}
-    return dataclasses.replace(
-        config, observers=(*config.observers, *named_observers(observers)), raw=raw
-    )
+    raw = {**config.raw, "observers": [*config.raw.get("observers", []), *(c.kind for c in added)]}
+    return dataclasses.replace(config, observers=(*config.observers, *added), raw=raw)
 
 
 def run_session(

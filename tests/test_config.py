@@ -339,3 +339,31 @@ def test_every_key_describe_lists_for_a_level_kind_is_taken_by_set_with_its_defa
             for part in row["name"].split("."):
                 table = table[part]
             assert table == row["default"], (kind, row["name"])
+
+
+def _with_observers(tmp_path: Path, listed: str) -> Path:
+    path = tmp_path / "watched.toml"
+    path.write_text(default_text().replace("[run]", f"observers = {listed}\n\n[run]", 1))
+    return path
+
+
+def test_an_observer_named_again_is_attached_once(tmp_path: Path):
+    from cogarch.session import prepare_config
+
+    agent = _with_observers(tmp_path, '["replay"]')
+    config = prepare_config(agent, overrides=[KINEMATIC], observers=["replay", "recorder",
+                                                                      "recorder"])
+    assert [c.kind for c in config.observers] == ["replay", "recorder"]
+    assert config.raw["observers"] == ["replay", "recorder"]  # what a checkpoint keeps
+    same = _with_observers(tmp_path, '[{ kind = "replay", frames = 3000 }]')  # the default
+    assert len(prepare_config(same, observers=["replay"]).observers) == 1
+
+
+def test_an_observer_named_again_with_other_parameters_is_refused(tmp_path: Path):
+    from cogarch.session import prepare_config
+
+    agent = _with_observers(tmp_path, '["recorder", { kind = "replay", frames = 100 }]')
+    with pytest.raises(ConfigError) as info:
+        prepare_config(agent, overrides=[KINEMATIC], observers=["replay"])
+    assert str(info.value) == ("--observer replay: observers[1] attaches it already, with other "
+                               "parameters (got frames = 100); give it in one place")
