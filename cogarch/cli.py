@@ -353,7 +353,8 @@ def bench() -> None:
 @click.option("--iterations", type=click.IntRange(1, 1_000_000), default=50,
               help="Iterations per seed (at most 1,000,000, as run.iterations).")
 @click.option("--world", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="TOML file whose [world] table replaces the agent file's.")
+              help="World file: its [world] table (and nothing else) replaces the agent "
+              "file's.")
 @click.option("--baselines", default="random,frozen,oracle", show_default=True,
               help="Comma-separated reference controllers to run beside the agent ('' for none).")
 @click.option("--max-cycles", type=click.IntRange(1), default=None,

@@ -330,10 +330,17 @@ def load_config(
 
 
 def load_world(path: str | Path) -> dict[str, Any]:
-    """The ``[world]`` table of a TOML file (a world file or a whole agent file)."""
+    """The world table of a world file: its ``[world]`` table, or the whole file as one.
+
+    A file with ``[world]`` beside anything else is refused rather than read in part: an
+    agent file's ``[run]`` or ``[levels]`` given as ``--world`` would be silently dropped.
+    """
     raw, source = _read(path, "world file")
     if "world" not in raw and set(raw) & (_TOP - {"world"}):
         raise ConfigError(f"{source}: an agent file without a [world] table is no world file")
+    others = sorted(set(raw) - {"world"}) if "world" in raw else []
+    if others:
+        raise ConfigError(f"{source}: a world file holds only [world] (got {', '.join(others)})")
     table = raw.get("world", raw)
     build_world(table, f"{source}: world")
     return dict(table)

@@ -367,3 +367,18 @@ def test_an_observer_named_again_with_other_parameters_is_refused(tmp_path: Path
         prepare_config(agent, overrides=[KINEMATIC], observers=["replay"])
     assert str(info.value) == ("--observer replay: observers[1] attaches it already, with other "
                                "parameters (got frames = 100); give it in one place")
+
+
+def test_a_world_file_with_other_tables_is_refused_not_read_in_part(tmp_path: Path):
+    # I15: [run] max_cycles = 7 and an invalid [levels.motor] fac = -5 ran as if not there
+    world = tmp_path / "world.toml"
+    world.write_text("[world]\ntargets = [{ at = [5.0, 5.0], value = 1.0 }]\n\n"
+                     "[run]\nmax_cycles = 7\n\n[levels.motor]\nfac = -5\n")
+    with pytest.raises(ConfigError) as info:
+        load_config(None, [KINEMATIC], world=world)
+    assert str(info.value) == f"{world}: a world file holds only [world] (got levels, run)"
+    world.write_text("note = 1\n[world]\ntargets = [{ at = [5.0, 5.0], value = 1.0 }]\n")
+    with pytest.raises(ConfigError, match=r"holds only \[world\] \(got note\)$"):
+        load_config(None, [KINEMATIC], world=world)
+    world.write_text("[world]\ntargets = [{ at = [5.0, 5.0], value = 1.0 }]\n")
+    assert len(load_config(None, [KINEMATIC], world=world).world.targets) == 1
