@@ -12,6 +12,7 @@ import click
 
 from cogarch.deprecation import CogarchDeprecationWarning
 from cogarch.errors import CogarchError, PluginError
+from cogarch.params import CYCLE_LIMIT
 
 if TYPE_CHECKING:
     from cogarch.observers import Observer
@@ -19,6 +20,10 @@ if TYPE_CHECKING:
 MEMORY_MIN_CYCLES, MEMORY_MAX_CYCLES = 100, 10_000_000
 """Bounds of ``cogarch bench memory --cycles`` (10M cycles is about an hour)."""
 
+SPEED_MIN_CYCLES, SPEED_MIN_REPEATS = 100, 3
+"""Least ``cogarch bench speed --cycles`` and ``--repeats``: fewer cycles time start-up and
+the clock more than the loop, and the noise figure (max - min) / median needs three rounds
+at least to be a spread about a median rather than about one of two samples."""
 __all__ = ["cli", "main"]
 
 
@@ -153,7 +158,9 @@ set_option = click.option(
     "overrides",
     multiple=True,
     metavar="KEY=VALUE",
-    help="Override a parameter of the agent file, e.g. levels.motor.fac=5 (repeatable).",
+    help="Override a parameter of the agent file, e.g. levels.motor.fac=5 (repeatable); VALUE "
+    "is one TOML value (a bare word is a string). An option such as --seed that gives the "
+    "same key another value is refused.",
 )
 class _BodyOption(click.Option):
     """``--body``, whose help lists the bodies registered when the help is shown."""
@@ -193,7 +200,7 @@ body_option = click.option("--body", cls=_BodyOption, default=None, metavar="NAM
               help="With --view: serve the viewer on ADDRESS (default 127.0.0.1, this machine "
                    "only; 0.0.0.0 lets any machine that reaches this one watch).")
 @click.option("--view-set", "view_overrides", multiple=True, metavar="KEY=VALUE",
-              help="Viewer parameter, e.g. period=0.1 or max_cps=2000 (repeatable).")
+              help="With --view: viewer parameter, e.g. period=0.1 or max_cps=2000 (repeatable).")
 @click.option("--observer", "named", multiple=True, metavar="NAME",
               help="Attach the observer NAME (repeatable), as the agent file's observers list "
               "does; cogarch plugins --kind observer lists them. replay writes replay.html into "
@@ -264,6 +271,9 @@ def run(
             watchers.insert(0, viewer)
         elif host is not None:
             raise click.UsageError("--host needs --view (or --observer meshcat)")
+        elif view_overrides or keep_open:
+            flag = "--view-set" if view_overrides else "--keep-open"
+            raise click.UsageError(f"{flag} needs --view (or --observer meshcat)")
         summary = run_session(
             config, body=body, overrides=overrides, iterations=iterations, seed=seed,
             out=out, overwrite=overwrite, outputs=outputs, progress=not quiet,
@@ -345,13 +355,15 @@ def bench() -> None:
 @click.option("--iterations", type=click.IntRange(1, 1_000_000), default=50,
               help="Iterations per seed (at most 1,000,000, as run.iterations).")
 @click.option("--world", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="TOML file whose [world] table replaces the agent file's.")
+              help="World file: its [world] table (and nothing else) replaces the agent "
+              "file's.")
 @click.option("--baselines", default="random,frozen,oracle", show_default=True,
               help="Comma-separated reference controllers to run beside the agent ('' for none).")
 @click.option("--max-cycles", type=click.IntRange(1), default=None,
               help="Cap on cycles per seed (default: the agent file's run.max_cycles).")
-@click.option("--baseline-cycles", type=click.IntRange(1), default=None,
-              help="Cap on cycles per seed of the baselines (default: the same as the agent's).")
+@click.option("--baseline-cycles", type=click.IntRange(1, CYCLE_LIMIT), default=None,
+              help="Cap on cycles per seed of the baselines, at most 1e9 as run.max_cycles "
+              "(default: the same as the agent's).")
 @click.option("--json", "as_json", is_flag=True,
               help="Print one JSON object on stdout (progress stays on stderr).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
@@ -395,7 +407,7 @@ def bench_learning(
 @click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--report", "reports", multiple=True, metavar="LABEL=FILE[:BASELINE]",
               help="A `bench learning --json` report: its agent's runs, or a baseline's "
-              "(repeatable).")
+              "(repeatable); cycles from 1 to 1e9 and path efficiencies in [0, 10] a run.")
 @click.option("--point", "points", multiple=True, metavar="LABEL=BLOCK:VALUE",
               help="A figure measured elsewhere, e.g. PPO=5:0.546 (repeatable).")
 @click.option("--title", default="", help="Title of the plot.")
@@ -419,10 +431,12 @@ def bench_blocks(out: Path, reports: tuple[str, ...], points: tuple[str, ...], t
 
 
 @bench.command("speed")
-@click.option("--cycles", type=click.IntRange(1), default=10_000, show_default=True,
-              help="Control cycles per measurement.")
-@click.option("--repeats", type=click.IntRange(1), default=5, show_default=True,
-              help="Interleaved rounds; medians are reported.")
+@click.option("--cycles", type=click.IntRange(SPEED_MIN_CYCLES, CYCLE_LIMIT), default=10_000,
+              show_default=True,
+              help=f"Control cycles per measurement (at least {SPEED_MIN_CYCLES}).")
+@click.option("--repeats", type=click.IntRange(SPEED_MIN_REPEATS), default=5, show_default=True,
+              help=f"Interleaved rounds; medians are reported, and the noise figure over them "
+              f"(at least {SPEED_MIN_REPEATS}).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def bench_speed(cycles: int, repeats: int, as_json: bool) -> None:
     """Speed benchmark: cycles/s of the DART and kinematic bodies, alone and under the agent.

@@ -17,8 +17,8 @@ from cogarch import metrics
 from cogarch.build import build_runner
 from cogarch.checkpoint import files
 from cogarch.checkpoint.capture import Checkpointer, check_capturable
-from cogarch.config import AgentConfig, load_config
-from cogarch.observer_config import build_observers, named_observers
+from cogarch.config import AgentConfig, Option, load_config
+from cogarch.observer_config import build_observers, join_observers
 from cogarch.observers import Observer, RunSetup
 from cogarch.progress import ProgressBar
 from cogarch.rundir import OutputError, RunFolder, write_atomic
@@ -106,6 +106,15 @@ def _num(value: float | None) -> str:
     return f"{value:,.0f}" if value == int(value) else f"{value:,.1f}"
 
 
+OPTION_KEYS = {
+    "body": ("--body", "body.kind"),
+    "iterations": ("--iterations", "run.iterations"),
+    "seed": ("--seed", "run.seed"),
+    "max_cycles": ("--max-cycles", "run.max_cycles"),
+}
+"""The options of :func:`prepare_config`: the flag of each and the key it sets."""
+
+
 def prepare_config(
     path: str | Path | None,
     *,
@@ -117,24 +126,23 @@ def prepare_config(
     max_cycles: int | None = None,
     observers: Sequence[str] = (),
 ) -> AgentConfig:
-    """Load an agent file with the CLI's shortcuts applied as overrides (validated alike).
+    """Load an agent file with the CLI's shortcuts applied to their keys (validated alike).
 
+    ``--body``, ``--iterations``, ``--seed`` and ``--max-cycles`` set ``body.kind`` and
+    ``run.*`` after the ``--set`` overrides; one that a ``--set`` contradicts is refused.
     ``observers`` (``--observer`` names) join the file's ``observers`` list, in the
-    config and in the agent file a checkpoint keeps, so a resumed run has them too.
+    config and in the agent file a checkpoint keeps, so a resumed run has them too; one
+    the list has already is not added twice (:func:`join_observers`).
     """
-    extra = list(overrides)
-    if body is not None:
-        extra.insert(0, f'body.kind="{body}"')
-    for key, value in (("iterations", iterations), ("seed", seed), ("max_cycles", max_cycles)):
-        if value is not None:
-            extra.append(f"run.{key}={value}")
-    config = load_config(path, extra, world=world)
-    if not observers:
+    given = {"body": body, "iterations": iterations, "seed": seed, "max_cycles": max_cycles}
+    options = [Option(flag, key, given[name]) for name, (flag, key) in OPTION_KEYS.items()
+               if given[name] is not None]
+    config = load_config(path, overrides, world=world, options=options)
+    added = join_observers(config.observers, observers)
+    if not added:
         return config
-    raw = {**config.raw, "observers": [*config.raw.get("observers", []), *observers]}
-    return dataclasses.replace(
-        config, observers=(*config.observers, *named_observers(observers)), raw=raw
-    )
+    raw = {**config.raw, "observers": [*config.raw.get("observers", []), *(c.kind for c in added)]}
+    return dataclasses.replace(config, observers=(*config.observers, *added), raw=raw)
 
 
 def run_session(
