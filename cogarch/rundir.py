@@ -2,7 +2,7 @@
 
 The files are written into ``.NAME.partial-PID`` beside the target and renamed to
 ``NAME`` only when all of them exist, so a folder holds one run's files or none.
-``.NAME.lock`` (``fcntl.flock``) keeps a second live run out; a partial folder left by
+``.NAME.lock`` (:class:`FolderLock`) keeps a second live run out; a partial folder left by
 a killed run is removed by the next run into the same folder, unless it holds a
 checkpoint: then ``cogarch resume`` continues from it, and ``run`` refuses to start
 afresh without ``--overwrite`` (docs/checkpoints.md). :func:`write_atomic` writes one
@@ -21,7 +21,9 @@ from types import TracebackType
 
 from cogarch.errors import CogarchError
 
-__all__ = ["OutputError", "RUN_FILES", "RunFolder", "holds_a_run", "write_atomic"]
+__all__ = [
+    "FolderLock", "OutputError", "RUN_FILES", "RunFolder", "holds_a_run", "write_atomic",
+]
 
 RUN_FILES = (
     "curve.csv", "summary.json", "curve.png", "map.png", "replay.html", "checkpoint", "observers",
@@ -51,6 +53,61 @@ def _some(names: set[str] | list[str]) -> str:
     return ", ".join(shown) + (f" and {more} more" if more else "")
 
 
+class FolderLock:
+    """Context manager: ``.NAME.lock`` beside the folder ``target``, held with ``fcntl.flock``.
+
+    Keeps a second live writer of the same folder out (a run's ``--out``, a sweep's); the
+    lock file is removed on release, and one left by a killed process is taken over.
+    ``what`` names the writer in the refusal: ``another run is writing into it``.
+    """
+
+    def __init__(self, target: Path, what: str = "run") -> None:
+        self.target = target
+        self.what = what
+        self.path = target.parent / f".{target.name}.lock"
+        self._fd: int | None = None
+
+    def __enter__(self) -> FolderLock:
+        try:
+            self.target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise _fail(self.target, exc) from None
+        self.acquire()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+    def acquire(self) -> None:
+        """Take the lock file's flock; fail at once if another live writer holds it."""
+        while True:
+            try:
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+            except OSError as exc:
+                raise _fail(self.target, exc) from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise OutputError(
+                    f"--out {self.target}: another {self.what} is writing into it "
+                    f"(lock {self.path})"
+                ) from None
+            with contextlib.suppress(FileNotFoundError):
+                if os.stat(self.path).st_ino == os.fstat(fd).st_ino:
+                    self._fd = fd
+                    return
+            os.close(fd)  # the holder removed the file as we opened it: take the new one
+
+    def release(self) -> None:
+        """Remove the lock file and let the flock go (nothing if not held)."""
+        if self._fd is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self.path)
+            os.close(self._fd)
+            self._fd = None
+
+
 class RunFolder:
     """Context manager: lock ``target``, give a fresh ``partial`` folder, ``commit`` it in place.
 
@@ -72,8 +129,7 @@ class RunFolder:
         name, parent = self.target.name, self.target.parent
         self.partial = parent / f".{name}.partial-{os.getpid()}"
         self._aside = parent / f".{name}.old-{os.getpid()}"
-        self._lock_path = parent / f".{name}.lock"
-        self._lock: int | None = None
+        self._lock = FolderLock(self.target)
 
     def __enter__(self) -> RunFolder:
         self._check_target()
@@ -81,7 +137,7 @@ class RunFolder:
             self.target.parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise _fail(self.target, exc) from None
-        self._acquire()
+        self._lock.acquire()
         try:
             self._put_back()
             if not self.resuming:
@@ -147,26 +203,6 @@ class RunFolder:
                 "not replacing it"
             )
 
-    def _acquire(self) -> None:
-        """Take the lock file's flock; fail at once if another live run holds it."""
-        while True:
-            try:
-                fd = os.open(self._lock_path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
-            except OSError as exc:
-                raise _fail(self.target, exc) from None
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                os.close(fd)
-                raise OutputError(
-                    f"--out {self.target}: another run is writing into it (lock {self._lock_path})"
-                ) from None
-            with contextlib.suppress(FileNotFoundError):
-                if os.stat(self._lock_path).st_ino == os.fstat(fd).st_ino:
-                    self._lock = fd
-                    return
-            os.close(fd)  # the holder removed the file as we opened it: take the new one
-
     def _put_back(self) -> None:
         """A run killed between its two renames left the old run aside: put it back."""
         parent, name = self.target.parent, self.target.name
@@ -205,11 +241,7 @@ class RunFolder:
 
     def _cleanup(self) -> None:
         shutil.rmtree(self.partial, ignore_errors=True)
-        if self._lock is not None:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(self._lock_path)
-            os.close(self._lock)
-            self._lock = None
+        self._lock.release()
 
 
 def _umask() -> int:
