@@ -31,6 +31,8 @@ _KEYS = {"agent", "body", "iterations", "seeds", "set", *DESIGNS}
 _RANGE_KEYS = {"lo", "hi", "log"}
 _MAX_POINTS = 100_000
 """Sanity limit on a design's size: a grid of that many points is a typo, not a study."""
+_MAX_RUNS = 100_000
+"""Sanity limit on points x seeds: ``results.csv`` is rewritten whole as each run ends."""
 
 Value = bool | int | float | str
 
@@ -135,6 +137,11 @@ def load_sweep(path: str | Path) -> Sweep:
         points, log_keys = _random_points(spec, where)
     else:
         points, log_keys = _listed_points(spec, where, design), frozenset()
+    if len(points) * len(seeds) > _MAX_RUNS:
+        raise ConfigError(
+            f"{p}: {len(points)} points x {len(seeds)} seeds = {len(points) * len(seeds)} runs, "
+            f"more than the limit {_MAX_RUNS}"
+        )
     keys = tuple(dict.fromkeys(k for pt in points for k in pt.values))
     configs = tuple(_check(pt, agent, body, fixed, iterations, where) for pt in points)
     if design == "random":
@@ -181,11 +188,12 @@ def _values(spec: Mapping[str, Any], where: str) -> dict[str, list[Value]]:
 
 def _listed_points(spec: Mapping[str, Any], where: str, design: str) -> list[Point]:
     values = _values(spec, where)
-    if design == "one_at_a_time":
-        return [Point({k: v}) for k, vs in values.items() for v in vs]
-    size = math.prod(len(vs) for vs in values.values())
+    sizes = [len(vs) for vs in values.values()]
+    size = sum(sizes) if design == "one_at_a_time" else math.prod(sizes)
     if size > _MAX_POINTS:
         raise ConfigError(f"{where}: {size} points, more than the limit {_MAX_POINTS}")
+    if design == "one_at_a_time":
+        return [Point({k: v}) for k, vs in values.items() for v in vs]
     keys = list(values)
     return [Point(dict(zip(keys, combo, strict=True)))
             for combo in itertools.product(*values.values())]
