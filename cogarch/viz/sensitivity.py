@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import statistics
+import textwrap
 from collections import defaultdict
 from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
@@ -18,10 +19,16 @@ from matplotlib.ticker import NullFormatter
 
 from cogarch.viz.plots import save_png
 
-__all__ = ["FIGURES", "plot_sensitivity"]
+__all__ = ["DPI", "FIGURES", "plot_sensitivity", "sensitivity_figure"]
 
 FIGURES = (("path_efficiency_last10", "path efficiency (last 10)", "tab:blue"),
            ("total_efficiency", "total efficiency", "tab:orange"))
+DPI = 100
+_PANEL_IN = (3.2, 2.6)
+"""Width and height of one panel, inches."""
+_MIN_WIDTH_IN = 6.4
+"""The figure's least width, inches: room for the title and the legend beside one panel."""
+_TITLE_PT = 10
 
 
 def _number(value: Any) -> bool:
@@ -35,16 +42,28 @@ def plot_sensitivity(
     log_keys: Collection[str] | None = None,
     title: str = "",
 ) -> None:
-    """Draw every numeric key of ``keys`` against the two efficiencies of the ok ``rows``.
+    """Write :func:`sensitivity_figure` of ``rows`` to ``path`` (PNG, atomically)."""
+    save_png(sensitivity_figure(rows, keys, log_keys, title), path, dpi=DPI)
+
+
+def sensitivity_figure(
+    rows: Sequence[Mapping[str, Any]],
+    keys: Sequence[str],
+    log_keys: Collection[str] | None = None,
+    title: str = "",
+) -> Figure:
+    """Every numeric key of ``keys`` against the two efficiencies of the ok ``rows``.
 
     ``log_keys`` are the keys to draw on a log axis; ``None``: those whose values spread
-    over decades (a listed design, whose spacing the file does not name).
+    over decades (a listed design, whose spacing the file does not name). The title is
+    on top, the legend under the panels, each clear of the other and of the axes.
     """
     ok = [r for r in rows if r.get("status") == "ok"]
     numeric = [k for k in keys if any(_number(r.get(k)) for r in ok)] or list(keys[:1])
     cols = min(4, max(1, len(numeric)))
     nrows = math.ceil(len(numeric) / cols) or 1
-    fig = Figure(figsize=(3.0 * cols, 2.3 * nrows + 0.4))
+    width = max(_MIN_WIDTH_IN, _PANEL_IN[0] * cols)
+    fig = Figure(figsize=(width, _PANEL_IN[1] * nrows + 1.2), layout="constrained")
     for i, key in enumerate(numeric):
         ax = fig.add_subplot(nrows, cols, i + 1)
         values = [float(r[key]) for r in ok if _number(r.get(key))]
@@ -71,7 +90,7 @@ def plot_sensitivity(
             else:
                 span = (max(xs) - min(xs)) or 1.0
                 xs = [x + shift * span for x in xs]
-            ax.errorbar(xs, med, yerr=[lo, hi], fmt="o", ms=3, lw=0.7, capsize=0,
+            ax.errorbar(xs, med, yerr=[lo, hi], fmt="o", ms=4, lw=0.8, capsize=0,
                         color=colour, label=label if i == 0 else None)
         if scale == "symlog":
             ax.set_xscale("symlog", linthresh=zero)
@@ -79,15 +98,15 @@ def plot_sensitivity(
             ax.set_xscale("log")
         ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_ylim(0.0, 1.0)
-        ax.set_title(key.removeprefix("levels."), fontsize=8)
-        ax.tick_params(labelsize=7)
+        ax.set_title(key.removeprefix("levels."), fontsize=9)
+        ax.tick_params(labelsize=8)
         ax.grid(True, alpha=0.25)
-    if numeric:
-        fig.legend(loc="upper right", fontsize=7, ncol=2)
-    fig.suptitle(title or "sensitivity: median over seeds, bar from lowest to highest seed",
-                 fontsize=9, x=0.02, ha="left")
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
-    save_png(fig, path, dpi=90)
+    if numeric and fig.axes and fig.axes[0].get_legend_handles_labels()[0]:
+        fig.legend(loc="outside lower center", fontsize=8, ncol=2, frameon=False)
+    text = title or "sensitivity: median over seeds, bar from lowest to highest seed"
+    chars = int(width * 72 / (_TITLE_PT * 0.6))  # a conservative line length at this size
+    fig.suptitle(textwrap.fill(text, chars, break_on_hyphens=False), fontsize=_TITLE_PT)
+    return fig
 
 
 _DECADES = 1.5
