@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 if TYPE_CHECKING:
     from cogarch.runner import IterationRecord, Runner, RunResult
@@ -34,6 +34,10 @@ class RunSetup:
 
 class Observer:
     """Base class: override what you need. ``on_cycle`` is only called when overridden."""
+
+    watched: ClassVar[bool] = False
+    """True for an observer that shows the run to someone as it goes (a viewer, a progress
+    bar): a run nobody watches, one of a sweep's, leaves it out."""
 
     def setup(self, run: RunSetup) -> None:
         """Before the run, for an observer chosen by name: what it needs to know of the run.

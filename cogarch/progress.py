@@ -21,6 +21,8 @@ class ProgressBar(Observer):
     (until then, the iterations done so far stand for them).
     """
 
+    watched = True
+
     def __init__(self, iterations: int | None = None, stream: TextIO | None = None) -> None:
         self.iterations = iterations
         self.stream = stream or sys.stderr

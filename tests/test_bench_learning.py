@@ -139,3 +139,37 @@ def test_the_level_figures_say_which_levels_learn_and_how_contexts_track_phases(
     learned = learning_benchmark(None, body="kinematic", seeds=1, iterations=2, baselines=(),
                                  overrides=["levels.context.points=learned"])
     assert learned["evaluation_supplied"] is False
+
+
+def test_the_agent_files_observers_watch_each_run_of_the_agent_and_no_baseline(
+    slider: None, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    import fixture_observe  # the fixture plugin of the observer "counter"
+
+    from cogarch.bench.learning import learning_benchmark
+    from cogarch.config import default_text
+
+    seen: list[dict[str, int]] = []
+    monkeypatch.setattr(fixture_observe.Counter, "on_end",
+                        lambda self, runner, result: seen.append({**self.counts,
+                                                                  "cycles": result.cycles}))
+    agent = tmp_path / "agent.toml"
+    agent.write_text(f'observers = ["counter"]\n{default_text()}')
+    report = learning_benchmark(agent, body="kinematic", seeds=2, iterations=2,
+                                baselines=["random"], max_cycles=20000)
+    # one counter per run of the agent, each seeing all of its run and nothing else
+    assert [s["cycles"] for s in seen] == [run["total_cycles"] for run in report["runs"]]
+    assert [s["on_cycle"] for s in seen] == [run["total_cycles"] for run in report["runs"]]
+    assert [s["on_iteration"] for s in seen] == [run["iterations"] for run in report["runs"]]
+
+
+def test_an_observer_that_writes_into_a_run_folder_is_refused_before_any_run(tmp_path: Path):
+    from cogarch.config import default_text
+
+    agent = tmp_path / "agent.toml"
+    agent.write_text(f'observers = ["replay"]\n{default_text()}')
+    result = CliRunner().invoke(cli, [*ARGS, "--agent", str(agent), "--baselines", ""])
+    assert result.exit_code == 1
+    assert result.output.strip().splitlines() == [
+        "Error: observers[0]: the replay is written into the run folder: give --out DIR "
+        "(bench learning writes no run folder; use cogarch run --out DIR)"]

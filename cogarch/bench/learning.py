@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import statistics
 import sys
 import time
@@ -14,9 +15,10 @@ from cogarch.bench.baselines import OracleController, RandomController, misfit
 from cogarch.bench.level_watch import LevelWatch, purity
 from cogarch.build import build_agent, build_body
 from cogarch.config import AgentConfig
-from cogarch.errors import ValidationError
+from cogarch.errors import ConfigError, ValidationError
 from cogarch.metrics import THESIS_TABLE3
-from cogarch.observers import Observer
+from cogarch.observer_config import build_observers
+from cogarch.observers import Observer, RunSetup
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner, RunResult
 from cogarch.session import prepare_config
@@ -142,6 +144,10 @@ def learning_benchmark(
 ) -> dict[str, Any]:
     """Run the agent and each baseline on seeds ``0..seeds-1``; return one report dict.
 
+    Each run of the agent has the agent file's ``observers`` (the baselines, other
+    controllers, have none); one that writes into a run folder is refused, as by
+    ``cogarch run`` without ``--out``.
+
     Baselines are capped at ``baseline_cycles`` (default: the agent's cap). A baseline
     that does not fit the body (the oracle steers wheels) is skipped, and ``skipped``
     says why. With ``progress``, one line per controller and seed goes to stderr as
@@ -177,7 +183,11 @@ def learning_benchmark(
             cap = None if kind == "agent" else capped
             seen = [LevelWatch((last.start, last.stop))] if kind == "agent" else []
             watches.extend(seen)
-            results.append(r := run_controller(kind, config, seed, iterations, cap, seen))
+            with contextlib.ExitStack() as stack:
+                chosen = _file_observers(config, iterations, stack) if kind == "agent" else []
+                results.append(
+                    r := run_controller(kind, config, seed, iterations, cap, [*seen, *chosen])
+                )
             end = "" if r.completed else f", {r.stopped}"
             _say(
                 progress,
@@ -203,6 +213,17 @@ def learning_benchmark(
     }
     report["wall_s"] = round(time.perf_counter() - started, 1)
     return report
+
+
+def _file_observers(
+    config: AgentConfig, iterations: int, stack: contextlib.ExitStack
+) -> list[Observer]:
+    """The agent file's ``observers``, built for one run as ``cogarch run`` without ``--out``."""
+    try:
+        return build_observers(config.observers, RunSetup(iterations), stack)
+    except ConfigError as exc:  # one that writes into the run folder: the benchmark has none
+        raise ConfigError(f"{exc} (bench learning writes no run folder; use cogarch run "
+                          "--out DIR)") from None
 
 
 def _windows(iterations: int) -> dict[str, str]:

@@ -26,6 +26,8 @@ class LiveViewer(Observer):
     A context manager: entering it starts the page's server (and prints its URL).
     """
 
+    watched = True
+
     def __init__(self, params: ViewerParams | None = None) -> None:
         self.params = params or ViewerParams()
         self.viewer: MeshcatViewer | None = None
