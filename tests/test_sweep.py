@@ -3,21 +3,30 @@
 from __future__ import annotations
 
 import csv
+import fcntl
+import importlib.metadata as metadata
 import json
 import math
+import os
 import re
 import signal
+import socket
 import subprocess
 import sys
 import time
+import urllib.error
+import urllib.request
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from plugin_fixtures import write_fixtures
 
-import cogarch.experiments.sweep as sweep_module
+import cogarch.experiments.design as design_module
+from cogarch import plugins
 from cogarch.bench.learning import figures, run_controller
 from cogarch.cli import cli
+from cogarch.config import default_text
 from cogarch.errors import ConfigError, NonFiniteError
 from cogarch.experiments.design import load_sweep
 from cogarch.experiments.results import ResultsFile
@@ -43,6 +52,25 @@ def _file(tmp_path: Path, text: str, name: str = "sweep.toml") -> Path:
 def _rows(path: Path) -> list[dict[str, str]]:
     with path.open() as fh:
         return list(csv.DictReader(fh))
+
+
+DEFAULT_SIGINT = [sys.executable, "-c",
+                  "import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+                  "os.execv(sys.argv[1], sys.argv[1:])"]
+"""Prefix of a command whose process gets SIGINT at its default, whatever this one inherited
+(a shell's background job starts with SIGINT ignored, and exec keeps that)."""
+
+
+@pytest.fixture
+def fixture_plugins(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The fixture plugins (observer ``counter``) and everything installed, as the registry."""
+    root = tmp_path / "plugins"
+    root.mkdir()
+    write_fixtures(root)
+    monkeypatch.syspath_prepend(str(root))
+    monkeypatch.delenv(plugins.PREFER_ENV, raising=False)
+    monkeypatch.setattr(plugins, "_REGISTRY",
+                        plugins.Registry(metadata.distributions(path=[str(root), *sys.path])))
 
 
 # --- the design, by hand ---------------------------------------------------------------------
@@ -122,6 +150,41 @@ def test_a_bad_point_is_refused_in_one_line_naming_the_key(tmp_path, table, name
     assert named in str(err.value) and "\n" not in str(err.value)
 
 
+@pytest.mark.parametrize(("design", "values", "size"), [
+    ("one_at_a_time", {"levels.motor.fac": 60_000, "levels.sensor.hysteresis": 40_001}, 100_001),
+    ("grid", {"levels.motor.fac": 317, "levels.sensor.hysteresis": 316}, 100_172),
+])
+def test_every_listed_design_is_held_to_the_point_limit_before_a_point_is_checked(
+    tmp_path, monkeypatch, design, values, size
+):
+    def checked(*args, **kwargs):
+        raise AssertionError("a point was validated")
+
+    monkeypatch.setattr(design_module, "_check", checked)
+    table = "".join(f'"{key}" = [{", ".join(str(0.1 + i * 1e-6) for i in range(n))}]\n'
+                    for key, n in values.items())
+    with pytest.raises(ConfigError) as err:
+        load_sweep(_file(tmp_path, HEAD + f"[sweep.{design}]\n" + table))
+    assert str(err.value) == (
+        f"{tmp_path / 'sweep.toml'}: sweep.{design}: {size} points, more than the limit 100000")
+
+
+def _seeds(n: int) -> str:
+    return HEAD.replace("seeds = [0, 1]", f"seeds = {list(range(n))}")
+
+
+def test_points_times_seeds_is_held_to_a_limit_on_runs(tmp_path):
+    grid = '[sweep.grid]\n"levels.motor.fac" = [5.0, 10.0]\n'
+    with pytest.raises(ConfigError) as err:
+        load_sweep(_file(tmp_path, _seeds(50_001) + grid))
+    assert str(err.value) == (f"{tmp_path / 'sweep.toml'}: 2 points x 50001 seeds = 100002 runs, "
+                              "more than the limit 100000")
+    one = '[sweep.one_at_a_time]\n"levels.motor.fac" = [5.0]\n'
+    with pytest.raises(ConfigError, match=r"1 points x 100001 seeds = 100001 runs, more than"):
+        load_sweep(_file(tmp_path, _seeds(100_001) + one))
+    assert len(load_sweep(_file(tmp_path, _seeds(100_000) + one)).seeds) == 100_000  # the limit
+
+
 def test_the_cli_refuses_a_bad_sweep_before_anything_runs(tmp_path):
     out = tmp_path / "out"
     path = _file(tmp_path, HEAD + '[sweep.grid]\n"levels.motor.fac" = [5.0, -1.0]\n')
@@ -144,6 +207,58 @@ def test_workers_with_a_scheduler_and_an_unreachable_scheduler_are_one_line_erro
     assert bad.output.strip().splitlines()[-1].startswith(
         "Error: --scheduler nowhere://x: cannot connect (")
     assert not (tmp_path / "out" / "results.csv").exists()
+
+
+def test_a_scheduler_port_that_accepts_and_never_answers_is_refused_within_the_limit(tmp_path):
+    silent = socket.socket()
+    silent.bind(("127.0.0.1", 0))
+    silent.listen()  # the kernel completes each connection; nothing ever reads or writes
+    address = f"tcp://127.0.0.1:{silent.getsockname()[1]}"
+    try:
+        done = subprocess.run(
+            [str(BIN / "cogarch"), "sweep", str(_file(tmp_path, SMALL)), "--out",
+             str(tmp_path / "out"), "--scheduler", address],
+            capture_output=True, text=True, timeout=90)  # without a bound: for ever
+    finally:
+        silent.close()
+    assert done.returncode == 1, done.stderr
+    assert done.stderr.strip().splitlines()[-1] == (
+        f"Error: --scheduler {address}: cannot connect (no Dask scheduler answered within 10 s)")
+    assert "Traceback" not in done.stderr
+    assert not (tmp_path / "out" / "results.csv").exists()
+
+
+def test_a_second_sweep_into_a_folder_being_written_is_refused(tmp_path):
+    tmp_path = Path(os.path.realpath(tmp_path))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "results.csv").write_text("run,seed\nabc,0\n")  # the first sweep's rows so far
+    with open(tmp_path / ".out.lock", "w") as held:  # the lock a live sweep (or run) holds
+        fcntl.flock(held, fcntl.LOCK_EX)
+        second = CliRunner().invoke(cli, ["sweep", str(_file(tmp_path, SMALL)), "--out", str(out),
+                                          "--workers", "1"])
+    (tmp_path / ".out.lock").unlink()  # as the first would on its way out
+    assert second.exit_code == 1
+    assert second.output.strip().splitlines() == [
+        f"Error: --out {out}: another sweep is writing into it (lock {tmp_path / '.out.lock'})"]
+    assert (out / "results.csv").read_text() == "run,seed\nabc,0\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "sweep.toml"]  # lock removed
+
+
+def test_observers_a_sweep_cannot_run_are_named_in_one_warning_line_each(tmp_path):
+    agent = tmp_path / "agent.toml"
+    agent.write_text(f'observers = ["recorder", "meshcat", "progress"]\n{default_text()}')
+    path = _file(tmp_path, SMALL.replace("[sweep]\n", f'[sweep]\nagent = "{agent}"\n'))
+    result = CliRunner().invoke(cli, ["sweep", str(path), "--out", str(tmp_path / "out"),
+                                      "--scheduler", "nowhere://x"])
+    lines = result.output.strip().splitlines()
+    assert lines[1:3] == [
+        "warning: observers[1] (meshcat): shows a run to someone watching; a sweep's runs "
+        "leave it out",
+        "warning: observers[2] (progress): shows a run to someone watching; a sweep's runs "
+        "leave it out",
+    ]
+    assert lines[3].startswith("Error: --scheduler nowhere://x: cannot connect (")
 
 
 def test_a_results_file_that_is_not_a_sweeps_is_refused_before_a_cluster_starts(tmp_path):
@@ -199,17 +314,19 @@ def test_a_local_sweep_writes_the_benchmarks_figures_then_skips_what_is_done(tmp
 def test_a_run_that_fails_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
     from distributed import Client, LocalCluster
 
-    real = sweep_module.run_controller
+    import cogarch.experiments.observing as observing_module
 
-    def blow_up_seed_1(kind, config, seed, iterations, max_cycles=None):
+    real = observing_module.run_controller
+
+    def blow_up_seed_1(kind, config, seed, iterations, max_cycles=None, observers=()):
         if seed == 1:
             raise NonFiniteError("body state: x is nan (the physics blew up)")
-        return real(kind, config, seed, iterations, max_cycles)
+        return real(kind, config, seed, iterations, max_cycles, observers)
 
-    monkeypatch.setattr(sweep_module, "run_controller", blow_up_seed_1)  # workers are threads here
+    monkeypatch.setattr(observing_module, "run_controller", blow_up_seed_1)  # workers: threads
     sweep = load_sweep(_file(tmp_path, SMALL))
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                      dashboard_address=":0") as cluster, Client(cluster) as client:
+                      dashboard_address="127.0.0.1:0") as cluster, Client(cluster) as client:
         results = ResultsFile(tmp_path / "out" / "results.csv", sweep.keys)
         report = run_sweep(sweep, results, client, cluster.scheduler_address, None)
     by_seed = {(r["levels.motor.exploration.radius_max"], r["seed"]): r for r in report.runs}
@@ -219,6 +336,71 @@ def test_a_run_that_fails_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatc
     assert by_seed[0.6, 1]["path_efficiency_last10"] is None
     rows = _rows(tmp_path / "out" / "results.csv")
     assert sorted(r["status"] for r in rows) == ["failed", "failed", "ok", "ok"]
+
+
+def test_a_local_cluster_listens_on_loopback_only_and_serves_no_pages():
+    import psutil
+
+    from cogarch.experiments.cluster import dask_client
+
+    with dask_client(None, 1) as (client, address):
+        client.wait_for_workers(1, timeout=60)
+        here = psutil.Process()
+        listening = [
+            (proc.pid, conn.laddr)
+            for proc in (here, *here.children(recursive=True))
+            for conn in proc.net_connections(kind="inet")
+            if conn.status == psutil.CONN_LISTEN
+        ]
+        # the scheduler, the nanny and the worker at least; every one on loopback
+        assert len(listening) >= 3 and {pid for pid, _ in listening} != {here.pid}
+        assert all(addr.ip in ("127.0.0.1", "::1") for _, addr in listening), listening
+        workers = client.scheduler_info()["workers"]
+        comms = {int(a.rsplit(":", 1)[1])
+                 for worker, info in workers.items() for a in (worker, info["nanny"])}
+        comms.add(int(address.rsplit(":", 1)[1]))
+        http = [addr.port for _, addr in listening if addr.port not in comms]
+        assert http  # the scheduler's and the worker's HTTP servers: they show no page
+        for port in http:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/sitemap.json",
+                                        timeout=10) as answer:
+                assert json.load(answer)["paths"] == ["/sitemap.json"]  # itself, and nothing else
+            for route in ("/json/identity.json", "/info/main/workers.html", "/", "/health"):
+                with pytest.raises(urllib.error.HTTPError) as refused:
+                    urllib.request.urlopen(f"http://127.0.0.1:{port}{route}", timeout=10)
+                assert refused.value.code == 404
+        assert address.startswith("tcp://127.0.0.1:")
+
+
+def test_a_sweep_runs_the_agent_files_observers_and_keeps_each_runs_files(
+    tmp_path, monkeypatch, fixture_plugins
+):
+    from distributed import Client, LocalCluster
+
+    from cogarch.viz.live_observer import LiveViewer
+
+    def no_viewer(self):
+        raise AssertionError("a sweep's run started the live viewer")
+
+    monkeypatch.setattr(LiveViewer, "__enter__", no_viewer)
+    agent = tmp_path / "agent.toml"
+    agent.write_text(f'observers = [{{ kind = "counter", label = "c" }}, "meshcat"]\n'
+                     f"{default_text()}")
+    sweep = load_sweep(_file(tmp_path, SMALL.replace("[sweep]\n", f'[sweep]\nagent = "{agent}"\n')))
+    out = tmp_path / "out"
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address="127.0.0.1:0") as cluster, Client(cluster) as client:
+        report = run_sweep(sweep, ResultsFile(out / "results.csv", sweep.keys), client,
+                           cluster.scheduler_address, None)
+    assert [r["status"] for r in report.runs] == ["ok"] * 4, report.runs
+    for row in report.runs:
+        assert row["files"] == f"runs/{row['run']}"
+        counts = json.loads((out / row["files"] / "observers" / "c.json").read_text())
+        # the counter saw this run and no other: its cycles and iterations are the row's
+        assert counts["on_cycle"] == row["total_cycles"]
+        assert counts["on_iteration"] == row["iterations_done"] == counts["iterations"] == 3
+    assert sorted(p.name for p in (out / "runs").iterdir()) == sorted(r["run"] for r in report.runs)
+    assert [r["files"] for r in _rows(out / "results.csv")] == [r["files"] for r in report.runs]
 
 
 # --- a real cluster: `dask scheduler` and one `dask worker` as processes -----------------------
@@ -279,9 +461,9 @@ def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_pat
     path = _file(tmp_path, SMALL.replace("seeds = [0, 1]", f"seeds = {list(range(2000))}")
                  .replace("iterations = 3", "iterations = 20"))
     out = tmp_path / "out"
-    proc = subprocess.Popen([str(BIN / "cogarch"), "sweep", str(path), "--out", str(out),
-                             "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+    proc = subprocess.Popen([*DEFAULT_SIGINT, str(BIN / "cogarch"), "sweep", str(path), "--out",
+                             str(out), "--workers", "1"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
     try:
         children: list[psutil.Process] = []
         for _ in range(600):  # until the first rows are written (at most a minute)
@@ -297,7 +479,11 @@ def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_pat
     finally:
         proc.kill()
     assert proc.returncode == 130, err
-    assert "interrupted: the runs that finished are in" in err
+    # one line says so: no log line or traceback of the cluster's teardown around it
+    said = [line for line in err.splitlines() if not line.startswith("sweep [")]
+    assert said[0] == f"{path}: 2 points x 2000 seeds = 4000 runs (grid design)"
+    assert re.fullmatch(r"scheduler: tcp://127\.0\.0\.1:\d+", said[1])
+    assert said[2:] == [f"interrupted: the runs that finished are in {out / 'results.csv'}"], err
     rows = _rows(out / "results.csv")
     assert 2 <= len(rows) < 4000 and {r["status"] for r in rows} == {"ok"}
     psutil.wait_procs(children, timeout=30)
@@ -313,3 +499,44 @@ def test_the_sensitivity_axis_is_logarithmic_for_values_spread_over_decades():
     assert _scale([0.0, 1e-6, 1e-2], log=False) == ("symlog", 1e-6)  # 0 has no place on a log axis
     assert _scale([-1.0, 1.0, 100.0], log=False) == ("linear", 0.0)
     assert _scale([1e-5, 1e-3, 1e-2], log=False, guess=False) == ("linear", 0.0)  # drawn linearly
+
+
+@pytest.mark.parametrize("keys", [
+    ["levels.motor.fac"],
+    ["levels.motor.fac", "levels.sensor.hysteresis", "levels.motor.gradient.need",
+     "levels.motor.exploration.radius_max", "levels.sensor.sectors"],
+])
+def test_the_sensitivity_plot_is_readable_with_title_legend_and_panels_apart(tmp_path, keys):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.image import imread
+
+    from cogarch.viz.sensitivity import DPI, plot_sensitivity, sensitivity_figure
+
+    rows = [{"status": "ok", "seed": seed, key: value, "path_efficiency_last10": 0.2 + 0.1 * seed,
+             "total_efficiency": 0.05 * value}
+            for key in keys for value in (1.0, 2.0, 4.0) for seed in range(3)]
+    title = ("examples/sweeps/default-oat.toml: 3 points x 3 seeds, median and range over seeds"
+             " (a long title, as a sweep file's path can make it)")
+    plot_sensitivity(rows, keys, tmp_path / "s.png", None, title)
+    height, width = imread(tmp_path / "s.png").shape[:2]
+    assert width >= 600 and height >= 350  # one panel too: 3 x 2.6 inches of figure or more
+
+    fig = sensitivity_figure(rows, keys, None, title)
+    fig.set_dpi(DPI)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    assert (round(fig.bbox.width), round(fig.bbox.height)) == (width, height)
+    [suptitle] = [t for t in fig.texts if t.get_text().replace("\n", " ") == title]
+    [legend] = fig.legends
+    boxes = {"title": suptitle.get_window_extent(renderer),
+             "legend": legend.get_window_extent(renderer),
+             **{f"panel {i}": ax.get_tightbbox(renderer) for i, ax in enumerate(fig.axes)}}
+    assert len(fig.axes) == len(keys)
+    for name, box in boxes.items():  # inside the picture: nothing clipped
+        assert fig.bbox.x0 <= box.x0 and box.x1 <= fig.bbox.x1, name
+        assert fig.bbox.y0 <= box.y0 and box.y1 <= fig.bbox.y1, name
+    names = list(boxes)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            assert not boxes[a].overlaps(boxes[b]), (a, b)

@@ -8,28 +8,19 @@ runs finish; runs already in ``results.csv`` are skipped.
 
 from __future__ import annotations
 
-import contextlib
-import logging
-import os
 import sys
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, TextIO
 
-from cogarch.bench.learning import figures, run_controller
+from cogarch.bench.learning import figures
 from cogarch.config import build_config
 from cogarch.errors import CogarchError
 from cogarch.experiments.design import Sweep
+from cogarch.experiments.observing import keep_files, observed_run
 from cogarch.experiments.results import ResultsFile
 
-__all__ = ["SweepError", "SweepReport", "dask_client", "run_one", "run_sweep"]
-
-_CONNECT_TIMEOUT_S = 10
-
-
-class SweepError(CogarchError):
-    """The cluster cannot be reached or started."""
+__all__ = ["SweepReport", "run_one", "run_sweep"]
 
 
 @dataclass(frozen=True)
@@ -46,7 +37,7 @@ def run_one(raw: dict[str, Any], source: str, seed: int, iterations: int) -> dic
     """One seed of one point (on a worker): its figures, or the error that stopped it."""
     try:
         config = build_config(raw, source)
-        result = run_controller("agent", config, seed, iterations)
+        result, files = observed_run(config, seed, iterations)
     except Exception as exc:  # recorded as a failed run; the sweep goes on
         text = str(exc) if isinstance(exc, CogarchError) else f"{type(exc).__name__}: {exc}"
         return {"status": "failed", "error": " ".join(text.split()), "worker": _worker()}
@@ -58,6 +49,8 @@ def run_one(raw: dict[str, Any], source: str, seed: int, iterations: int) -> dic
         total_cycles=result.cycles, wall_s=round(result.wall_s, 3),
         note="; ".join(f"{k}: {v}" for k, v in report["notes"].items()) or None,
     )
+    if files:
+        row["files"] = files  # run_sweep puts them in the run's folder and names it here
     return row
 
 
@@ -68,35 +61,6 @@ def _worker() -> str:
         return str(get_worker().address)
     except ValueError:  # not on a Dask worker
         return ""
-
-
-@contextlib.contextmanager
-def dask_client(scheduler: str | None, workers: int | None) -> Iterator[tuple[Any, str]]:
-    """A client of the cluster at ``scheduler``, or of a local cluster of ``workers`` processes.
-
-    A local cluster is torn down when the block ends, by error or Ctrl-C too.
-    """
-    from distributed import Client, LocalCluster
-
-    if scheduler is None:
-        n = workers or os.cpu_count() or 1
-        with LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-            silence_logs=logging.ERROR,
-        ) as cluster, Client(cluster) as client:
-            yield client, str(cluster.scheduler_address)
-        return
-    if workers is not None:
-        raise SweepError(
-            "--workers: only for the local cluster; a cluster at --scheduler has its own"
-        )
-    try:
-        client = Client(scheduler, timeout=_CONNECT_TIMEOUT_S)
-    except Exception as exc:  # an unreachable or malformed address: the user's input
-        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
-        raise SweepError(f"--scheduler {scheduler}: cannot connect ({first})") from None
-    with client:
-        yield client, scheduler
 
 
 def run_sweep(
@@ -133,6 +97,9 @@ def run_sweep(
             except Exception as exc:  # the task never returned: its worker died, or was lost
                 outcome = {"status": "failed", "worker": "",
                            "error": f"lost: {type(exc).__name__}: {' '.join(str(exc).split())}"}
+            if "files" in outcome:
+                keep_files(results.path.parent / "runs" / run, outcome["files"])
+                outcome["files"] = f"runs/{run}"
             results.add({
                 "run": run, "seed": seed, "agent": sweep.agent or "(embedded default)",
                 "body": sweep.body or "(agent file's)", "iterations": sweep.iterations,
