@@ -75,7 +75,7 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[tuple[An
             "--workers: only for the local cluster; a cluster at --scheduler has its own"
         )
     try:
-        client = _BoundedClient(scheduler, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+        client = _BoundedClient(scheduler, timeout=CONNECT_TIMEOUT_S)
     except TimeoutError:  # connected, and then nothing answered the handshake
         raise SweepError(
             f"--scheduler {scheduler}: cannot connect (no Dask scheduler answered within "
