@@ -9,13 +9,17 @@ from cogarch.agent import Agent
 from cogarch.bodies.base import Body
 from cogarch.bodies.mount import SensorMount
 from cogarch.config import AgentConfig
+from cogarch.errors import ConfigError
 from cogarch.levels.base import Level
 from cogarch.observers import Observer
 from cogarch.plugins import registry
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner
+from cogarch.sensor_config import build_sensors
+from cogarch.sensors.suite import SensedBody
+from cogarch.worlds.obstacles import obstacles_of, robot_radius_of
 
-__all__ = ["build_agent", "build_body", "build_levels", "build_runner"]
+__all__ = ["build_agent", "build_body", "build_levels", "build_runner", "build_sensed_body"]
 
 
 def build_body(kind: str, params: dict[str, Any], sensor_offset: float = 0.0) -> Body:
@@ -26,6 +30,27 @@ def build_body(kind: str, params: dict[str, Any], sensor_offset: float = 0.0) ->
     registry().spec("body", kind, where="body.kind")
     body: Body = registry().build("body", kind, params, where=f"body.{kind}")
     return SensorMount(body, sensor_offset) if sensor_offset else body
+
+
+def build_sensed_body(config: AgentConfig, rng: RandomStream, *, sensors: bool = True) -> Body:
+    """The body of ``config`` among its world's obstacles, sensing through its declared
+    sensors (``sensors=False``: its own ``sense()``, for controllers that need no senses).
+
+    Sensor noise is drawn from ``rng``, the run's random stream.
+    """
+    body = build_body(config.body, config.body_params, config.sensor_offset)
+    boxes = obstacles_of(config.world)
+    if boxes:
+        place = getattr(body, "set_obstacles", None)
+        if not callable(place):
+            raise ConfigError(
+                f"world.obstacles: body {config.body!r} cannot be kept out of obstacles (it has "
+                "no set_obstacles(boxes, radius)); use a world without obstacles"
+            )
+        place(boxes, robot_radius_of(config.world))
+    if sensors and config.sensors:
+        body = SensedBody(body, build_sensors(config.sensors, config.world), rng)
+    return body
 
 
 def build_levels(config: AgentConfig) -> list[Level]:
@@ -55,6 +80,6 @@ def build_runner(
     """A ready runner for ``config`` (seed from the file unless given)."""
     rng = RandomStream(config.run.seed if seed is None else seed)
     if body is None:
-        body = build_body(config.body, config.body_params, config.sensor_offset)
+        body = build_sensed_body(config, rng)
     agent = build_agent(config, rng)
     return Runner(agent, body, config.world, rng, observers, config.run.max_cycles)

@@ -21,6 +21,7 @@ from cogarch.errors import ConfigError, shown
 from cogarch.observer_config import ObserverChoice, parse_observers
 from cogarch.params import CYCLE_LIMIT, LENGTH_LIMIT, Params, param
 from cogarch.plugins import registry
+from cogarch.sensor_config import SensorSpec, check_position, read_sensors
 from cogarch.stack import LevelSpec, read_stack
 from cogarch.worlds.base import World
 
@@ -75,6 +76,8 @@ class AgentConfig:
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
     sensor_offset: float = 0.0
     observers: tuple[ObserverChoice, ...] = ()
+    sensors: tuple[SensorSpec, ...] = ()
+    """The ``[[body.sensors]]`` tables (none: the body senses its position)."""
 
     def level(self, name: str) -> LevelSpec:
         """The level called ``name`` in the stack."""
@@ -170,6 +173,7 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
             f"body.sensor_offset: must be a finite number from 0 to {LENGTH_LIMIT} "
             f"(got {shown(offset)})"
         )
+    sensors = body.pop("sensors", None)
     for key, value in body.items():
         if not isinstance(value, Mapping):
             raise ConfigError(
@@ -177,16 +181,21 @@ def build_config(raw: dict[str, Any], source: str = DEFAULT_SOURCE) -> AgentConf
             )
     run = RunParams.from_mapping(_table(raw, "run", "run"), "run")
     world = build_world(_table(raw, "world", "world"), "world")
+    body_params = _body_params(body, kind, world)
+    stack = read_stack(levels)
+    sensed = read_sensors(sensors, world)
+    check_position(stack, sensed, world)
     return AgentConfig(
         run=run,
         body=kind,
-        body_params=_body_params(body, kind, world),
+        body_params=body_params,
         world=world,
-        levels=read_stack(levels),
+        levels=stack,
         source=source,
         raw=raw,
         sensor_offset=float(offset),
         observers=parse_observers(raw.get("observers", [])),
+        sensors=sensed,
     )
 
 

@@ -1,7 +1,8 @@
 """Validated, frozen parameter objects: every constant of the model lives in one.
 
 A parameter class is a frozen dataclass deriving from :class:`Params` whose fields
-are declared with :func:`param` (default, bounds, allowed choices, one-line doc).
+are declared with :func:`param` (default, bounds, allowed choices, one-line doc), each a
+``float``, ``int``, ``bool``, ``str`` or ``tuple[str, ...]`` (a list of strings).
 Values are checked on creation, so an invalid value fails before the first cycle
 with a message that names the parameter and the value. Every number has both
 bounds: those its meaning implies, or sanity limits (said so in its doc) that keep
@@ -53,6 +54,8 @@ def _type_name(kind: type) -> str:
 def _check(owner: str, name: str, kind: type, meta: Mapping[str, Any], value: Any) -> Any:
     """Return ``value`` converted to ``kind`` or raise a ValidationError naming ``owner.name``."""
     where = f"{owner}.{name}" if owner else name
+    if kind == tuple[str, ...]:
+        return _strings(where, meta, value)
     if kind is bool:
         if not isinstance(value, bool):
             raise ValidationError(f"{where}: must be {_type_name(bool)} (got {shown(value)})")
@@ -88,6 +91,19 @@ def _check(owner: str, name: str, kind: type, meta: Mapping[str, Any], value: An
 
 
 _FLOAT_MAX = sys.float_info.max
+
+
+def _strings(where: str, meta: Mapping[str, Any], value: Any) -> tuple[str, ...]:
+    """``value`` (a list of strings, each among the choices if there are any) as a tuple."""
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise ValidationError(f"{where}: must be a list of strings (got {shown(value)})")
+    choices = meta.get("choices")
+    for i, v in enumerate(value):
+        if choices and v not in choices:
+            raise ValidationError(
+                f"{where}[{i}]: must be one of {', '.join(choices)} (got {shown(v)})"
+            )
+    return tuple(value)
 
 
 class _Conflict(ValidationError):

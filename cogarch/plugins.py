@@ -79,7 +79,8 @@ class Kind:
     default agent takes a component of this kind (see :func:`select_args`): a
     ``cogarch run`` option given its id, or the key path of the agent-file table whose
     ``kind`` names it (``{role}``: the level class's ``role``); empty for commands.
-    ``default`` is the id that such a table without ``kind`` selects.
+    ``default`` is the id that such a table without ``kind`` selects. A key path ending in
+    ``[]`` names a list of such tables (``body.sensors[]``).
     """
 
     name: str
@@ -158,6 +159,14 @@ KINDS: dict[str, Kind] = {
             members=("reset", "apply", "sense", "pose"),
             built_members=("max_step",),
             select="--body",
+        ),
+        Kind(
+            "sensor",
+            "a sensor of the body, a [[body.sensors]] table: space, read(body)",
+            members=("read",),
+            built_members=("space",),
+            select="body.sensors[]",
+            default="position",
         ),
         Kind(
             "world",
@@ -277,7 +286,10 @@ def select_args(
 ) -> tuple[str, ...]:
     """The ``cogarch run`` arguments that select ``ident`` the way ``template`` says.
 
-    An option template (``--body``) takes the id. A key path names the table to choose in:
+    An option template (``--body``) takes the id. A key path ending in ``[]`` names a list
+    of tables: the component joins the kinds the agent's list holds (a missing list holds the
+    ``default``): ``--set 'body.sensors=[{kind = "position"}, {kind = "range"}]'``.
+    Another key path names the table to choose in:
     the component ``agent`` already uses there (its ``kind``, else ``default``) is named
     by its ``kind`` alone, keeping the table's parameters (``--set world.kind=arena``);
     any other replaces the whole table, so it starts from its own defaults
@@ -285,10 +297,25 @@ def select_args(
     """
     if template.startswith("--"):
         return (template, ident)
+    if template.endswith("[]"):
+        return ("--set", _joined(template[:-2], ident, agent, default))
     table = _table_at(agent, template)
     if isinstance(table, Mapping) and table.get("kind", default) == ident:
         return ("--set", f"{template}.kind={_toml_word(ident)}")
     return ("--set", f"{template}={{kind = {json.dumps(ident)}}}")
+
+
+def _joined(path: str, ident: str, agent: Mapping[str, Any], default: str) -> str:
+    """``path=[...]``: the kinds of the agent's list at ``path`` (a missing list holds the
+    ``default`` alone), with ``ident`` after them unless it is among them already."""
+    listed = _table_at(agent, path)
+    if isinstance(listed, list):
+        kinds = [t.get("kind", default) for t in listed if isinstance(t, Mapping)]
+    else:
+        kinds = [default] if default else []
+    if ident not in kinds:
+        kinds.append(ident)
+    return f"{path}=[{', '.join(f'{{kind = {json.dumps(k)}}}' for k in kinds)}]"
 
 
 def suggest(name: str, known: Iterable[str]) -> str:

@@ -154,7 +154,7 @@ class Runner:
             cycle += 1
             percept = self._sensed(body, cycle)
             self.cycle, self.sensor, self.motor = cycle, percept.sensor, motor
-            end = tasks.check(percept.pose)  # tasks are judged at the chassis, not the sensor
+            end = tasks.check(body.pose)  # tasks are judged at the chassis, not the sensor
             if end is None:
                 fb = feedback[tasks.task]
             else:
@@ -294,8 +294,13 @@ class Runner:
         channels = {"sensor": values, "heading": (pose[2],)}
         if hasattr(body, "actuated"):
             channels["actuated"] = tuple(body.actuated)
+        seen: Sequence[float] | None = pose
+        layout = getattr(body, "layout", None)
+        if layout is not None:  # a body with declared sensors (cogarch.sensors.suite)
+            channels.update(_sensor_channels(body, layout, values))
+            seen = pose if getattr(body, "positional", True) else None
         if math.isfinite(sum(values) + sum(channels.get("actuated", ())) + pose[2]):
-            return Percept(values, channels, pose)  # (a NaN or infinity anywhere makes it one)
+            return Percept(values, channels, seen)  # (a NaN or infinity anywhere makes it one)
         for name, channel in channels.items():
             for i, v in enumerate(channel):
                 if not math.isfinite(v):
@@ -304,4 +309,16 @@ class Runner:
                         f"{what} {i} is {v!r} at cycle {cycle}: "
                         "the body produced a non-finite state"
                     )
-        return Percept(values, channels, pose)
+        return Percept(values, channels, seen)
+
+
+def _sensor_channels(
+    body: Body, layout: Sequence[tuple[str, int, int]], values: tuple[float, ...]
+) -> dict[str, tuple[float, ...]]:
+    """Each declared sensor's readings as the channel ``sensors.<name>``; the position
+    sensor's also as ``position``, where levels that need the position read it."""
+    out = {f"sensors.{name}": values[lo:hi] for name, lo, hi in layout}
+    cut = getattr(body, "position_slice", None)
+    if cut is not None:
+        out["position"] = values[cut[0]:cut[1]]
+    return out

@@ -26,6 +26,7 @@ from cogarch.bodies.base import CYCLE_SECONDS, DIFFERENTIAL, Pose
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import NonFiniteError
 from cogarch.params import Params, param
+from cogarch.worlds.geometry import Box
 
 __all__ = ["DETECTORS", "DartBody", "DartParams", "VisualShape"]
 
@@ -208,11 +209,15 @@ class DartBody:
         size: Sequence[float],
         centre: Sequence[float],
         color: tuple[float, float, float],
+        angle: float = 0.0,
     ) -> None:
-        """A static box link welded to the world (ground, walls)."""
+        """A static box link welded to the world (ground, walls, obstacles), turned ``angle``
+        radians about the vertical."""
         joint, link = skeleton.createWeldJointAndBodyNodePair()
         joint.setName(f"{name}_weld")
-        joint.setTransformFromParentBodyNode(_iso(centre))
+        c, s = math.cos(angle), math.sin(angle)
+        turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) if angle else None
+        joint.setTransformFromParentBodyNode(_iso(centre, turn))
         link.setName(name)
         self._links[name] = link
         visual = VisualShape("box", tuple(size), color, np.eye(4))
@@ -237,6 +242,19 @@ class DartBody:
                 self._box_link(ground, name, size, centre, (0.55, 0.45, 0.35))
         ground.setMobile(False)
         return ground
+
+    def set_obstacles(self, boxes: Sequence[Box], radius: float) -> None:
+        """Put static boxes of wall height into the world: the robot collides with them as
+        with the walls (``radius``, the disc the world takes the robot for, is not needed)."""
+        if not boxes:
+            return
+        obstacles = dart.dynamics.Skeleton("obstacles")
+        h = _WALL_HEIGHT
+        for i, b in enumerate(boxes):
+            self._box_link(obstacles, f"obstacle_{i}", (b.w, b.h, h), (b.x, b.y, h / 2),
+                           (0.55, 0.45, 0.35), math.radians(b.angle))
+        obstacles.setMobile(False)
+        self.world.addSkeleton(obstacles)
 
     def _build_robot(self) -> dart.dynamics.Skeleton:
         """Chassis on a free joint, two velocity-driven wheels, a welded caster ball."""

@@ -10,8 +10,9 @@ import numpy as np
 
 from cogarch.bodies.base import CYCLE_SECONDS, DIFFERENTIAL, Pose
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import NonFiniteError
+from cogarch.errors import ConfigError, NonFiniteError
 from cogarch.params import LENGTH_LIMIT, Params, param
+from cogarch.worlds.geometry import Box, Scene
 
 __all__ = ["KinematicParams", "KinematicBody"]
 
@@ -51,7 +52,8 @@ class KinematicBody:
     """Unicycle integration of wheel speeds: ``v = (l + r)/2``, ``w = (r - l)/track`` per cycle.
 
     The wheels reach their commanded speed at once (no inertia, no slip). With a
-    ``bound`` the body reflects off the walls of a square arena.
+    ``bound`` the body reflects off the walls of a square arena. Among obstacles
+    (:meth:`set_obstacles`) it is a disc that slides along them.
     """
 
     Params = KinematicParams
@@ -63,6 +65,20 @@ class KinematicBody:
         self.max_step = self.params.max_step
         self._x = self._y = self._h = self._t = 0.0
         self._actuated = [0.0, 0.0]
+        self._scene: Scene | None = None
+        self._radius = 0.0
+
+    def set_obstacles(self, boxes: Sequence[Box], radius: float) -> None:
+        """Keep the body's centre ``radius`` from every box: a step that would come nearer
+        slides along the box instead (the part of it into the box is taken away)."""
+        if boxes and self.params.max_step >= radius:
+            raise ConfigError(
+                f"world.robot_radius: must be more than body.kinematic.max_step = "
+                f"{self.params.max_step:g} among obstacles, or one step could cross a corner "
+                f"of one (got {radius:g})"
+            )
+        self._scene = Scene(tuple(boxes), None) if boxes else None
+        self._radius = float(radius)
 
     def reset(self, seed: int, pose: Pose) -> None:
         self._x, self._y, self._h = float(pose[0]), float(pose[1]), float(pose[2])
@@ -84,6 +100,8 @@ class KinematicBody:
         self._t += CYCLE_SECONDS
         if self.params.bound:
             self._reflect(self.params.bound)
+        if self._scene is not None:
+            self._slide(self._scene)
         if not (math.isfinite(self._x) and math.isfinite(self._y)):
             self._blow_up("position", (self._x, self._y), motor)
 
@@ -100,6 +118,17 @@ class KinematicBody:
         if abs(self._y) > b:
             self._y = math.copysign(2 * b, self._y) - self._y
             self._h = -self._h
+
+    def _slide(self, scene: Scene) -> None:
+        """Move the centre out to ``radius`` from the nearest box it came nearer to, along
+        the box's normal there; again for a second box at a corner between two."""
+        r = self._radius
+        for _ in range(3):
+            d, nx, ny = min(scene.nearest(self._x, self._y))
+            if d >= r or d == 0.0:  # clear (or inside, which a step shorter than r cannot reach)
+                return
+            self._x = nx + (self._x - nx) * r / d
+            self._y = ny + (self._y - ny) * r / d
 
     def sense(self) -> tuple[float, float]:
         return (self._x, self._y)

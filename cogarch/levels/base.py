@@ -31,6 +31,12 @@ class Level(Protocol):
     the level of the default agent (``context``, ``sensor`` or ``motor``) that this kind
     can stand in for, which ``cogarch plugins`` uses to say how to select it.
 
+    A level class that needs the body's position (it compares what it senses with the
+    world's points) says so with an optional class method ``uses_position(params) -> str |
+    None``: why it needs it, or None when these parameters do not. Such a level reads
+    ``signal.percept.position``; the stack is refused before the run where the body's
+    sensors do not give the position, or the world hides it (``position_visible = false``).
+
     A level may also define ``ascend(signal) -> None`` (optional, so not a member of the
     protocol): after the descent the agent calls it, bottom level first, on each level
     that has it, with the cycle's final signal, so that a level hears what the levels

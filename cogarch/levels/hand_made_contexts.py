@@ -91,6 +91,14 @@ class HandMadeContexts:
     needs: ClassVar[tuple[str, ...]] = ()
     gives: ClassVar[tuple[str, ...]] = ("context", "evaluation", "delta", "gradient")
 
+    @classmethod
+    def uses_position(cls, params: HandMadeContextsParams | None) -> str | None:
+        """Supplied points are the world's: the level evaluates the position among them."""
+        readings = params.readings if params is not None else ContextReadings()
+        if readings.points == "supplied":
+            return "it evaluates the position among the world's points"
+        return None
+
     def __init__(
         self,
         params: HandMadeContextsParams | None = None,
@@ -131,7 +139,7 @@ class HandMadeContexts:
 
     def step(self, signal: Signal, rng: RandomStream) -> Signal:
         """Learn from a task that ended, select the task's context, evaluate the sensor vector."""
-        fb, vs = signal.feedback, signal.percept.sensor
+        fb, vs = signal.feedback, signal.percept.position
         if fb.ended is not None:
             self._context(fb.ended).learn(vs, fb.value)
         name = fb.task

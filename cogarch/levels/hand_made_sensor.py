@@ -142,6 +142,16 @@ class HandMadeSensor:
     needs: ClassVar[tuple[str, ...]] = ("context", "delta", "gradient")
     gives: ClassVar[tuple[str, ...]] = ("owner",)  # and handover, when a handover pays
 
+    @classmethod
+    def uses_position(cls, params: HandMadeSensorParams | None) -> str | None:
+        """Points are the world's, and a bearing is the gradient read as a direction in the
+        plane; one prototype a context senses nothing."""
+        mode = (params or HandMadeSensorParams()).readings.prototypes
+        return {
+            "points": "its prototypes are the world's points",
+            "bearing": "it reads the evaluation's gradient as a bearing in the plane",
+        }.get(mode)
+
     def __init__(
         self,
         params: HandMadeSensorParams | None = None,
@@ -228,7 +238,7 @@ class HandMadeSensor:
     def _input(self, signal: Signal) -> Sequence[float]:
         """The sensor vector, or in bearing mode the unit bearing of the rising evaluation."""
         if self.readings.prototypes != "bearing":
-            return signal.percept.sensor
+            return signal.percept.position
         heading = signal.percept.channel("heading")
         if heading is None:
             raise ValidationError(

@@ -29,16 +29,25 @@ class Percept:
     ``sensor`` is what ``body.sense()`` returned; ``channels`` holds it under
     ``"sensor"`` beside what else the body reports: ``"heading"`` (one value, radians)
     and, for bodies that report it, ``"actuated"`` (what the actuators did last cycle).
+    A body with declared sensors (docs/sensors.md) adds each sensor's readings as
+    ``"sensors.<name>"`` and the position sensor's, if it has one, as ``"position"``.
     """
 
     sensor: tuple[float, ...]
     channels: Mapping[str, tuple[float, ...]]
-    pose: Sequence[float] = (0.0, 0.0, 0.0)
-    """The body's pose ``(x, y, heading)`` when sensed (for the runner's tasks, not the agent)."""
+    pose: Sequence[float] | None = (0.0, 0.0, 0.0)
+    """The body's pose ``(x, y, heading)`` when sensed (for observers, not the agent); None
+    for a body whose sensors do not give its position away."""
 
     def channel(self, name: str) -> tuple[float, ...] | None:
         """The channel ``name``, or None when the body does not report it."""
         return self.channels.get(name)
+
+    @property
+    def position(self) -> tuple[float, ...]:
+        """What a level that needs the position compares with the world's points: the
+        position sensor's readings, or the sensor vector of a body that declares no sensors."""
+        return self.channels.get("position", self.sensor)
 
 
 @dataclass(slots=True)

@@ -9,6 +9,10 @@ from typing import Any
 
 from cogarch.errors import ConfigError, shown
 from cogarch.params import LENGTH_LIMIT
+from cogarch.worlds.features import features_to_dict, read_features, shortest_cycles
+from cogarch.worlds.geometry import Box
+from cogarch.worlds.looks import read_look
+from cogarch.worlds.obstacles import DEFAULT_ROBOT_RADIUS
 from cogarch.worlds.tasks import ExploreRetreat
 
 __all__ = ["MAX_TARGETS", "MAX_VALUE", "Target", "Arena"]
@@ -24,11 +28,13 @@ with a fixed ``need``."""
 
 @dataclass(frozen=True)
 class Target:
-    """An evaluated point: reaching it ends the explore task with ``value``."""
+    """An evaluated point: reaching it ends the explore task with ``value``; ``look`` is what
+    a beacon sensor sees of it (None: nothing)."""
 
     x: float
     y: float
     value: float
+    look: str | None = None
 
 
 @dataclass(frozen=True)
@@ -42,6 +48,11 @@ class Arena:
     bounded: bool = False
     task_visible: bool = True
     """False: the agent is never told the task's name, only the feedback when a phase ends."""
+    obstacles: tuple[Box, ...] = ()
+    home_look: str | None = None
+    robot_radius: float = DEFAULT_ROBOT_RADIUS
+    position_visible: bool = True
+    """False: refuse agents that sense the position or whose levels need it (docs/sensors.md)."""
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], path: str = "world") -> Arena:
@@ -51,7 +62,8 @@ class Arena:
         bounded world home and every target must lie inside the walls.
         """
         data = dict(data)
-        known = {"home", "targets", "radius", "size", "bounded", "task_visible"}
+        known = {"home", "targets", "radius", "size", "bounded", "task_visible",
+                 "obstacles", "home_look", "robot_radius", "position_visible"}
         for key in data:
             if key not in known:
                 raise ConfigError(f"{path}.{key}: unknown key (known: {', '.join(sorted(known))})")
@@ -69,13 +81,14 @@ class Arena:
         targets = []
         for i, t in enumerate(raw):
             where = f"{path}.targets[{i}]"
-            if not isinstance(t, Mapping) or set(t) - {"at", "value"} or "at" not in t:
+            if not isinstance(t, Mapping) or set(t) - {"at", "value", "look"} or "at" not in t:
                 raise ConfigError(
                     f"{where}: must be a table with 'at' and 'value' (got {shown(t)})"
                 )
             x, y = _point(t["at"], f"{where}.at")
             value = _number(t.get("value", 1.0), f"{where}.value", -MAX_VALUE, MAX_VALUE)
-            targets.append(Target(x, y, value))
+            targets.append(Target(x, y, value, read_look(t["look"], f"{where}.look")
+                                  if "look" in t else None))
         radius = _number(data.get("radius", 1.0), f"{path}.radius", 0.0, LENGTH_LIMIT, open_lo=True)
         size = _number(data.get("size", 20.0), f"{path}.size", 0.0, 2 * LENGTH_LIMIT, open_lo=True)
         bounded = data.get("bounded", False)
@@ -91,17 +104,22 @@ class Arena:
             points += [(f"{path}.targets[{i}].at", (t.x, t.y)) for i, t in enumerate(targets)]
             for where, point in points:
                 _inside(point, size, where)
-        return cls(home, tuple(targets), radius, size, bounded, visible)
+        features = read_features(data, path, home, targets, radius, size, bounded)
+        return cls(home, tuple(targets), radius, size, bounded, visible, **features)
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``[world]`` table this arena was read from."""
+        """The ``[world]`` table this arena was read from (the keys of obstacles, looks and
+        the hidden position only where they are set)."""
         return {
             "home": list(self.home),
-            "targets": [{"at": [t.x, t.y], "value": t.value} for t in self.targets],
+            "targets": [{"at": [t.x, t.y], "value": t.value,
+                         **({"look": t.look} if t.look is not None else {})}
+                        for t in self.targets],
             "radius": self.radius,
             "size": self.size,
             "bounded": self.bounded,
             "task_visible": self.task_visible,
+            **features_to_dict(self),
         }
 
     def contexts(self) -> dict[str, tuple[list[tuple[float, float]], list[float]]]:
@@ -118,8 +136,12 @@ class Arena:
     def optimal_cycles(self, start: Sequence[float], max_step: float) -> float:
         """Cycles of the shortest straight iteration: start -> a good target's edge -> home's edge.
 
-        At ``max_step`` units per cycle, ignoring turning: the physical limit.
+        At ``max_step`` units per cycle, ignoring turning: the physical limit. Among
+        obstacles, the shortest path that keeps ``robot_radius`` from them.
         """
+        cycles = shortest_cycles(self, start, max_step) if self.obstacles else None
+        if cycles is not None:
+            return cycles
         hx, hy = self.home
         best = math.inf
         for t in self.targets:

@@ -1,0 +1,103 @@
+"""The beacons sensor: per look, how near the nearest thing with that look is, in bins around.
+
+Like Safety Gym's lidar of an object class: ``bins`` sectors around the robot, the first
+centred straight ahead, counter-clockwise; each reads ``1 - distance / max_range`` for
+the nearest thing of its look within the sector and ``max_range``, else 0. It sees
+looks, never values (docs/sensors.md). Things are points: targets with a ``look`` and
+home with ``world.home_look``. With ``occlusion``, an obstacle between the robot and a
+thing hides it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from cogarch.errors import ConfigError
+from cogarch.params import LENGTH_LIMIT, param
+from cogarch.sensors.angles import around, label
+from cogarch.sensors.base import SensorParams, Space
+from cogarch.worlds.geometry import grown, segments_hit_polygons
+from cogarch.worlds.looks import things_of
+from cogarch.worlds.obstacles import obstacles_of
+
+__all__ = ["BeaconsParams", "BeaconsSensor"]
+
+
+@dataclass(frozen=True)
+class BeaconsParams(SensorParams):
+    """Which looks, in how many bins, how far."""
+
+    bins: int = param(
+        16, lo=1, hi=360, doc="sectors around the robot, the first centred straight ahead "
+        "(sanity limit: one a degree)",
+    )
+    max_range: float = param(
+        20.0, lo=0.0, lo_open=True, hi=LENGTH_LIMIT,
+        doc="farthest distance seen (world units; sanity limit: the largest coordinate)",
+    )
+    looks: tuple[str, ...] = param(
+        (), doc="the looks seen, in this order (empty: every look of the world, sorted)",
+    )
+    occlusion: bool = param(
+        False, doc="obstacles hide what lies behind them (false: seen through them)",
+    )
+
+
+class BeaconsSensor:
+    """The nearness of each look's nearest thing in each bin around the robot."""
+
+    Params = BeaconsParams
+    positional: ClassVar[bool] = False
+    body_needs: ClassVar[tuple[str, ...]] = ()
+    select_with: ClassVar[tuple[str, ...]] = ("--set", "world.home_look=home")  # a look to see
+
+    def __init__(self, params: BeaconsParams | None = None, *, world: Any,
+                 path: str = "sensor") -> None:
+        self.params = p = params or BeaconsParams()
+        things = things_of(world)
+        looks = p.looks or tuple(sorted(things))
+        if not looks:
+            raise ConfigError(
+                f"{path}: the world has no looks to see (give targets a look, or set "
+                "world.home_look)"
+            )
+        for i, look in enumerate(p.looks):
+            if look not in things:
+                known = ", ".join(sorted(things)) or "none"
+                raise ConfigError(
+                    f"{path}.looks[{i}]: no thing of the world has the look {look!r}, so no "
+                    f"sensor can see it (the world's looks: {known})"
+                )
+        if len(set(looks)) != len(looks):
+            twice = next(look for look in looks if looks.count(look) > 1)
+            raise ConfigError(f"{path}.looks: {twice!r} is named twice")
+        self.looks = looks
+        self._points = np.concatenate([things[look] for look in looks])
+        self._slot = np.concatenate(
+            [np.full(len(things[look]), i * p.bins) for i, look in enumerate(looks)]
+        )
+        self._width = 2.0 * math.pi / p.bins
+        self._polygons = grown(obstacles_of(world), 0.0) if p.occlusion else None
+        centres = around(p.bins)
+        names = tuple(f"{look}{label(a)}" for look in looks for a in centres)
+        self.space = Space.uniform(names, 0.0, 1.0, "nearness (1 - distance / max_range)")
+
+    def read(self, body: Any) -> list[float]:
+        p = self.params
+        x, y, h = body.pose
+        rel = self._points - (x, y)
+        dist = np.hypot(rel[:, 0], rel[:, 1])
+        bearing = np.arctan2(rel[:, 1], rel[:, 0]) - h + self._width / 2.0
+        sector = np.floor(np.mod(bearing, 2.0 * math.pi) / self._width).astype(int) % p.bins
+        near = 1.0 - dist / p.max_range
+        seen = near > 0.0
+        if self._polygons is not None and len(self._polygons.normals):
+            seen &= ~segments_hit_polygons(np.broadcast_to((x, y), rel.shape), self._points,
+                                           self._polygons)
+        out = np.zeros(len(self.looks) * p.bins)
+        np.maximum.at(out, (self._slot + sector)[seen], near[seen])
+        return out.tolist()
