@@ -189,7 +189,7 @@ def describe_params(cls: type[Params]) -> list[dict[str, Any]]:
         rows.append(
             {
                 "name": f.name,
-                "type": hints[f.name].__name__,
+                "type": "list[str]" if hints[f.name] == tuple[str, ...] else hints[f.name].__name__,
                 "default": f.default,
                 "lo": meta.get("lo"),
                 "lo_open": bool(meta.get("lo_open")),

@@ -35,9 +35,10 @@ from cogarch.rules.decisions import (
     apply_release,
     apply_successor,
 )
+from cogarch.sensor_conformance import check_sensor
 from cogarch.worlds.tasks import tasks_of
 
-__all__ = ["check_body", "check_level", "check_rule", "check_world"]
+__all__ = ["check_body", "check_level", "check_rule", "check_sensor", "check_world"]
 
 _ROLES = {
     "specialisation": ("successor",),

@@ -27,6 +27,10 @@ from cogarch.maps import EdgeParams
 from cogarch.params import Params, describe_params
 from cogarch.rules.fold import FoldParams
 from cogarch.rules.generalisation import GeneralisationParams
+from cogarch.sensors.base import SensorParams
+from cogarch.sensors.beacons import BeaconsParams
+from cogarch.sensors.bumper import BumperParams
+from cogarch.sensors.range import RangeParams
 
 
 def test_defaults_are_the_documented_constants():
@@ -176,6 +180,10 @@ def test_every_parameter_declares_bounds_or_choices(cls: type[Params]):
         where = f"{cls.__name__}.{row['name']}"
         if row["type"] == "bool":
             continue  # true or false: its own choices
+        if row["type"] == "list[str]":
+            if row["choices"]:
+                assert set(row["default"]) <= set(row["choices"]), where
+            continue  # free names: its component checks each against what it names
         if row["type"] == "str":
             assert row["choices"], f"{where}: a string parameter needs its choices"
             assert row["default"] in row["choices"], where
@@ -361,6 +369,30 @@ _BOUNDS = [
      "levels.sensor.trace_decay: must be >= 0.0 (got -0.5)"),
     (LearnedSensorReadings, "recall_weight", [_learned("recall_weight=-1")],
      "levels.sensor.recall_weight: must be >= 0.0 (got -1.0)"),
+    (SensorParams, "noise_scale", ['body.sensors=[{kind="heading", noise_scale=-1}]'],
+     "body.sensors[0].noise_scale: must be >= 0.0 (got -1.0)"),
+    (RangeParams, "noise_scale", ['body.sensors=[{kind="range", noise_scale=2e6}]'],
+     "body.sensors[0].noise_scale: must be <= 1000000.0 (got 2000000.0)"),
+    (RangeParams, "rays", ['body.sensors=[{kind="range", rays=0}]'],
+     "body.sensors[0].rays: must be >= 1 (got 0)"),
+    (RangeParams, "rays", ['body.sensors=[{kind="range", rays=361}]'],
+     "body.sensors[0].rays: must be <= 360 (got 361)"),
+    (RangeParams, "max_range", ['body.sensors=[{kind="range", max_range=0}]'],
+     "body.sensors[0].max_range: must be > 0.0 (got 0.0)"),
+    (RangeParams, "fov", ['body.sensors=[{kind="range", fov=361}]'],
+     "body.sensors[0].fov: must be <= 360.0 (got 361.0)"),
+    (BeaconsParams, "noise_scale", ['body.sensors=[{kind="beacons", noise_scale=-0.1}]'],
+     "body.sensors[0].noise_scale: must be >= 0.0 (got -0.1)"),
+    (BeaconsParams, "bins", ['body.sensors=[{kind="beacons", bins=0}]'],
+     "body.sensors[0].bins: must be >= 1 (got 0)"),
+    (BeaconsParams, "max_range", ['body.sensors=[{kind="beacons", max_range=-1}]'],
+     "body.sensors[0].max_range: must be > 0.0 (got -1.0)"),
+    (BumperParams, "noise_scale", ['body.sensors=[{kind="bumper", noise_scale=-1}]'],
+     "body.sensors[0].noise_scale: must be >= 0.0 (got -1.0)"),
+    (BumperParams, "bins", ['body.sensors=[{kind="bumper", bins=400}]'],
+     "body.sensors[0].bins: must be <= 360 (got 400)"),
+    (BumperParams, "margin", ['body.sensors=[{kind="bumper", margin=-0.5}]'],
+     "body.sensors[0].margin: must be >= 0.0 (got -0.5)"),
     (GWRParams, "rate", ['levels.motor.specialisation={rule="gwr", rate=0}'],
      "levels.motor.specialisation.rate: must be > 0.0 (got 0.0)"),
     (GWRParams, "winner_rate", ['levels.motor.specialisation={rule="gwr", winner_rate=1.5}'],

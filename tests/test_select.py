@@ -30,6 +30,9 @@ TABLES = {
 
 OPTIONS = {"body": "--body", "observer": "--observer"}
 
+LISTS = {"sensor": "body.sensors"}
+"""Kinds chosen as an entry of a list of tables: the selected one is the list's last."""
+
 def _listing() -> list[dict]:
     res = CliRunner().invoke(cli, ["plugins", "--json"])
     assert res.exit_code == 0, res.output
@@ -55,6 +58,8 @@ def _selected(row: dict) -> str:
     assert select[0] == "--set", select
     raw = tomllib.loads(default_text())
     apply_override(raw, select[1])
+    if row["kind"] in LISTS:
+        return _at(raw, LISTS[row["kind"]])[-1]["kind"]
     if row["kind"] == "level":
         key = select[1].partition("=")[0].removesuffix(".kind")
         assert key.startswith("levels.") and key.count(".") == 1, key
@@ -65,7 +70,7 @@ def _selected(row: dict) -> str:
 def test_commands_have_no_select_and_every_other_kind_does() -> None:
     rows = _listing()
     assert all("select" not in r for r in rows if r["kind"] == "command")
-    assert {r["kind"] for r in rows} - {"command"} == {*TABLES, *OPTIONS, "level"}
+    assert {r["kind"] for r in rows} - {"command"} == {*TABLES, *OPTIONS, *LISTS, "level"}
     assert all("select" in r for r in LISTED)
 
 

@@ -12,7 +12,7 @@ from typing import Any
 from cogarch import metrics
 from cogarch.bench.baselines import OracleController, RandomController, misfit
 from cogarch.bench.level_watch import LevelWatch, purity
-from cogarch.build import build_agent, build_body
+from cogarch.build import build_agent, build_body, build_sensed_body
 from cogarch.config import AgentConfig
 from cogarch.errors import ValidationError
 from cogarch.metrics import THESIS_TABLE3
@@ -49,7 +49,7 @@ def run_controller(
 ) -> RunResult:
     """One seed of one controller on ``config``'s world and body (cap: the file's, or given)."""
     rng = RandomStream(seed)
-    body = build_body(config.body, config.body_params, config.sensor_offset)
+    body = build_sensed_body(config, rng, sensors=kind != "oracle")  # the oracle knows its pose
     controller = _controller(kind, config, rng, body)
     cap = config.run.max_cycles if max_cycles is None else max_cycles
     runner = Runner(controller, body, config.world, rng, observers, max_cycles=cap)

@@ -3,29 +3,23 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from cogarch.sensors.base import SensorParams, Space
 
-__all__ = ["HeadingParams", "HeadingSensor"]
-
-
-@dataclass(frozen=True)
-class HeadingParams(SensorParams):
-    """The compass has only the noise every sensor has."""
+__all__ = ["HeadingSensor"]
 
 
 class HeadingSensor:
     """The chassis's heading ``h`` as ``(cos h, sin h)``, continuous all the way round."""
 
-    Params = HeadingParams
+    Params = SensorParams
     positional: ClassVar[bool] = False
     body_needs: ClassVar[tuple[str, ...]] = ()
 
-    def __init__(self, params: HeadingParams | None = None, *, world: Any = None,
+    def __init__(self, params: SensorParams | None = None, *, world: Any = None,
                  path: str = "sensor") -> None:
-        self.params = params or HeadingParams()
+        self.params = params or SensorParams()
         self.space = Space.uniform(("cos", "sin"), -1.0, 1.0, "1")
 
     def read(self, body: Any) -> tuple[float, float]:

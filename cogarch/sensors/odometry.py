@@ -2,17 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from cogarch.sensors.base import SensorParams, Space
 
-__all__ = ["OdometryParams", "OdometrySensor"]
-
-
-@dataclass(frozen=True)
-class OdometryParams(SensorParams):
-    """The odometry has only the noise every sensor has."""
+__all__ = ["OdometrySensor"]
 
 
 class OdometrySensor:
@@ -21,13 +15,13 @@ class OdometrySensor:
     It reads ``body.actuated``: the DART robot's lag its commands through the ramp.
     """
 
-    Params = OdometryParams
+    Params = SensorParams
     positional: ClassVar[bool] = False
     body_needs: ClassVar[tuple[str, ...]] = ("actuated",)
 
-    def __init__(self, params: OdometryParams | None = None, *, world: Any = None,
+    def __init__(self, params: SensorParams | None = None, *, world: Any = None,
                  path: str = "sensor") -> None:
-        self.params = params or OdometryParams()
+        self.params = params or SensorParams()
         self.space = Space.uniform(("left", "right"), -1.0, 1.0, "fraction of full speed")
 
     def read(self, body: Any) -> tuple[float, ...]:

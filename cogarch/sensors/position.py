@@ -6,19 +6,13 @@ the body's place in the world's frame away: it is the one ``positional`` sensor.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from cogarch.errors import ValidationError
 from cogarch.params import LENGTH_LIMIT
 from cogarch.sensors.base import SensorParams, Space
 
-__all__ = ["PositionParams", "PositionSensor"]
-
-
-@dataclass(frozen=True)
-class PositionParams(SensorParams):
-    """The position sensor has only the noise every sensor has."""
+__all__ = ["PositionSensor"]
 
 
 class PositionSensor:
@@ -27,13 +21,13 @@ class PositionSensor:
     With a ``body.sensor_offset`` it is the point that far ahead of the axle.
     """
 
-    Params = PositionParams
+    Params = SensorParams
     positional: ClassVar[bool] = True
     body_needs: ClassVar[tuple[str, ...]] = ()
 
-    def __init__(self, params: PositionParams | None = None, *, world: Any = None,
+    def __init__(self, params: SensorParams | None = None, *, world: Any = None,
                  path: str = "sensor") -> None:
-        self.params = params or PositionParams()
+        self.params = params or SensorParams()
         self.path = path
         self.space = Space.uniform(("x", "y"), -LENGTH_LIMIT, LENGTH_LIMIT, "world units")
 
