@@ -20,6 +20,7 @@ from cogarch.levels.signal import Feedback, Percept
 from cogarch.plugins import Registry
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner
+from cogarch.sensor_conformance import sensor_world
 from cogarch.sensors import SensedBody, Space
 from cogarch.sensors.base import SensorParams
 from cogarch.sensors.beacons import BeaconsParams, BeaconsSensor
@@ -220,6 +221,18 @@ def test_the_same_sensors_read_the_same_on_both_bodies_and_as_geometry_says_on_d
     assert 3.7 < x < 4.0 and abs(y) < 0.5  # the front of the chassis is 0.15 ahead of the axle
     # the ray straight ahead meets the face x = 4 at (4 - x) / cos(h): within 1e-9
     assert ahead.read(dart)[0] == pytest.approx((4.0 - x) / math.cos(h), abs=1e-9)
+
+
+def test_moving_the_whole_world_leaves_the_egocentric_readings_as_they_were() -> None:
+    readings = []
+    for shift in ((0.0, 0.0), (250.0, -1000.0)):
+        world = sensor_world(shift)  # walls made of four boxes, a turned box, three looks
+        sensors = [("range", RangeSensor(world=world)), ("beacons", BeaconsSensor(world=world)),
+                   ("bumper", BumperSensor(world=world)), ("heading", HeadingSensor())]
+        body = _at(shift[0] + 2.2, shift[1] + 1.1, 0.7)
+        readings.append(_sensed(sensors, body).sense())
+    assert readings[1] == pytest.approx(readings[0], abs=1e-9)
+    assert any(0.0 < v < 1.0 for v in readings[0][16:64])  # the beacons see something
 
 
 def _sensors(*kinds: str) -> str:
