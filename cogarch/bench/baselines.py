@@ -15,8 +15,8 @@ from cogarch.errors import ValidationError
 from cogarch.levels.signal import Feedback, Percept
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
-from cogarch.worlds.features import planner_for
 from cogarch.worlds.obstacles import obstacles_of, robot_radius_of
+from cogarch.worlds.paths import planner_for
 from cogarch.worlds.shape import bounded, size_of
 
 __all__ = ["OracleController", "PathOracle", "Phases", "RandomController", "misfit"]

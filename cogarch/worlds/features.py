@@ -7,14 +7,12 @@ obstacles (:func:`shortest_cycles`) that ``optimal_cycles`` uses once a world ha
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 from cogarch.errors import ConfigError, shown
 from cogarch.params import LENGTH_LIMIT
-from cogarch.worlds.geometry import Box
 from cogarch.worlds.looks import read_look
 from cogarch.worlds.obstacles import (
     DEFAULT_ROBOT_RADIUS,
@@ -22,9 +20,9 @@ from cogarch.worlds.obstacles import (
     obstacles_to_list,
     read_obstacles,
 )
-from cogarch.worlds.paths import Planner
+from cogarch.worlds.paths import planner_for
 
-__all__ = ["features_to_dict", "planner_for", "read_features", "shortest_cycles"]
+__all__ = ["features_to_dict", "read_features", "shortest_cycles"]
 
 
 def read_features(
@@ -70,12 +68,6 @@ def features_to_dict(world: Any) -> dict[str, Any]:
     if not world.position_visible:
         out["position_visible"] = False
     return out
-
-
-@functools.lru_cache(maxsize=32)
-def planner_for(boxes: tuple[Box, ...], r: float, half: float | None) -> Planner:
-    """The planner of a layout, built once (its graph and goals are kept)."""
-    return Planner(boxes, r, half)
 
 
 def shortest_cycles(world: Any, start: Sequence[float], max_step: float) -> float | None:

@@ -53,10 +53,6 @@ class Box(NamedTuple):
         rot = np.array([[c, -s], [s, c]])
         return local @ rot.T + np.array([self.x, self.y])
 
-    def translated(self, dx: float, dy: float) -> Box:
-        """The same box moved by ``(dx, dy)``."""
-        return self._replace(x=self.x + dx, y=self.y + dy)
-
 
 class BoxArrays(NamedTuple):
     """Boxes as arrays, for the vectorised tests: :func:`box_arrays`."""

@@ -19,7 +19,7 @@ import numpy as np
 from cogarch.errors import ConfigError, shown
 from cogarch.params import LENGTH_LIMIT
 from cogarch.worlds.geometry import Box, Scene, distance_to_boxes, points_in_boxes
-from cogarch.worlds.paths import Planner
+from cogarch.worlds.paths import planner_for
 from cogarch.worlds.shape import bounded, size_of
 
 __all__ = [
@@ -135,7 +135,7 @@ def check_layout(
             f"{path}.obstacles[{i}], nearer than {path}.robot_radius = {robot_radius:g}: the "
             "robot would start inside it"
         )
-    planner = Planner(boxes, robot_radius, half)
+    planner = planner_for(tuple(boxes), robot_radius, half)
     for where, point in zip(names[1:], points[1:], strict=True):
         if planner.path(home, point, radius) is None:
             raise ConfigError(

@@ -11,6 +11,7 @@ corners beyond the walls (less than ``r`` from them) are left out.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -20,7 +21,7 @@ import numpy as np
 
 from cogarch.worlds.geometry import Box, grown, points_in_polygons, segments_hit_polygons
 
-__all__ = ["Path", "Planner"]
+__all__ = ["Path", "Planner", "planner_for"]
 
 _CHUNK = 20_000
 """Segments tested against the polygons at once (bounds the arrays' memory)."""
@@ -167,3 +168,9 @@ class Planner:
             if math.hypot(x - start[0], y - start[1]) >= self.r / 2:
                 return (x, y)
         return found.end
+
+
+@functools.lru_cache(maxsize=32)
+def planner_for(boxes: tuple[Box, ...], r: float, half: float | None) -> Planner:
+    """The planner of a layout, built once (its graph and its goals' searches are kept)."""
+    return Planner(boxes, r, half)
