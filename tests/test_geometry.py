@@ -41,11 +41,14 @@ def test_a_turned_box_is_met_at_its_corner_or_its_turned_face() -> None:
     assert ray_boxes((0.0, 0.0), np.array([math.pi / 2]), upright)[0] == pytest.approx(
         1.0, abs=1e-12)
     assert ray_boxes((1.5, 0.0), np.array([math.pi / 2]), upright)[0] == math.inf  # x = 1.5 > 1
+    # through a corner exactly: the corner (4, 1) of the box at (5, 0) from (0, -3)
+    corner = ray_boxes((0.0, -3.0), np.array([math.atan2(4.0, 4.0)]), [Box(5.0, 0.0, 2.0, 2.0)])
+    assert corner[0] == pytest.approx(math.hypot(4.0, 4.0))
 
 
-def test_a_ray_from_inside_a_box_reads_zero_and_the_nearest_box_wins() -> None:
+def test_a_ray_from_inside_a_box_meets_the_side_it_leaves_by_and_the_nearest_box_wins() -> None:
     boxes = [Box(0.0, 0.0, 2.0, 2.0), Box(3.0, 0.0, 1.0, 1.0), Box(7.0, 0.0, 1.0, 1.0)]
-    assert ray_boxes((0.0, 0.0), np.array([0.0]), boxes)[0] == 0.0
+    assert ray_boxes((0.0, 0.5), np.array([0.0]), boxes)[0] == pytest.approx(1.0)
     assert ray_boxes((1.5, 0.0), np.array([0.0]), boxes)[0] == pytest.approx(1.0)  # x = 2.5
     assert ray_boxes((1.5, 0.0), np.array([math.pi]), boxes)[0] == pytest.approx(0.5)  # x = 1
 
@@ -53,7 +56,7 @@ def test_a_ray_from_inside_a_box_reads_zero_and_the_nearest_box_wins() -> None:
 def test_rays_meet_the_walls_of_a_square() -> None:
     got = ray_walls((2.0, 1.0), np.array([0.0, math.pi / 2, math.pi / 4, math.pi]), 10.0)
     assert got == pytest.approx([8.0, 9.0, 8.0 * math.sqrt(2.0), 12.0], abs=1e-9)
-    assert ray_walls((11.0, 0.0), np.array([0.0]), 10.0)[0] == 0.0  # beyond the walls already
+    assert ray_walls((11.0, 0.0), np.array([0.0, math.pi]), 10.0).tolist() == [math.inf, 1.0]
 
 
 def test_points_in_boxes_and_their_distance() -> None:

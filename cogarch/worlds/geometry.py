@@ -4,7 +4,7 @@ A :class:`Box` is a rectangle of size ``(w, h)`` centred on ``(x, y)`` and turne
 ``angle`` degrees counter-clockwise. Every test works on arrays: many rays against
 many boxes at once, many segments against many convex polygons at once. Distances
 along a ray are in world units from its origin; a ray that hits nothing reads
-``inf``. A ray starting inside a box reads 0.
+``inf``. Rays meet boxes and walls as segments: their sides.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import numpy as np
 __all__ = [
     "Box",
     "BoxArrays",
+    "box_edges",
     "Polygons",
     "Scene",
     "box_arrays",
@@ -27,9 +28,11 @@ __all__ = [
     "points_in_boxes",
     "points_in_polygons",
     "ray_boxes",
+    "ray_segments",
     "ray_walls",
     "segments_hit_boxes",
     "segments_hit_polygons",
+    "square_edges",
 ]
 
 _OCTAGON_TAN = math.tan(math.pi / 8)
@@ -61,16 +64,14 @@ class BoxArrays(NamedTuple):
     half: np.ndarray  # (n, 2)
     cos: np.ndarray  # (n,)
     sin: np.ndarray  # (n,)
-    angle: np.ndarray  # (n,), radians
 
 
 def box_arrays(boxes: Sequence[Box]) -> BoxArrays:
     """Centres, half sizes and the cosine and sine of each box's angle, as arrays."""
     if not boxes:
-        return BoxArrays(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), np.zeros(0),
-                         np.zeros(0))
+        return BoxArrays(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), np.zeros(0))
     a = np.array([[b.x, b.y, b.w / 2.0, b.h / 2.0, math.radians(b.angle)] for b in boxes])
-    return BoxArrays(a[:, :2], a[:, 2:4], np.cos(a[:, 4]), np.sin(a[:, 4]), a[:, 4])
+    return BoxArrays(a[:, :2], a[:, 2:4], np.cos(a[:, 4]), np.sin(a[:, 4]))
 
 
 def _local(points: np.ndarray, arrays: BoxArrays) -> np.ndarray:
@@ -80,41 +81,48 @@ def _local(points: np.ndarray, arrays: BoxArrays) -> np.ndarray:
     return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
 
 
-def ray_boxes(origin: Sequence[float], angles: np.ndarray, boxes: Sequence[Box] | BoxArrays
-              ) -> np.ndarray:
-    """Distance along each ray from ``origin`` to the nearest box it hits (``inf``: none; 0:
-    it starts inside one). ``angles``: the rays' directions, radians counter-clockwise."""
-    arrays = boxes if isinstance(boxes, BoxArrays) else box_arrays(boxes)
-    angles = np.asarray(angles, dtype=float)
-    if not len(arrays.centre):
-        return np.full(angles.shape, np.inf)
-    dx, dy = origin[0] - arrays.centre[:, 0], origin[1] - arrays.centre[:, 1]
-    c, s = arrays.cos, arrays.sin
-    ox, oy = c * dx + s * dy, c * dy - s * dx  # the origin in each box's frame
-    turn = angles[:, None] - arrays.angle[None, :]  # each ray in each box's frame
-    hx, hy = arrays.half[:, 0], arrays.half[:, 1]
+def box_edges(boxes: Sequence[Box]) -> tuple[np.ndarray, np.ndarray]:
+    """The sides of the boxes as segments: their starts and their vectors, (4n, 2) each."""
+    if not boxes:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    corners = np.concatenate([b.corners() for b in boxes]).reshape(-1, 4, 2)
+    return corners.reshape(-1, 2), (np.roll(corners, -1, axis=1) - corners).reshape(-1, 2)
+
+
+def square_edges(half: float) -> tuple[np.ndarray, np.ndarray]:
+    """The walls of the square ``[-half, half]^2`` as four segments (starts, vectors)."""
+    corners = np.array([[half, half], [-half, half], [-half, -half], [half, -half]])
+    return corners, np.roll(corners, -1, axis=0) - corners
+
+
+def ray_segments(origin: Sequence[float], angles: np.ndarray, starts: np.ndarray,
+                 edges: np.ndarray) -> np.ndarray:
+    """Distance along each ray from ``origin`` to the nearest segment ``starts + u edges``
+    (``0 <= u <= 1``) it meets (``inf``: none). ``angles``: radians counter-clockwise.
+
+    A ray along a segment meets it nowhere; one through an end meets it there.
+    """
+    a = np.asarray(angles, dtype=float)[:, None]
+    dx, dy = np.cos(a), np.sin(a)
+    wx, wy = starts[:, 0] - origin[0], starts[:, 1] - origin[1]
+    ex, ey = edges[:, 0], edges[:, 1]
+    den = dx * ey - dy * ex
     with np.errstate(divide="ignore", invalid="ignore"):
-        ix, iy = 1.0 / np.cos(turn), 1.0 / np.sin(turn)
-        x1, x2 = (-hx - ox) * ix, (hx - ox) * ix
-        y1, y2 = (-hy - oy) * iy, (hy - oy) * iy
-    enter = np.fmax(np.fmin(x1, x2), np.fmin(y1, y2))  # fmin/fmax: a grazing 0 * inf is no hit
-    leave = np.fmin(np.fmax(x1, x2), np.fmax(y1, y2))
-    hit = (enter <= leave) & (leave >= 0.0)
-    return np.where(hit, np.maximum(enter, 0.0), np.inf).min(axis=1)
+        t = (wx * ey - wy * ex) / den
+        u = (wx * dy - wy * dx) / den
+    met = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
+    return np.where(met, t, np.inf).min(axis=1, initial=np.inf)
+
+
+def ray_boxes(origin: Sequence[float], angles: np.ndarray, boxes: Sequence[Box]) -> np.ndarray:
+    """Distance along each ray from ``origin`` to the nearest side of a box it meets (``inf``:
+    none; from inside a box, the side it leaves by)."""
+    return ray_segments(origin, angles, *box_edges(boxes))
 
 
 def ray_walls(origin: Sequence[float], angles: np.ndarray, half: float) -> np.ndarray:
-    """Distance along each ray from ``origin`` to the walls of the square ``[-half, half]^2``
-    it starts in (0 from outside the square: it is beyond the walls already)."""
-    angles = np.asarray(angles, dtype=float)
-    ox, oy = float(origin[0]), float(origin[1])
-    if max(abs(ox), abs(oy)) > half:
-        return np.zeros(angles.shape)
-    c, s = np.cos(angles), np.sin(angles)
-    with np.errstate(divide="ignore", invalid="ignore"):  # along an axis: +inf to the side
-        tx = (np.copysign(half, c) - ox) / c
-        ty = (np.copysign(half, s) - oy) / s
-    return np.fmin(tx, ty)
+    """Distance along each ray from ``origin`` to the walls of the square ``[-half, half]^2``."""
+    return ray_segments(origin, angles, *square_edges(half))
 
 
 def points_in_boxes(points: np.ndarray, boxes: Sequence[Box] | BoxArrays) -> np.ndarray:
@@ -224,11 +232,15 @@ class Scene:
 
     boxes: tuple[Box, ...]
     half: float | None
-    _arrays: BoxArrays = field(init=False, repr=False, compare=False)
+    _segments: tuple[np.ndarray, np.ndarray] = field(init=False, repr=False, compare=False)
     _rows: tuple[tuple[float, ...], ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_arrays", box_arrays(self.boxes))
+        starts, edges = box_edges(self.boxes)
+        if self.half is not None:
+            walls = square_edges(self.half)
+            starts, edges = np.concatenate([starts, walls[0]]), np.concatenate([edges, walls[1]])
+        object.__setattr__(self, "_segments", (starts, edges))
         rows = tuple((b.x, b.y, b.w / 2, b.h / 2, math.cos(math.radians(b.angle)),
                       math.sin(math.radians(b.angle))) for b in self.boxes)
         object.__setattr__(self, "_rows", rows)
@@ -236,10 +248,7 @@ class Scene:
     def ray(self, origin: Sequence[float], angles: np.ndarray) -> np.ndarray:
         """Distance along each ray (``angles``, radians) from ``origin`` to the nearest box or
         wall (``inf``: none)."""
-        dist = ray_boxes(origin, angles, self._arrays)
-        if self.half is not None:
-            dist = np.fmin(dist, ray_walls(origin, angles, self.half))
-        return dist
+        return ray_segments(origin, angles, *self._segments)
 
     def nearest(self, x: float, y: float) -> list[tuple[float, float, float]]:
         """``(distance, px, py)`` from ``(x, y)`` to each box (0 inside) and wall: the nearest
