@@ -23,8 +23,8 @@ from cogarch.worlds.geometry import Box, grown, points_in_polygons, segments_hit
 
 __all__ = ["Path", "Planner", "planner_for"]
 
-_CHUNK = 20_000
-"""Segments tested against the polygons at once (bounds the arrays' memory)."""
+_CHUNK = 400_000
+"""Segment-side pairs tested at once (bounds the arrays' memory to a few megabytes)."""
 
 _GOAL = "goal"
 
@@ -74,9 +74,10 @@ class Planner:
         """Whether each segment ``a[k] -> b[k]`` keeps the disc off every box."""
         a, b = np.atleast_2d(a), np.atleast_2d(b)
         out = np.zeros(len(a), dtype=bool)
-        for k in range(0, len(a), _CHUNK):
-            out[k:k + _CHUNK] = ~segments_hit_polygons(a[k:k + _CHUNK], b[k:k + _CHUNK],
-                                                       self.polygons, self.eps)
+        step = max(1, _CHUNK // max(1, self.polygons.normals[:, :, 0].size))
+        for k in range(0, len(a), step):
+            out[k:k + step] = ~segments_hit_polygons(a[k:k + step], b[k:k + step],
+                                                     self.polygons, self.eps)
         return out
 
     def escape(self, point: Sequence[float]) -> tuple[np.ndarray, float]:
