@@ -7,7 +7,7 @@ from typing import Any
 
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ValidationError
-from cogarch.levels.base import Level
+from cogarch.levels.base import Ascending, Level
 from cogarch.levels.signal import Feedback, Percept, Signal
 from cogarch.levels.snapshot import AgentView, Detail
 from cogarch.rng import RandomStream
@@ -28,7 +28,7 @@ class Agent:
         self.rng = rng
         # the levels with an ascend() method, bottom first: they hear the cycle's final signal
         self._ascending = [level for level in reversed(self.levels)
-                           if callable(getattr(level, "ascend", None))]
+                           if isinstance(level, Ascending)]
 
     def step(self, percept: Percept, feedback: Feedback) -> Sequence[float]:
         """One cycle of every level, top to bottom; then, bottom to top, each level's
@@ -42,7 +42,7 @@ class Agent:
                 f"levels.{self.levels[-1].name}: the bottom level gave no motor command"
             )
         for level in self._ascending:
-            level.ascend(signal)  # type: ignore[attr-defined]
+            level.ascend(signal)
         return signal.motor
 
     def level(self, name: str) -> Level:

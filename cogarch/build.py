@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
 from typing import Any
 
@@ -9,13 +10,14 @@ from cogarch.agent import Agent
 from cogarch.bodies.base import Body
 from cogarch.bodies.mount import SensorMount
 from cogarch.config import AgentConfig
-from cogarch.levels.base import Level
+from cogarch.deprecation import deprecated
+from cogarch.levels.base import Level, Owning
 from cogarch.observers import Observer
 from cogarch.plugins import registry
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner
 
-__all__ = ["build_agent", "build_body", "build_levels", "build_runner"]
+__all__ = ["build_agent", "build_body", "build_levels", "build_runner", "handed_to"]
 
 
 def build_body(kind: str, params: dict[str, Any], sensor_offset: float = 0.0) -> Body:
@@ -29,15 +31,36 @@ def build_body(kind: str, params: dict[str, Any], sensor_offset: float = 0.0) ->
 
 
 def build_levels(config: AgentConfig) -> list[Level]:
-    """The stack of ``config``, top first: each level built knowing the levels above it."""
+    """The stack of ``config``, top first: each level built knowing, as plain data, the
+    owners the level above will ask it for."""
     levels: list[Level] = []
+    owners: tuple[str, ...] = ()
     for spec in config.levels:
+        handed = handed_to(registry().load("level", spec.kind, where=f"{spec.where}.kind"),
+                           spec, owners, levels)
         level: Level = registry().build(
             "level", spec.kind, spec.params, where=spec.where,
-            context={"name": spec.name, "world": config.world, "above": tuple(levels)},
+            context={"name": spec.name, "world": config.world, **handed},
         )
         levels.append(level)
+        owners = tuple(level.owners()) if isinstance(level, Owning) else ()
     return levels
+
+
+def handed_to(kind: Any, spec: Any, owners: Sequence[str], built: Sequence[object]
+              ) -> dict[str, Any]:
+    """The keyword a level class of ``kind`` takes for what the level above names:
+    ``owners`` (the names, as data); a class written for the older ``above`` (the levels
+    themselves) still gets them, with a warning naming the new form."""
+    try:
+        taken = set(inspect.signature(kind).parameters)
+    except (TypeError, ValueError):  # a factory whose signature cannot be read
+        taken = set()
+    if "above" in taken and "owners" not in taken:
+        deprecated(f"{spec.where}: level kind {spec.kind!r} takes above= (the levels above "
+                   "it); take owners= instead, the names the level above will ask for")
+        return {"above": tuple(built)}
+    return {"owners": tuple(owners)}
 
 
 def build_agent(config: AgentConfig, rng: RandomStream, *, frozen: bool = False) -> Agent:

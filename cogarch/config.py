@@ -200,13 +200,14 @@ def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, An
     """
     from dataclasses import fields, is_dataclass
 
-    from cogarch.worlds.shape import bounded, size_of
+    from cogarch.worlds.facts import facts_of
 
     params = dict(body.get(kind, {}))
     bound = params.get("bound")
     given: dict[str, Any] = {}
-    if bounded(world):
-        given["bound"] = size_of(world) / 2.0
+    facts = facts_of(world)
+    if facts.bounded:
+        given["bound"] = facts.size / 2.0
     wanted = getattr(world, "body_params", None)
     if callable(wanted):
         given.update(wanted())

@@ -3,16 +3,33 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from cogarch.params import Params, param
 
 if TYPE_CHECKING:
     from cogarch.checkpoint.fields import Fields
 
-__all__ = ["extrapolated_evaluation", "evaluation_gradient", "GradientParams", "GradientSmoother"]
+__all__ = ["Differentiable", "Evaluate", "Gradient", "GradientParams", "GradientSmoother",
+           "evaluation_gradient", "extrapolated_evaluation", "gradient_of", "numeric_gradient"]
+
+Evaluate = Callable[[Sequence[float], Sequence[Sequence[float]], Sequence[float]], float]
+"""An evaluation component: ``f(vs, points, values)``, the evaluation of ``vs``."""
+
+Gradient = Callable[[Sequence[float], Sequence[Sequence[float]], Sequence[float]], list[float]]
+"""Where an evaluation rises: ``g(vs, points, values)``, its gradient at ``vs``."""
+
+
+@runtime_checkable
+class Differentiable(Protocol):
+    """An evaluation component that offers its exact gradient as its ``gradient``."""
+
+    gradient: Gradient
+
+    def __call__(self, vs: Sequence[float], points: Sequence[Sequence[float]],
+                 values: Sequence[float], /) -> float: ...
 
 
 def extrapolated_evaluation(
@@ -115,3 +132,27 @@ class GradientSmoother:
 extrapolated_evaluation.gradient = evaluation_gradient  # type: ignore[attr-defined]
 """The exact gradient of XI, which the context level hands to levels that sense where the
 evaluation rises (an evaluation component without one gets central differences)."""
+
+
+def numeric_gradient(evaluate: Evaluate) -> Gradient:
+    """Central differences of ``evaluate`` (for evaluation components without a gradient)."""
+
+    def gradient(vs: Sequence[float], points: Sequence[Sequence[float]],
+                 values: Sequence[float]) -> list[float]:
+        out = []
+        for i in range(len(vs)):
+            h = 1e-6 * max(1.0, abs(vs[i]))
+            up, down = list(vs), list(vs)
+            up[i] += h
+            down[i] -= h
+            out.append((evaluate(up, points, values) - evaluate(down, points, values)) / (2 * h))
+        return out
+
+    return gradient
+
+
+def gradient_of(evaluate: Evaluate) -> Gradient:
+    """The gradient ``evaluate`` declares (:class:`Differentiable`), else central differences."""
+    if isinstance(evaluate, Differentiable):
+        return evaluate.gradient
+    return numeric_gradient(evaluate)

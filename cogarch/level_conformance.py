@@ -14,9 +14,10 @@ from typing import Any
 import numpy as np
 
 from cogarch.agent import Agent
-from cogarch.build import build_body
+from cogarch.build import build_body, handed_to
 from cogarch.checkpoint.fields import Fields
 from cogarch.config import AgentConfig, load_config
+from cogarch.levels.base import Owning, wiring_of
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import SPACES, LevelView
 from cogarch.plugins import registry
@@ -32,7 +33,7 @@ def check_level(level: type, params: Any = None, *, cycles: int = 300, seed: int
                 settings: Sequence[str] = ()) -> None:
     """Check a level class: its protocol, what it gives, snapshots, determinism, state round trip.
 
-    The class is built as ``level(params, name=role, world=..., above=...)`` in place of
+    The class is built as ``level(params, name=role, world=..., owners=...)`` in place of
     the default agent's level called ``role`` (its class attribute), on the kinematic
     body, and run for ``cycles`` cycles twice with seed ``seed``. ``settings`` are
     ``--set`` overrides of the default agent (``key=value``), for a level that needs
@@ -72,14 +73,18 @@ def _stack(level: type, params: Any, settings: Sequence[str] = ()
     config = _config(settings)
     built: list[Any] = []
     mine = None
+    owners: tuple[str, ...] = ()
     for spec in config.levels:
-        context = {"name": spec.name, "world": config.world, "above": tuple(built)}
+        context = {"name": spec.name, "world": config.world}
         if spec.name == level.role:  # type: ignore[attr-defined]
-            mine = level(params, **context)
+            mine = level(params, **context, **handed_to(level, spec, owners, built))
             built.append(mine)
         else:
+            kind = registry().load("level", spec.kind, where=spec.where)
             built.append(registry().build("level", spec.kind, spec.params, where=spec.where,
-                                          context=context))
+                                          context={**context, **handed_to(kind, spec, owners,
+                                                                          built)}))
+        owners = tuple(built[-1].owners()) if isinstance(built[-1], Owning) else ()
     return config, mine, built
 
 
@@ -91,7 +96,7 @@ def _drive(level: type, params: Any, cycles: int, seed: int, name: str,
     def checked(signal: Signal, rng: Any) -> Signal:
         out = step(signal, rng)
         assert isinstance(out, Signal), f"{name} (level): step() returned {out!r}, not a Signal"
-        for field in type(mine).gives:
+        for field in wiring_of(type(mine), params).gives:
             value = getattr(out, field) if field in _FIELDS else out.extra.get(field)
             assert value is not None, f"{name} (level): gives {field!r} but left it unset"
         return out

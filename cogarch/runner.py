@@ -8,13 +8,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any, Protocol
 
-from cogarch.bodies.base import Body, Pose
+from cogarch.bodies.base import Actuated, Body, Pose
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, NonFiniteError, ValidationError
 from cogarch.levels.signal import HIDDEN, Feedback, Percept
 from cogarch.observers import Observer
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
+from cogarch.worlds.facts import facts_of
 from cogarch.worlds.tasks import PhaseEnd, tasks_of
 
 __all__ = ["Controller", "IterationRecord", "RunResult", "Runner"]
@@ -100,6 +101,7 @@ class Runner:
         self.observers = list(observers)
         self.max_cycles = max_cycles
         self.tasks = tasks_of(arena)
+        self._visible = facts_of(arena).task_visible
         self.cycle = 0
         self.sensor: tuple[float, ...] = ()
         self.motor: Sequence[float] = ()
@@ -126,8 +128,7 @@ class Runner:
         watchers = [o for o in self.observers if type(o).on_cycle is not Observer.on_cycle]
         for o in self.observers:
             o.on_start(self)
-        visible = bool(getattr(self.arena, "task_visible", True))
-        told = {task: task if visible else HIDDEN for task in self.tasks.names}
+        told = {task: task if self._visible else HIDDEN for task in self.tasks.names}
         feedback = {task: Feedback(told[task]) for task in self.tasks.names}
         body, tasks, controller = self.body, self.tasks, self.controller
         if loop is None:
@@ -244,7 +245,7 @@ class Runner:
         sensor, motor = f.numbers("sensor"), f.numbers("motor")
         fb = f.sub("feedback")
         feedback = Feedback(fb.text("task"), fb.number("value"), fb.optional_text("ended"))
-        names = self.tasks.names if getattr(self.arena, "task_visible", True) else (HIDDEN,)
+        names = self.tasks.names if self._visible else (HIDDEN,)
         if feedback.task not in names or feedback.ended not in (*names, None):
             raise CheckpointError(f"checkpoint {f.where}.feedback: unknown task {fb.data!r}")
         phase = None
@@ -292,7 +293,7 @@ class Runner:
         values = tuple(body.sense() if sensor is None else sensor)
         pose = body.pose
         channels = {"sensor": values, "heading": (pose[2],)}
-        if hasattr(body, "actuated"):
+        if isinstance(body, Actuated):
             channels["actuated"] = tuple(body.actuated)
         if math.isfinite(sum(values) + sum(channels.get("actuated", ())) + pose[2]):
             return Percept(values, channels, pose)  # (a NaN or infinity anywhere makes it one)

@@ -14,6 +14,7 @@ from typing import Any
 
 from cogarch.deprecation import deprecated
 from cogarch.errors import ConfigError, shown
+from cogarch.levels.base import wiring_of
 from cogarch.plugins import registry
 
 __all__ = ["THESIS_STACK", "LevelSpec", "check_stack", "read_stack"]
@@ -111,24 +112,39 @@ def _move_sensor_keys(tables: dict[str, dict[str, Any]]) -> None:
 
 
 def check_stack(specs: Sequence[LevelSpec]) -> None:
-    """Refuse a stack where a level needs a signal field no level above gives."""
+    """Refuse a stack where a level needs a signal field no level above gives, hears on the
+    way up a field no level below reports, or where the bottom level gives no motor command.
+
+    What each level reads and writes comes from its kind's declared wiring for its
+    parameters (:func:`~cogarch.levels.base.wiring_of`), before the first cycle.
+    """
     if not specs:
         raise ConfigError("levels: the stack is empty; the bottom level must give the motor "
                           "command")
+    wirings = [
+        wiring_of(registry().load("level", spec.kind, where=f"{spec.where}.kind"), spec.params)
+        for spec in specs
+    ]
     given: set[str] = set()
-    for spec in specs:
-        cls = registry().load("level", spec.kind, where=f"{spec.where}.kind")
-        for need in getattr(cls, "needs", ()):
+    for i, (spec, wiring) in enumerate(zip(specs, wirings, strict=True)):
+        for need in wiring.needs:
             if need not in given:
-                above = ", ".join(s.name for s in specs[: specs.index(spec)]) or "none"
+                above = ", ".join(s.name for s in specs[:i]) or "none"
                 raise ConfigError(
                     f"{spec.where}: kind {spec.kind!r} needs {need!r} from a level above, and "
                     f"none gives it (levels above: {above})"
                 )
-        gives = getattr(cls, "gives", ())
-        given.update(gives)
+        given.update(wiring.gives)
+        reported = {field for w in wirings[i + 1:] for field in w.reports}
+        for heard in wiring.hears:
+            if heard not in reported:
+                below = ", ".join(s.name for s in specs[i + 1:]) or "none"
+                raise ConfigError(
+                    f"{spec.where}: kind {spec.kind!r} hears {heard!r} from a level below, and "
+                    f"none reports it (levels below: {below})"
+                )
     bottom = specs[-1]
-    if "motor" not in gives:
+    if "motor" not in wirings[-1].gives:
         raise ConfigError(
             f"{bottom.where}: no level gives the motor command (the bottom level, kind "
             f"{bottom.kind!r}, must)"

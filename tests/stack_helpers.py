@@ -13,7 +13,12 @@ from cogarch.rng import RandomStream
 
 
 class ContextsWorld:
-    """Just what the levels read of a world: its hand-made contexts."""
+    """Just what the levels read of a world: its hand-made contexts, and the facts that
+    say the world is drawn on a 20 x 20 square, open, with its task told."""
+
+    size = 20.0
+    bounded = False
+    task_visible = True
 
     def __init__(self, contexts: dict[str, tuple[list[tuple[float, float]], list[float]]]):
         self._contexts = contexts
@@ -34,9 +39,9 @@ def stack(contexts, motor: MotorSettings | None = None, **sensor):
     world = ContextsWorld(contexts)
     ctx = HandMadeContexts(world=world)
     sense = HandMadeSensor(
-        HandMadeSensorParams(SensorReadings(**sensor)), world=world, above=(ctx,)
+        HandMadeSensorParams(SensorReadings(**sensor)), world=world, owners=ctx.owners()
     )
-    maps = MotorMaps(motor, world=world, above=(ctx, sense))
+    maps = MotorMaps(motor, world=world, owners=sense.owners())
     return ctx, sense, maps
 
 

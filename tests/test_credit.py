@@ -168,13 +168,13 @@ def test_motor_maps_scored_up_the_slope_get_the_change_and_the_worth_over_the_sl
     ]
 
 
-def test_motor_maps_scored_up_the_slope_need_a_gradient_from_above():
+def test_motor_maps_scored_up_the_slope_need_the_slope_from_above():
     maps = MotorMaps(MotorSettings(motor=MotorParams(score="slope")))
     signal = Signal(percept((1.0, 0.0)), Feedback("explore"))
     signal.delta = 0.1
     with pytest.raises(ValidationError, match=r"^levels\.motor\.score: 'slope' needs"):
         maps.step(signal, RandomStream(0))
-    signal.delta = 0.0  # nothing changed: nothing to score, and no gradient needed
+    signal.delta = 0.0  # nothing changed: nothing to score, and no slope needed
     assert maps.step(signal, RandomStream(0)).motor is not None
 
 

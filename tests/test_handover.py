@@ -11,7 +11,7 @@ import pytest
 from cogarch.errors import ValidationError
 from cogarch.levels.handover import NodeMeans, handover_credit, progress_handover
 from cogarch.levels.signal import Feedback, Percept, Signal
-from cogarch.levels.slope import slope_unit
+from cogarch.levels.slope import rises, slope_unit
 
 
 def test_a_handover_earns_horizon_times_the_change_of_mean_progress_as_it_stood():
@@ -45,7 +45,7 @@ def _signal(gradient=None, delta=0.0) -> Signal:
     signal = Signal(Percept((0.0, 0.0), {}), Feedback("explore"))
     signal.delta = delta
     if gradient is not None:
-        signal.gradient = lambda: gradient
+        rises(signal, lambda: gradient)
     return signal
 
 
@@ -63,9 +63,9 @@ def test_progress_is_counted_in_evaluation_or_in_distance_up_the_slope():
     assert _unit("slope", _signal((math.inf, 0.0))) is None
 
 
-def test_the_slope_reading_without_a_gradient_names_the_setting():
+def test_the_slope_reading_without_a_slope_names_the_setting():
     with pytest.raises(ValidationError, match=r"^levels\.sensor\.progress: 'slope' needs the "
-                       r"evaluation's gradient from a level above.*choose 'change'"):
+                       r"evaluation's slope from a level above.*choose 'change'"):
         _unit("slope", _signal())
 
 

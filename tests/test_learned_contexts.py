@@ -12,13 +12,11 @@ from cogarch.errors import CogarchError, ValidationError
 from cogarch.level_conformance import _plain
 from cogarch.levels.learned_contexts import LearnedContexts, LearnedContextsParams
 from cogarch.levels.learned_sensor import (
-    FRAGMENTS,
-    Fragments,
     LearnedSensor,
     LearnedSensorParams,
     LearnedSensorReadings,
 )
-from cogarch.levels.signal import HIDDEN, Feedback, Signal
+from cogarch.levels.signal import HIDDEN, Feedback, Fragments, Signal
 from cogarch.rng import RandomStream
 from cogarch.testing import check_level
 
@@ -35,7 +33,7 @@ def step(level: LearnedContexts, xy=(0.0, 0.0), feedback: Feedback | None = None
 def ascend(level: LearnedContexts, firing: int, parts: list[set[int]], version: int) -> None:
     """The way up, with the sensor map's fragments given by hand (``version``: its signature)."""
     signal = Signal(percept((0.0, 0.0)), Feedback(HIDDEN))
-    signal.extra[FRAGMENTS] = Fragments("all.sensor", firing, (version, 0, 0, 0), lambda: parts)
+    signal.fragments = Fragments("all.sensor", firing, (version, 0, 0, 0), lambda: parts)
     level.ascend(signal)
 
 
@@ -143,7 +141,7 @@ def test_a_cut_feedback_edge_leaves_the_map_in_two_fragments_one_map_reports_the
     for x in range(3, -1, -1):
         s = sense(lv, (float(x), 0.0))
     assert s.owner.startswith("all.s")
-    report = s.extra[FRAGMENTS]
+    report = s.fragments
     assert sorted(map(len, report.parts())) == [4, 5]
     assert report.firing == int(s.owner.removeprefix("all.s"))
     learned = sensor(maps="one", feedback_edge="learn", recall_weight=1.0, reach=0.5)
@@ -152,7 +150,7 @@ def test_a_cut_feedback_edge_leaves_the_map_in_two_fragments_one_map_reports_the
     s = sense(learned, (4.0, 0.0), Feedback(HIDDEN, 1.0, HIDDEN))
     for x in range(3, -1, -1):
         s = sense(learned, (float(x), 0.0))
-    assert len(s.extra[FRAGMENTS].parts()) == 1
+    assert len(s.fragments.parts()) == 1
 
 
 def test_entering_after_feedback_fires_the_nearest_and_makes_no_surprise_prototype():

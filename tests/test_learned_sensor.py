@@ -136,7 +136,7 @@ class _RemoveAll:
 
 def test_pruning_never_removes_the_active_prototype_and_drops_the_pruned_motor_maps():
     lv = level(reach=1.0, heading_weight=0.0, factual="context", threshold=10.0)
-    maps = MotorMaps(world=WORLD, above=(lv,))
+    maps = MotorMaps(world=WORLD, owners=lv.owners())
     for x in (0.0, 1.5, 3.0):
         cycle([lv, maps], (x, 0.0))
     assert nodes(lv) == [0, 1, 2] and {"explore.s0", "explore.s1", "explore.s2"} <= set(maps.maps)
@@ -151,7 +151,7 @@ def test_pruning_never_removes_the_active_prototype_and_drops_the_pruned_motor_m
 def _trained_maps(motor_start: str) -> MotorMaps:
     lv = level(reach=1.0, heading_weight=0.0, factual="context", threshold=10.0,
                motor_start=motor_start)
-    maps = MotorMaps(world=WORLD, above=(lv,))
+    maps = MotorMaps(world=WORLD, owners=lv.owners())
     rng = RandomStream(3)
     for k in range(400):  # one prototype, whose motor map learns from a rough evaluation
         change = 0.01 * ((k * 7919) % 13 - 6)

@@ -71,8 +71,9 @@ class Straight:
     needs = ("context",)
     gives = ("owner",)
 
-    def __init__(self, params=None, *, name, world, above):
+    def __init__(self, params=None, *, name, world, owners):
         self.name = name
+        self.handed = owners
         self.contexts = list(world.contexts())
         self.last = None
         self.cycles = 0
@@ -98,11 +99,20 @@ class Straight:
 
     def restore(self, f):
         self.last, self.cycles = f.optional_text("last"), f.integer("cycles", 0)
+
+
+class Older(Straight):
+    """The same level written for the older form: handed the levels above, not names."""
+
+    def __init__(self, params=None, *, name, world, above):
+        super().__init__(params, name=name, world=world, owners=())
+        self.above = above
 '''
 
 ENTRY_POINTS = """
 [cogarch.level]
 straight = fixture_parts:Straight
+older = fixture_parts:Older
 
 [cogarch.evaluation]
 flat = fixture_parts:flat
@@ -178,6 +188,15 @@ def test_an_activation_plugin_picks_the_firing_prototype(reg, activation, fired)
     assert next(m for m in view.maps if m.name == "explore.sensor").firing in fired
 
 
+def test_a_level_written_for_the_older_above_form_still_runs_with_a_warning(reg):
+    with pytest.warns(CogarchDeprecationWarning, match=r"levels\.sensor: level kind 'older' "
+                      r"takes above=.*take owners= instead"):
+        runner = _run(['levels.sensor={kind = "older"}'], cycles=20)
+    agent = runner.controller
+    assert agent.level("sensor").above == (agent.level("context"),)
+    assert agent.level("sensor").cycles == 20
+
+
 def test_a_level_plugin_replaces_a_level_of_the_stack(reg):
     runner = _run(['levels.sensor={kind = "straight"}'])
     agent = runner.controller
@@ -186,6 +205,7 @@ def test_a_level_plugin_replaces_a_level_of_the_stack(reg):
     ]
     assert sorted(agent.level("motor").maps) == ["explore.straight", "retreat.straight"]
     assert agent.level("sensor").cycles == 300
+    assert agent.level("sensor").handed == ("explore", "retreat")  # the contexts, as names
     view = agent.snapshot("active").level("sensor")
     assert view.kind == "straight" and view.maps[0].space == "abstract"
 
@@ -285,3 +305,30 @@ def test_hand_made_contexts_refuse_a_world_that_hides_its_tasks():
         build_runner(config, seed=0)
     with pytest.raises(ConfigError, match=r"world\.task_visible: must be true or false \(got 1\)"):
         load_config(None, [*KINEMATIC, "world.task_visible=1"])
+
+
+def test_a_level_that_hears_what_no_level_below_reports_is_refused_before_the_run():
+    # learned contexts read the fragments of one sensor map; per-context maps report none
+    with pytest.raises(ConfigError, match=r"^levels\.context: kind 'learned-contexts' hears "
+                       r"'fragments' from a level below, and none reports it "
+                       r"\(levels below: sensor, motor\)$"):
+        load_config(None, [*KINEMATIC, 'levels.context={kind = "learned-contexts"}',
+                           'levels.sensor={kind = "learned-sensor", maps = "per-context"}',
+                           "world.bounded=true"])
+    config = load_config(None, [*KINEMATIC, 'levels.context={kind = "learned-contexts"}',
+                                'levels.sensor={kind = "learned-sensor", maps = "one"}',
+                                "world.bounded=true"])
+    assert [spec.kind for spec in config.levels] == ["learned-contexts", "learned-sensor",
+                                                     "motor"]
+
+
+def test_what_a_level_needs_follows_its_parameters():
+    # scores up the slope need the slope; the straight sensor level above gives none, so
+    # the motor level's need is checked against the contexts' gives alone
+    from cogarch.levels.base import wiring_of
+    from cogarch.levels.motor import MotorParams, MotorSettings
+    from cogarch.levels.motor_maps import MotorMaps
+
+    assert wiring_of(MotorMaps, MotorSettings()).needs == ("evaluation", "delta")
+    slope = MotorSettings(motor=MotorParams(score="slope"))
+    assert wiring_of(MotorMaps, slope).needs == ("evaluation", "delta", "slope")

@@ -20,6 +20,7 @@ from cogarch.observers import Observer
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner, RunResult
 from cogarch.session import prepare_config
+from cogarch.worlds.facts import facts_of
 
 __all__ = ["BASELINES", "THESIS_TABLE3", "learning_benchmark", "figures", "text_report"]
 
@@ -194,7 +195,7 @@ def learning_benchmark(
         "max_cycles": config.run.max_cycles,
         "baseline_max_cycles": capped,
         "windows": _windows(iterations),
-        "task_visible": bool(getattr(config.world, "task_visible", True)),
+        "task_visible": facts_of(config.world).task_visible,
         **run_all("agent"),
         **level_figures(watches),
         "baselines": {kind: run_all(kind) for kind in baselines if kind not in skipped},

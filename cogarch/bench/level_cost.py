@@ -139,7 +139,7 @@ def _agent(size: int, readings: LearnedSensorReadings, rng: RandomStream, *,
     else:
         context = HandMadeContexts(world=world)  # type: ignore[arg-type]
         sensor = _filled(size, readings)
-    motor = MotorMaps(world=world, above=(context, sensor))  # type: ignore[arg-type]
+    motor = MotorMaps(world=world, owners=sensor.owners())  # type: ignore[arg-type]
     return Agent([context, sensor, motor], rng)
 
 

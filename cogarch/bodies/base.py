@@ -7,7 +7,7 @@ from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 from cogarch.errors import PluginError, shown
 
-__all__ = ["Pose", "Body", "CYCLE_SECONDS", "DIFFERENTIAL", "drive_of"]
+__all__ = ["CYCLE_SECONDS", "DIFFERENTIAL", "Actuated", "Body", "Driven", "Pose", "drive_of"]
 
 CYCLE_SECONDS = 0.05
 """Simulated time of one control cycle (Simbad's control step in the thesis)."""
@@ -57,13 +57,31 @@ class Body(Protocol):
         ...
 
 
+@runtime_checkable
+class Actuated(Protocol):
+    """A body that reports what its actuators did: the motor vector they executed during the
+    last cycle, in command units (it lags the command on a body with inertia)."""
+
+    @property
+    def actuated(self) -> Sequence[float]: ...
+
+
+@runtime_checkable
+class Driven(Protocol):
+    """A body that names what its motor vector drives (a body that does not: a differential
+    drive, :data:`DIFFERENTIAL`)."""
+
+    @property
+    def drive(self) -> str: ...
+
+
 def drive_of(body: Any) -> str:
-    """What the motor vector of ``body`` drives: its ``drive`` attribute, else a differential drive.
+    """What the motor vector of ``body`` drives: its declared ``drive``, else a differential drive.
 
     Controllers that steer with wheel commands (the oracle of ``bench learning``) fit only
     bodies whose drive is :data:`DIFFERENTIAL`.
     """
-    drive = getattr(body, "drive", DIFFERENTIAL)
+    drive = body.drive if isinstance(body, Driven) else DIFFERENTIAL
     if not isinstance(drive, str) or not drive:
         raise PluginError(
             f"body {type(body).__name__}: drive must be a name such as {DIFFERENTIAL!r} "
@@ -71,7 +89,3 @@ def drive_of(body: Any) -> str:
         )
     return drive
 
-
-# Optional: ``drive`` (a string, see :func:`drive_of`), what the motor vector commands.
-# Optional: ``actuated`` (a property), the motor vector the actuators executed during the
-# last cycle, in command units; motor levels with ``toward = "actuated"`` optimise towards it.

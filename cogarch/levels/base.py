@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from cogarch.checkpoint.fields import Fields
@@ -10,7 +10,7 @@ from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, LevelView
 from cogarch.rng import RandomStream
 
-__all__ = ["Level", "owners_of"]
+__all__ = ["Ascending", "Level", "Owning", "Wired", "Wiring", "wiring_of"]
 
 
 @runtime_checkable
@@ -18,25 +18,22 @@ class Level(Protocol):
     """A level of the stack, built from its ``[levels.<name>]`` table.
 
     A level class is registered under ``cogarch.level`` and called as
-    ``cls(params, name=..., world=..., above=...)``: its parameter object (from the
-    table without ``kind``), its name in the stack, the run's world, and the levels
-    above it, top first. Each cycle ``step`` takes the signal from the level above
-    (the top level gets the percept and feedback only) and returns the signal for the
-    level below; the bottom level sets ``signal.motor``.
+    ``cls(params, name=..., world=..., owners=...)``: its parameter object (from the
+    table without ``kind``), its name in the stack, the run's world, and the names of the
+    maps the level above will ask it for (the level above's ``owners()``, see
+    :class:`Owning`; empty when it says none). A level holds no reference to another.
+    Each cycle ``step`` takes the signal from the level above (the top level gets the
+    percept and feedback only) and returns the signal for the level below; the bottom
+    level sets ``signal.motor``.
 
     ``needs`` names the :class:`~cogarch.levels.signal.Signal` fields it reads, ``gives``
     those it sets every cycle (a field set only now and then, such as ``handover``, is
-    read where present and listed in neither); the stack is refused when a need is not
-    given above, or when the bottom level does not give ``motor``. ``role`` names
-    the level of the default agent (``context``, ``sensor`` or ``motor``) that this kind
-    can stand in for, which ``cogarch plugins`` uses to say how to select it.
-
-    A level may also define ``ascend(signal) -> None`` (optional, so not a member of the
-    protocol): after the descent the agent calls it, bottom level first, on each level
-    that has it, with the cycle's final signal, so that a level hears what the levels
-    below it reported in ``signal.extra`` (a learned context level reads the sensor map's
-    fragments so). What it learns there acts from the next cycle's ``step``: one cycle of
-    lag. It must draw no random numbers and keep in :meth:`state` whatever it carries.
+    read where present and listed in neither); where they depend on the level's
+    parameters, the class declares :class:`Wired`. The stack is refused before the first
+    cycle when a need is not given above, or when the bottom level does not give
+    ``motor``. ``role`` names the place in an agent file this kind usually stands in
+    (``context``, ``sensor`` or ``motor`` in the default agent); a kind with a role of
+    its own stands anywhere its needs are met.
     """
 
     name: str
@@ -61,9 +58,52 @@ class Level(Protocol):
         ...
 
 
-def owners_of(above: Sequence[object]) -> list[str]:
-    """The maps the level just above will ask for (its ``owners()``), if it says."""
-    if not above:
-        return []
-    owners = getattr(above[-1], "owners", None)
-    return list(owners()) if callable(owners) else []
+@dataclass(frozen=True)
+class Wiring:
+    """What a level reads and writes on the signal, for its parameters.
+
+    ``needs`` and ``gives`` as on :class:`Level`; ``hears`` names the fields it reads on
+    the way up (:class:`Ascending`), which a level below must ``report``.
+    """
+
+    needs: tuple[str, ...] = ()
+    gives: tuple[str, ...] = ()
+    hears: tuple[str, ...] = ()
+    reports: tuple[str, ...] = ()
+
+
+@runtime_checkable
+class Wired(Protocol):
+    """A level kind whose fields depend on its parameters: ``wiring(params)`` says which."""
+
+    @classmethod
+    def wiring(cls, params: Any) -> Wiring: ...
+
+
+@runtime_checkable
+class Owning(Protocol):
+    """A level that names maps of the level below: ``owners()`` lists those it will name."""
+
+    def owners(self) -> list[str]: ...
+
+
+@runtime_checkable
+class Ascending(Protocol):
+    """A level that hears what the levels below reported (``reports``), on the way up.
+
+    After the descent the agent calls ``ascend(signal)``, bottom level first, with the
+    cycle's final signal. What a level learns there acts from the next cycle's ``step``:
+    one cycle of lag. It must draw no random numbers and keep in ``state`` whatever it
+    carries.
+    """
+
+    def ascend(self, signal: Signal) -> None: ...
+
+
+def wiring_of(kind: type, params: Any) -> Wiring:
+    """The fields a level of class ``kind`` built with ``params`` reads and writes."""
+    if isinstance(kind, type) and issubclass(kind, Wired):
+        return kind.wiring(params)
+    needs: tuple[str, ...] = kind.needs  # type: ignore[attr-defined]
+    gives: tuple[str, ...] = kind.gives  # type: ignore[attr-defined]
+    return Wiring(needs, gives)

@@ -7,23 +7,23 @@ from them by the selected ``evaluation`` component (thesis IX-XI).
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
+from cogarch.evaluation import Evaluate, gradient_of
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.point_memory import MemoryParams, PointMemory
 from cogarch.levels.signal import Signal
+from cogarch.levels.slope import rises
 from cogarch.levels.snapshot import Detail, FieldView, LevelView
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
+from cogarch.worlds.facts import facts_of
 
-__all__ = ["HandMadeContexts", "HandMadeContextsParams", "numeric_gradient"]
-
-Evaluate = Callable[[Sequence[float], Sequence[Sequence[float]], Sequence[float]], float]
+__all__ = ["HandMadeContexts", "HandMadeContextsParams"]
 
 
 ContextReadings = MemoryParams
@@ -62,23 +62,6 @@ def _default_evaluation() -> Choice:
     return choose("evaluation", None, "context.evaluation", "extrapolated")
 
 
-def numeric_gradient(evaluate: Evaluate) -> Callable[..., list[float]]:
-    """Central differences of ``evaluate`` (for evaluation components without a gradient)."""
-
-    def gradient(vs: Sequence[float], points: Sequence[Sequence[float]],
-                 values: Sequence[float]) -> list[float]:
-        out = []
-        for i in range(len(vs)):
-            h = 1e-6 * max(1.0, abs(vs[i]))
-            up, down = list(vs), list(vs)
-            up[i] += h
-            down[i] -= h
-            out.append((evaluate(up, points, values) - evaluate(down, points, values)) / (2 * h))
-        return out
-
-    return gradient
-
-
 class HandMadeContexts:
     """Contexts given by the world, one per task; the active one evaluates the sensor vector.
 
@@ -89,7 +72,7 @@ class HandMadeContexts:
 
     role: ClassVar[str] = "context"
     needs: ClassVar[tuple[str, ...]] = ()
-    gives: ClassVar[tuple[str, ...]] = ("context", "evaluation", "delta", "gradient")
+    gives: ClassVar[tuple[str, ...]] = ("context", "evaluation", "delta", "gradient", "slope")
 
     def __init__(
         self,
@@ -97,17 +80,15 @@ class HandMadeContexts:
         *,
         name: str = "context",
         world: World,
-        above: Sequence[object] = (),
+        owners: Sequence[str] = (),
     ) -> None:
         self.params = params or HandMadeContextsParams()
         self.name = name
         choice = self.params.evaluation or _default_evaluation()
         self.evaluation_kind = choice.id
         self._evaluate: Evaluate = choice.build()
-        self._gradient = getattr(self._evaluate, "gradient", None) or numeric_gradient(
-            self._evaluate
-        )
-        if not getattr(world, "task_visible", True):
+        self._gradient = gradient_of(self._evaluate)
+        if not facts_of(world).task_visible:
             raise ConfigError(
                 f"levels.{name}: hand-made contexts are chosen by the task's name, which "
                 "world.task_visible = false hides from the agent; use a level that learns its "
@@ -148,7 +129,7 @@ class HandMadeContexts:
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if same else 0.0
         gradient = self._gradient  # computed once a cycle, however many levels read it
-        signal.gradient = functools.cache(lambda: context.gradient(gradient, vs))
+        rises(signal, lambda: context.gradient(gradient, vs))
         self._active, self._prev_eval = name, evaluation
         return signal
 

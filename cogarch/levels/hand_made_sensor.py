@@ -16,11 +16,11 @@ from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
-from cogarch.levels.base import owners_of
+from cogarch.levels.base import Wiring
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.handover import PROGRESS_DOC, SLOPE_MIN_DOC, handover_credit
 from cogarch.levels.signal import Signal
-from cogarch.levels.slope import reading_param, slope_min_param
+from cogarch.levels.slope import reading_param, slope_min_param, slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
 from cogarch.maps import PrototypeMap
 from cogarch.params import LENGTH_LIMIT, Params, param
@@ -142,13 +142,20 @@ class HandMadeSensor:
     needs: ClassVar[tuple[str, ...]] = ("context", "delta", "gradient")
     gives: ClassVar[tuple[str, ...]] = ("owner",)  # and handover, when a handover pays
 
+    @classmethod
+    def wiring(cls, params: HandMadeSensorParams | None) -> Wiring:
+        """Its fields; progress up the slope needs the slope too."""
+        r = (params or HandMadeSensorParams()).readings
+        slope = slope_wiring(r.progress) if r.handover == "progress" else ()
+        return Wiring((*cls.needs, *slope), cls.gives)
+
     def __init__(
         self,
         params: HandMadeSensorParams | None = None,
         *,
         name: str = "sensor",
         world: World,
-        above: Sequence[object] = (),
+        owners: Sequence[str] = (),
     ) -> None:
         self.params = params or HandMadeSensorParams()
         self.name = name
@@ -158,7 +165,7 @@ class HandMadeSensor:
         evaluated = world.contexts()
         if r.prototypes == "bearing":
             _planar(evaluated, name)
-        contexts = owners_of(above) or list(evaluated)
+        contexts = list(owners) or list(evaluated)
         self.cells: dict[str, _Cells] = {}
         for ctx in contexts:
             points, _ = evaluated.get(ctx, ([], []))

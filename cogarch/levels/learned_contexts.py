@@ -17,7 +17,6 @@ into a larger one, or pruned away) goes.
 
 from __future__ import annotations
 
-import functools
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -25,11 +24,12 @@ from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
+from cogarch.evaluation import Evaluate, gradient_of
+from cogarch.levels.base import Wiring
 from cogarch.levels.components import Choice, choose
-from cogarch.levels.hand_made_contexts import Evaluate, numeric_gradient
-from cogarch.levels.learned_sensor import FRAGMENTS, Fragments
 from cogarch.levels.point_memory import MemoryParams, PointMemory
-from cogarch.levels.signal import Signal
+from cogarch.levels.signal import Fragments, Signal
+from cogarch.levels.slope import rises
 from cogarch.levels.snapshot import Detail, FieldView, LevelView, map_view, wanted
 from cogarch.maps import PrototypeMap
 from cogarch.rng import RandomStream
@@ -106,11 +106,16 @@ class LearnedContexts:
 
     role: ClassVar[str] = "context"
     needs: ClassVar[tuple[str, ...]] = ()
-    gives: ClassVar[tuple[str, ...]] = ("context", "evaluation", "delta", "gradient")
+    gives: ClassVar[tuple[str, ...]] = ("context", "evaluation", "delta", "gradient", "slope")
     select_with: ClassVar[tuple[str, ...]] = (  # the sensor map whose fragments it reads
         "--set", 'levels.sensor={kind = "learned-sensor", maps = "one", feedback_edge = '
         '"enter", recall_weight = 0.5}', "--set", "world.bounded=true",
     )
+
+    @classmethod
+    def wiring(cls, params: LearnedContextsParams | None) -> Wiring:
+        """Its fields, and the fragments it hears on the way up."""
+        return Wiring(cls.needs, cls.gives, hears=("fragments",))
 
     def __init__(
         self,
@@ -118,7 +123,7 @@ class LearnedContexts:
         *,
         name: str = "context",
         world: World,
-        above: Sequence[object] = (),
+        owners: Sequence[str] = (),
     ) -> None:
         self.params = (params or LearnedContextsParams()).with_defaults()
         self._readings = self.params.readings.for_world(world)  # search = "auto" resolved
@@ -126,9 +131,7 @@ class LearnedContexts:
         assert self.params.evaluation is not None and self.params.generalisation is not None
         self.evaluation_kind = self.params.evaluation.id
         self._evaluate: Evaluate = self.params.evaluation.build()
-        self._gradient = getattr(self._evaluate, "gradient", None) or numeric_gradient(
-            self._evaluate
-        )
+        self._gradient = gradient_of(self._evaluate)
         points = next((p for p, _ in world.contexts().values() if p), [])
         self.dim = len(points[0]) if points else 2
         self.map = PrototypeMap(self.dim, name=f"{name}.contexts")
@@ -167,13 +170,13 @@ class LearnedContexts:
         signal.evaluation = evaluation
         signal.delta = evaluation - self._prev_eval if ctx == self._active else 0.0
         gradient = self._gradient  # computed once a cycle, however many levels read it
-        signal.gradient = functools.cache(lambda: memory.gradient(gradient, vs))
+        rises(signal, lambda: memory.gradient(gradient, vs))
         self._active, self._prev_eval = ctx, evaluation
         return signal
 
     def ascend(self, signal: Signal) -> None:
         """Read the sensor map's fragments; the firing prototype's names the next context."""
-        report = signal.extra.get(FRAGMENTS)
+        report = signal.fragments
         if not isinstance(report, Fragments):
             raise ValidationError(
                 f"levels.{self.name}: the level below reports no fragments of a sensor map; "

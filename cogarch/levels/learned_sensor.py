@@ -16,18 +16,17 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ValidationError
-from cogarch.levels.base import owners_of
+from cogarch.levels.base import Wiring
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.handover import PROGRESS_DOC, SLOPE_MIN_DOC, NodeMeans, handover_credit
-from cogarch.levels.motor_maps import COPY_FROM, DROP
-from cogarch.levels.signal import Signal
-from cogarch.levels.slope import reading_param, slope_min_param
+from cogarch.levels.signal import Fragments, Signal
+from cogarch.levels.slope import reading_param, slope_min_param, slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
 from cogarch.maps import PrototypeMap
 from cogarch.params import LENGTH_LIMIT, Params, param
@@ -36,29 +35,11 @@ from cogarch.rules.base import Generalisation
 from cogarch.rules.decisions import apply_prune
 from cogarch.worlds.base import World
 
-__all__ = ["FRAGMENTS", "Fragments", "LearnedSensor", "LearnedSensorParams",
+__all__ = ["LearnedSensor", "LearnedSensorParams",
            "LearnedSensorReadings"]
-
-FRAGMENTS = "sensor.fragments"
-"""``signal.extra`` key under which a one-map sensor level reports its :class:`Fragments`."""
 
 ONE = "all"
 """The name of the one sensor map of ``maps = "one"`` (its motor maps are ``all.s<node>``)."""
-
-
-@dataclass(frozen=True)
-class Fragments:
-    """What a one-map sensor level tells the level above each cycle, on the way up.
-
-    ``map`` names the sensor map, ``firing`` its firing prototype; ``signature`` changes
-    whenever a node or an edge came or went (only then can the fragments have changed);
-    ``parts()`` computes the map's weakly connected components.
-    """
-
-    map: str
-    firing: int
-    signature: tuple[int, int, int, int]
-    parts: Callable[[], list[set[int]]]
 
 
 @dataclass(frozen=True)
@@ -323,13 +304,21 @@ class LearnedSensor:
     needs: ClassVar[tuple[str, ...]] = ("context", "evaluation", "delta")
     gives: ClassVar[tuple[str, ...]] = ("owner",)  # and handover, when a handover pays
 
+    @classmethod
+    def wiring(cls, params: LearnedSensorParams | None) -> Wiring:
+        """Its fields; progress up the slope needs the slope; one map reports its fragments."""
+        r = (params or LearnedSensorParams()).with_defaults().readings
+        slope = slope_wiring(r.progress) if r.handover == "progress" else ()
+        return Wiring((*cls.needs, *slope), cls.gives,
+                      reports=("fragments",) if r.maps == "one" else ())
+
     def __init__(
         self,
         params: LearnedSensorParams | None = None,
         *,
         name: str = "sensor",
         world: World,
-        above: Sequence[object] = (),
+        owners: Sequence[str] = (),
     ) -> None:
         self.params = (params or LearnedSensorParams()).with_defaults()
         self.name = name
@@ -344,7 +333,7 @@ class LearnedSensor:
         self.sensor_dim = len(points[0]) if points else 2
         self.cells: dict[str, _Cells] = {}
         self.one = self.readings.maps == "one"
-        for ctx in [ONE] if self.one else owners_of(above) or list(evaluated):
+        for ctx in [ONE] if self.one else list(owners) or list(evaluated):
             self._cells(ctx)
         self._context: str | None = None
         self._last_eval = 0.0  # the context's evaluation last cycle, in that context
@@ -441,7 +430,7 @@ class LearnedSensor:
         signal.owner = f"{key}.s{now}"
         if self.one:
             pmap = cells.map
-            signal.extra[FRAGMENTS] = Fragments(
+            signal.fragments = Fragments(
                 pmap.name, now, (pmap.added, pmap.cuts, len(pmap), pmap.linked),
                 pmap.components)
         signal.handover = None
@@ -531,7 +520,7 @@ class LearnedSensor:
         self.created += 1
         ctx = pmap.name.removesuffix(".sensor")
         if self.readings.motor_start == "copy" and source != -1:
-            signal.extra.setdefault(COPY_FROM, {})[f"{ctx}.s{node}"] = f"{ctx}.s{source}"
+            signal.copy_map(f"{ctx}.s{node}", f"{ctx}.s{source}")
         if active != -1:
             self._transition(cells, active, node, signal)
         return node
@@ -547,7 +536,7 @@ class LearnedSensor:
             for n in gone:
                 cells.grid.remove(n)
             ctx = pmap.name.removesuffix(".sensor")
-            signal.extra.setdefault(DROP, []).extend(f"{ctx}.s{n}" for n in gone)
+            signal.drop_maps([f"{ctx}.s{n}" for n in gone])
 
     def prototypes(self) -> int:
         """Sensor prototypes over all contexts."""

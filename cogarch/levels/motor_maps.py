@@ -8,29 +8,22 @@ from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError
-from cogarch.levels.base import owners_of
+from cogarch.levels.base import Wiring
 from cogarch.levels.motor import MotorLevel, MotorSettings
 from cogarch.levels.signal import Signal
-from cogarch.levels.slope import slope_unit
+from cogarch.levels.slope import slope_unit, slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
 
-__all__ = ["COPY_FROM", "DROP", "MotorMaps"]
-
-COPY_FROM = "motor.copy_from"
-"""``signal.extra`` key: ``{new owner: owner}``, a new map starts as a copy of another's."""
-
-DROP = "motor.drop"
-"""``signal.extra`` key: owners whose maps the level above will never name again."""
-
+__all__ = ["MotorMaps"]
 
 class MotorMaps:
     """Motor maps by name; each cycle the one the level above names (``owner``) runs.
 
     The maps the level above announces (``owners()``) are built up front, others the
     first time they are named, or as a copy of another map when the level above says
-    (``signal.extra[COPY_FROM]``); maps named in ``signal.extra[DROP]`` go. A map that
+    (``signal.copies``); maps named in ``signal.dropped`` go. A map that
     takes over from another starts afresh (``resume``); the one handing over is credited
     with the cycle's change plus what the handover is worth, when the level above says
     (``signal.handover``), and then released (``release``: its generalisation rule may fold it).
@@ -42,18 +35,24 @@ class MotorMaps:
     needs: ClassVar[tuple[str, ...]] = ("evaluation", "delta")
     gives: ClassVar[tuple[str, ...]] = ("motor",)
 
+    @classmethod
+    def wiring(cls, params: MotorSettings | None) -> Wiring:
+        """Its fields; scores up the slope need the slope too."""
+        score = (params or MotorSettings()).motor.score
+        return Wiring((*cls.needs, *slope_wiring(score)), cls.gives)
+
     def __init__(
         self,
         params: MotorSettings | None = None,
         *,
         name: str = "motor",
         world: World | None = None,
-        above: Sequence[object] = (),
+        owners: Sequence[str] = (),
     ) -> None:
         self.settings = params or MotorSettings()
         self.name = name
         self.maps: dict[str, MotorLevel] = {}
-        for owner in owners_of(above) or [name]:
+        for owner in list(owners) or [name]:
             self._map(owner)
         self._running: MotorLevel | None = None
 
@@ -65,9 +64,8 @@ class MotorMaps:
 
     def step(self, signal: Signal, rng: RandomStream) -> Signal:
         """Run the named motor map for one cycle; its probe is the command for the body."""
-        extra = signal.extra
-        if extra:
-            self._copy(extra.get(COPY_FROM, {}))
+        if signal.copies:
+            self._copy(signal.copies)
         motor = self._map(signal.owner or self.name)
         delta, handover = self._scores(signal)
         actuated = signal.percept.channel("actuated")
@@ -82,8 +80,8 @@ class MotorMaps:
             self._running = motor
         motor.actuated = actuated
         signal.motor = motor.step(delta, signal.evaluation or 0.0, rng)
-        if extra:
-            for owner in extra.get(DROP, ()):
+        if signal.dropped:
+            for owner in signal.dropped:
                 if self.maps.get(owner) is not motor:  # the running map is never dropped
                     self.maps.pop(owner, None)
         return signal

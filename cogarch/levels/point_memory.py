@@ -28,7 +28,8 @@ import numpy as np
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError
 from cogarch.params import LENGTH_LIMIT, Params, param
-from cogarch.worlds.shape import bounded
+from cogarch.worlds.base import World
+from cogarch.worlds.facts import facts_of
 
 __all__ = ["MemoryParams", "PointMemory"]
 
@@ -76,12 +77,12 @@ class MemoryParams(Params):
     )
 
 
-    def for_world(self, world: object) -> MemoryParams:
+    def for_world(self, world: World) -> MemoryParams:
         """The readings with ``auto`` resolved: a search in a bounded world, none on the open
         plane, where there is always fresh ground further out (docs/model.md)."""
         if self.search != "auto":
             return self
-        return self.replace(search="phase" if bounded(world) else "none")
+        return self.replace(search="phase" if facts_of(world).bounded else "none")
 
 
 class PointMemory:

@@ -6,7 +6,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["HIDDEN", "Feedback", "Percept", "Signal"]
+__all__ = ["HIDDEN", "Feedback", "Fragments", "Percept", "Signal"]
 
 HIDDEN = "hidden"
 """The task name the agent is told when the world hides its tasks (``task_visible = false``)."""
@@ -41,6 +41,21 @@ class Percept:
         return self.channels.get(name)
 
 
+@dataclass(frozen=True)
+class Fragments:
+    """What a level with one map reports to the levels above, on the way up: its fragments.
+
+    ``map`` names the map, ``firing`` its firing prototype; ``signature`` changes
+    whenever a node or an edge came or went (only then can the fragments have changed);
+    ``parts()`` computes the map's weakly connected components.
+    """
+
+    map: str
+    firing: int
+    signature: tuple[int, int, int, int]
+    parts: Callable[[], list[set[int]]]
+
+
 @dataclass(slots=True)
 class Signal:
     """What a level hands to the level below it (the top level gets one with the percept).
@@ -51,10 +66,16 @@ class Signal:
     - ``evaluation`` and ``delta``: the evaluation of the sensor vector in that context
       and its change since the last cycle (0 when the context changed);
     - ``gradient``: a function giving where the evaluation rises, at the sensor vector;
+    - ``slope``: a function giving the length of that gradient (computed once a cycle, by
+      the level that evaluates, for every level that measures progress up the slope);
     - ``owner``: the name of the map below that must run (a sensor prototype's motor map);
-    - ``handover``: what a map that stops running has earned by handing over;
+    - ``handover``: what a map that stops running has earned by handing over, in
+      evaluation, the unit of ``delta``;
     - ``motor``: the motor command for the body (set by the bottom level).
 
+    Set now and then, for the level below: ``copies`` (``{new owner: owner}``: a new map
+    starts as a copy of another's) and ``dropped`` (owners that will never be named
+    again). Set for the levels above, heard on the way up (``ascend``): ``fragments``.
     ``extra`` carries what plugin levels pass to each other.
     """
 
@@ -65,6 +86,22 @@ class Signal:
     delta: float | None = None
     gradient: Callable[[], Sequence[float]] | None = None
     owner: str | None = None
+    slope: Callable[[], float] | None = None
     handover: float | None = None
     motor: Sequence[float] | None = None
+    copies: dict[str, str] | None = None
+    dropped: list[str] | None = None
+    fragments: Fragments | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+
+    def copy_map(self, new: str, source: str) -> None:
+        """Ask the level below to start the map ``new`` as a copy of ``source``'s."""
+        if self.copies is None:
+            self.copies = {}
+        self.copies[new] = source
+
+    def drop_maps(self, owners: Sequence[str]) -> None:
+        """Tell the level below that ``owners`` will never be named again."""
+        if self.dropped is None:
+            self.dropped = []
+        self.dropped.extend(owners)

@@ -7,14 +7,17 @@ up the slope, which depends on the heading and speed only.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from cogarch.errors import ValidationError
 from cogarch.levels.signal import Signal
 from cogarch.params import param
 
-__all__ = ["SLOPE_READINGS", "reading_param", "slope_min_param", "slope_unit"]
+__all__ = ["SLOPE_READINGS", "reading_param", "rises", "slope_min_param", "slope_unit",
+           "slope_wiring"]
 
 SLOPE_READINGS = ("change", "slope")
 """Progress counted as change of evaluation, or as distance up the evaluation's slope."""
@@ -30,18 +33,31 @@ def slope_min_param(doc: str) -> Any:
     return param(1e-6, lo=0.0, lo_open=True, hi=1e6, doc=doc)
 
 
+def rises(signal: Signal, gradient: Callable[[], Sequence[float]]) -> None:
+    """Give ``signal`` the evaluation's ``gradient`` and its ``slope``, each computed at most
+    once a cycle, however many levels read them."""
+    cached = functools.cache(gradient)
+    signal.gradient = cached
+    signal.slope = functools.cache(lambda: math.hypot(*cached()))
+
+
+def slope_wiring(reading: str) -> tuple[str, ...]:
+    """The signal fields a level measuring progress with ``reading`` needs for it."""
+    return ("slope",) if reading == "slope" else ()
+
+
 def slope_unit(reading: str, signal: Signal, slope_min: float, level: str,
                setting: str) -> float | None:
     """Evaluation per unit of progress: 1 for ``"change"``; for ``"slope"`` the slope of the
     evaluation at the sensor vector, or None where it is below ``slope_min`` or not finite
     (no way up to measure along). ``levels.<level>.<setting>`` is named when no level above
-    gives a gradient."""
+    gives the slope (a stack checked before the run never gets here)."""
     if reading == "change":
         return 1.0
-    if signal.gradient is None:
+    if signal.slope is None:
         raise ValidationError(
-            f"levels.{level}.{setting}: 'slope' needs the evaluation's gradient from a level "
+            f"levels.{level}.{setting}: 'slope' needs the evaluation's slope from a level "
             "above, and no level above gives one: choose 'change'"
         )
-    slope = math.hypot(*signal.gradient())
+    slope = signal.slope()
     return slope if math.isfinite(slope) and slope >= slope_min else None

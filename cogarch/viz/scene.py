@@ -33,7 +33,7 @@ from cogarch.levels.snapshot import AgentView, Detail, FieldView
 from cogarch.plugins import registry
 from cogarch.viz.frame import PINNED, Frame, MapFrame, Placement, frame_of, placement_of_matrix
 from cogarch.viz.frame import rounded as _r
-from cogarch.worlds.shape import bounded, size_of
+from cogarch.worlds.facts import facts_of
 
 if TYPE_CHECKING:
     from cogarch.runner import Runner
@@ -150,8 +150,9 @@ class Scene:
     def __init__(self, world: Any, shapes: Mapping[str, Any] | None = None,
                  field_cells: int = 48) -> None:
         self.world = world
-        self.size = size_of(world)
-        self.bounded = bounded(world)
+        facts = facts_of(world)
+        self.size = facts.size
+        self.bounded = facts.bounded
         self.shapes = dict(shapes or {})
         self.field_cells = field_cells
         self.fields: dict[tuple[str, int], np.ndarray] = {}
