@@ -540,10 +540,14 @@ def _kind_order(kind: str) -> int:
 
 
 @cli.command("describe")
-@click.argument("ident", metavar="ID")
+@click.argument("ident", metavar="[ID]", required=False)
+@click.option("--agent", "agent", type=click.Path(dir_okay=False, path_type=Path),
+              help="Print this agent file's whole resolved stack instead (its extends "
+              "followed, every parameter given), as TOML; 'default' for the embedded default.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def describe(ident: str, as_json: bool) -> None:
-    """Print a component's doc and parameters (type, default, bounds, doc).
+def describe(ident: str | None, agent: Path | None, as_json: bool) -> None:
+    """Print a component's doc and parameters (type, default, bounds, doc), or with
+    --agent the whole resolved agent file.
 
     ID is kind:name, or a bare name that only one kind uses.
 
@@ -552,8 +556,18 @@ def describe(ident: str, as_json: bool) -> None:
       cogarch describe kinematic
       cogarch describe specialisation:thesis
       cogarch describe gwr --json
+      cogarch describe --agent my-agent.toml
     """
     from cogarch.plugins import describe_component, registry
+
+    if (ident is None) == (agent is None):
+        raise click.UsageError("give either ID or --agent FILE")
+    if agent is not None:
+        from cogarch.resolved import resolved_text
+
+        click.echo(resolved_text(None if str(agent) == "default" else agent, as_json), nl=False)
+        return
+    assert ident is not None
 
     reg = registry()
     spec = reg.find(ident)

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.errors import ConfigError, shown
+from cogarch.extends import resolve_extends
 from cogarch.observer_config import ObserverChoice, parse_observers
 from cogarch.params import CYCLE_LIMIT, LENGTH_LIMIT, Params, param
 from cogarch.plugins import registry
@@ -248,7 +249,7 @@ def load_config(
 ) -> AgentConfig:
     """Read an agent file (or the embedded default), apply overrides and validate it all."""
     raw, source = _read(path)
-    raw = copy.deepcopy(raw)
+    raw = resolve_extends(copy.deepcopy(raw), source, _read)
     if world is not None:
         raw["world"] = load_world(world)
     for assignment in overrides:

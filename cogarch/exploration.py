@@ -5,11 +5,23 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 from cogarch.params import Params, param
 from cogarch.rng import RandomStream
 
-__all__ = ["ExplorationParams", "noise_radius", "randomise"]
+__all__ = ["ExplorationParams", "Ranged", "noise_radius", "randomise"]
+
+
+@runtime_checkable
+class Ranged(Protocol):
+    """An exploration's parameters that bound every motor dimension (default [-1, 1])."""
+
+    @property
+    def lo(self) -> float: ...
+
+    @property
+    def hi(self) -> float: ...
 
 
 @dataclass(frozen=True)

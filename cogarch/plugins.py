@@ -153,6 +153,24 @@ KINDS: dict[str, Kind] = {
             select="levels.motor.optimiser",
         ),
         Kind(
+            "lag",
+            "what a motor map does about actuators that lag its commands: toward, settled, "
+            "holds, searches",
+            members=("toward", "settled", "holds", "searches"),
+            smoke=True,
+            select="levels.motor.lag",
+            default="thesis",
+        ),
+        Kind(
+            "gain",
+            "how far the optimiser moves a prototype for a cycle's outcome: gain(change, "
+            "smoothed, fac)",
+            members=("gain",),
+            smoke=True,
+            select="levels.motor.gain",
+            default="thesis",
+        ),
+        Kind(
             "body",
             "a body: reset(seed, pose), apply(motor), sense(), pose, max_step",
             members=("reset", "apply", "sense", "pose"),

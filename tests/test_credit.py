@@ -13,8 +13,10 @@ from cogarch.bodies.base import Pose
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody
 from cogarch.errors import ValidationError
+from cogarch.levels.lag import THESIS
 from cogarch.levels.motor import MotorLevel, MotorParams, MotorSettings
 from cogarch.levels.motor_maps import MotorMaps
+from cogarch.levels.older_motor_keys import LAG_KEYS
 from cogarch.levels.signal import Feedback, Signal
 from cogarch.rng import RandomStream
 
@@ -41,6 +43,9 @@ def test_away_limits_only_a_step_away_from_a_probe():
 
 
 def _level(**motor) -> MotorLevel:
+    lag = {k: motor.pop(k) for k in LAG_KEYS if k in motor}  # the follow lag's, if any
+    if lag:
+        motor["lag"] = {**THESIS.to_dict(), "kind": "follow", **lag}
     settings = MotorSettings.from_mapping(
         {"fac": 0.1, "gradient": {"need": 0.0, "ssc": 1.0}, **motor}
     )

@@ -8,11 +8,16 @@ import pytest
 
 from cogarch.bench.learning import learning_benchmark
 from cogarch.checkpoint.fields import Fields
+from cogarch.levels.lag import THESIS
 from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.older_motor_keys import LAG_KEYS
 from cogarch.rng import RandomStream
 
 
 def _level(**motor) -> MotorLevel:
+    lag = {k: motor.pop(k) for k in LAG_KEYS if k in motor}  # the follow lag's, if any
+    if lag:
+        motor["lag"] = {**THESIS.to_dict(), "kind": "follow", **lag}
     settings = MotorSettings.from_mapping(
         {"fac": 0.1, "gradient": {"need": 0.0, "ssc": 1.0}, **motor}
     )

@@ -11,10 +11,10 @@ from __future__ import annotations
 import sys
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Protocol, cast
+from typing import Any, cast
 
 from cogarch.checkpoint import files
-from cogarch.checkpoint.fields import Fields
+from cogarch.checkpoint.fields import Fields, Stateful
 from cogarch.config import AgentConfig
 from cogarch.errors import CheckpointError
 from cogarch.runner import Runner
@@ -38,31 +38,23 @@ def versions() -> dict[str, Any]:
     }
 
 
-class Capturable(Protocol):
-    """A part whose whole state a checkpoint can hold: the agent, a body."""
-
-    def state(self) -> Any: ...
-
-    def restore(self, f: Fields) -> None: ...
-
-
-def stateful_observers(runner: Runner) -> dict[str, Capturable]:
+def stateful_observers(runner: Runner) -> dict[str, Stateful]:
     """The runner's observers that give their state, by class name (``#2``... if repeated)."""
-    found: dict[str, Capturable] = {}
+    found: dict[str, Stateful] = {}
     for o in runner.observers:
-        if hasattr(o, "state") and hasattr(o, "restore"):
+        if isinstance(o, Stateful):
             name, n = type(o).__name__, 1
             while name in found:
                 n += 1
                 name = f"{type(o).__name__}#{n}"
-            found[name] = cast(Capturable, o)
+            found[name] = cast(Stateful, o)
     return found
 
 
 def check_capturable(runner: Runner) -> None:
     """Refuse, before the run, a controller or body that cannot give its state."""
     for what, part in (("controller", runner.controller), ("body", runner.body)):
-        if not (hasattr(part, "state") and hasattr(part, "restore")):
+        if not isinstance(part, Stateful):
             raise CheckpointError(
                 f"--checkpoint-every: the {what} {type(part).__name__} has no state()/restore(), "
                 "so its run cannot be checkpointed"
@@ -94,7 +86,7 @@ class Checkpointer:
             "runner": runner_state,
             "task": runner.tasks.state(),
         }
-        agent, body = cast(Capturable, runner.controller), cast(Capturable, runner.body)
+        agent, body = cast(Stateful, runner.controller), cast(Stateful, runner.body)
         observers = {name: o.state() for name, o in stateful_observers(runner).items()}
         files.write(self.folder, manifest, agent.state(), body.state(), observers)
 
@@ -106,8 +98,8 @@ def restore(runner: Runner, checkpoint: files.Checkpoint) -> None:
     runner.rng.restore(m.sub("random"))
     runner.tasks.restore(m.sub("task"))
     runner.restore(m.sub("runner"))
-    cast(Capturable, runner.controller).restore(Fields(checkpoint.agent, "agent"))
-    cast(Capturable, runner.body).restore(Fields(checkpoint.body, "body"))
+    cast(Stateful, runner.controller).restore(Fields(checkpoint.agent, "agent"))
+    cast(Stateful, runner.body).restore(Fields(checkpoint.body, "body"))
     saved = Fields(checkpoint.observers, "observers")
     for name, o in stateful_observers(runner).items():
         if name in saved.data:  # an observer the checkpoint lacks starts afresh

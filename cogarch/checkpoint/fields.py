@@ -9,13 +9,23 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from cogarch.errors import CheckpointError, shown
 
-__all__ = ["Fields"]
+__all__ = ["Fields", "Stateful"]
+
+
+@runtime_checkable
+class Stateful(Protocol):
+    """A part that carries state from one cycle to the next and saves it: ``state()`` as
+    JSON-able data, ``restore(fields)`` to take it back on a fresh part."""
+
+    def state(self) -> Any: ...
+
+    def restore(self, f: Fields) -> None: ...
 
 
 class Fields:

@@ -22,7 +22,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from cogarch.checkpoint.fields import Fields
+from cogarch.checkpoint.fields import Fields, Stateful
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.evaluation import Evaluate, gradient_of
 from cogarch.levels.base import Wiring
@@ -289,7 +289,7 @@ class LearnedContexts:
         """The context map and its rule, each context's points, the fragments' labels."""
         return {
             "map": self.map.snapshot(),
-            "rule": self.rule.state() if hasattr(self.rule, "state") else None,
+            "rule": self.rule.state() if isinstance(self.rule, Stateful) else None,
             "memories": {str(ctx): m.state() for ctx, m in self.memories.items()},
             "label": {"nodes": list(self.label), "contexts": list(self.label.values())},
             "heir": {"nodes": list(self.heir), "contexts": list(self.heir.values())},
@@ -305,7 +305,7 @@ class LearnedContexts:
     def restore(self, f: Fields) -> None:
         """Take the state of :meth:`state`; every context named must be a node of the map."""
         self.map.restore(f.sub("map"))
-        if hasattr(self.rule, "restore"):
+        if isinstance(self.rule, Stateful):
             self.rule.restore(f.sub("rule"))
         memories = f.sub("memories")
         restored: dict[int, PointMemory] = {}

@@ -20,7 +20,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from cogarch.checkpoint.fields import Fields
+from cogarch.checkpoint.fields import Fields, Stateful
 from cogarch.errors import CheckpointError, ValidationError
 from cogarch.levels.base import Wiring
 from cogarch.levels.components import Choice, choose
@@ -559,7 +559,7 @@ class LearnedSensor:
             "cells": {
                 ctx: {
                     "map": c.map.snapshot(),
-                    "rule": c.rule.state() if hasattr(c.rule, "state") else None,
+                    "rule": c.rule.state() if isinstance(c.rule, Stateful) else None,
                     "firing": c.firing,
                     "clock": c.clock,
                 }
@@ -585,7 +585,7 @@ class LearnedSensor:
             if firing != -1 and firing not in c.map:
                 raise CheckpointError(f"checkpoint {sub.where}.firing: no sensor prototype "
                                       f"{firing}")
-            if hasattr(c.rule, "restore"):
+            if isinstance(c.rule, Stateful):
                 c.rule.restore(sub.sub("rule"))
             c.firing, c.clock = firing, sub.integer("clock", 0)
         context = f.optional_text("context")

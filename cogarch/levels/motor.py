@@ -8,18 +8,20 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from cogarch.advantage import Advantage, AdvantageParams
-from cogarch.checkpoint.fields import Fields
+from cogarch.checkpoint.fields import Fields, Stateful
 from cogarch.errors import CheckpointError, NonFiniteError
 from cogarch.evaluation import GradientParams, GradientSmoother
-from cogarch.exploration import ExplorationParams
+from cogarch.exploration import ExplorationParams, Ranged
 from cogarch.levels.components import choose
+from cogarch.levels.gain import Gain
+from cogarch.levels.lag import Lag
+from cogarch.levels.older_motor_keys import older_motor_keys
 from cogarch.levels.slope import reading_param, slope_min_param
 from cogarch.maps import EdgeParams, PrototypeMap
 from cogarch.params import Params, param
 from cogarch.plugins import NoParams, registry
 from cogarch.rng import RandomStream
-from cogarch.rules.base import Generalisation, Specialisation
+from cogarch.rules.base import Generalisation, Releasing, Specialisation
 from cogarch.rules.decisions import apply_prune, apply_release, apply_successor
 from cogarch.rules.generalisation import GeneralisationParams
 from cogarch.rules.specialisation import SpecialisationParams
@@ -34,10 +36,14 @@ _COMPONENTS = {
     "generalisation": DEFAULT_RULE,
     "exploration": "thesis",
     "optimiser": "bidirectional",
+    "lag": "thesis",
+    "gain": "thesis",
 }
 """The motor level's component tables and the component each selects by default."""
 
 _RULES = ("specialisation", "generalisation")
+_PARAMS_AS_ROLE = (*_RULES, "exploration")
+"""The components whose parameters the settings hold under the role's own name."""
 
 
 @dataclass(frozen=True)
@@ -66,44 +72,6 @@ class MotorParams(Params):
         choices=("active", "producer"),
         doc="optimise the node active after the transition (pseudocode) or the one that acted",
     )
-    gain: str = param(
-        "thesis",
-        choices=("thesis", "advantage"),
-        doc="optimisation step: gradient_smooth * fac (thesis 3.4.4), or the cycle's advantage "
-        "over the level's running mean change of evaluation ([levels.motor.advantage])",
-    )
-    toward: str = param(
-        "executed",
-        choices=("executed", "actuated"),
-        doc="optimise towards the command sent, or what the body reports its actuators did "
-        "(a body that reports nothing: the command)",
-    )
-    settle: int = param(
-        1, lo=1, hi=1000,
-        doc="cycles a level runs after taking over before it credits its own probes (thesis 1)",
-    )
-    follow_within: float = param(
-        0.0, lo=0.0, hi=2.0,
-        doc="settling ends after the first cycle once the body's actuators are within this of "
-        "the level's probe, in every motor dimension (0: always `settle` cycles; a body that "
-        "reports nothing follows at once; sanity limit: the width of the motor range)",
-    )
-    hold_within: float = param(
-        0.0, lo=0.0, hi=2.0,
-        doc="keep the last probe, without new noise, while the same node fires and the body's "
-        "actuators are farther than this from it in some motor dimension (0: a new probe "
-        "every cycle, the thesis; a body that reports nothing never holds)",
-    )
-    hold_for: int = param(
-        8, lo=1, hi=1000,
-        doc="most cycles in a row a probe is kept by hold_within (sanity limit 1000)",
-    )
-    search_within: float = param(
-        0.0, lo=0.0, hi=2.0,
-        doc="a decline searches for a successor (switch or grow) only once the body's "
-        "actuators are within this of the last probe in every motor dimension (0: at every "
-        "decline, the thesis; a body that reports nothing is always within)",
-    )
     score: str = reading_param(
         "what a cycle and a handover are scored in: the change of evaluation (thesis), or "
         "the distance gained up the evaluation's slope (the change over the slope where the "
@@ -127,7 +95,6 @@ class MotorSettings:
     gradient: GradientParams = field(default_factory=GradientParams)
     exploration: Params = field(default_factory=ExplorationParams)
     edges: EdgeParams = field(default_factory=EdgeParams)
-    advantage: AdvantageParams = field(default_factory=AdvantageParams)
     specialisation: Params = field(default_factory=SpecialisationParams)
     generalisation: Params = field(default_factory=GeneralisationParams)
     specialisation_rule: str = DEFAULT_RULE
@@ -135,13 +102,17 @@ class MotorSettings:
     exploration_kind: str = "thesis"
     optimiser_kind: str = "bidirectional"
     optimiser_params: Params = field(default_factory=NoParams)
+    lag_kind: str = "thesis"
+    lag_params: Params = field(default_factory=NoParams)
+    gain_kind: str = "thesis"
+    gain_params: Params = field(default_factory=NoParams)
 
     @property
     def motor_range(self) -> tuple[float, float]:
         """Bounds of every motor dimension: the exploration's ``lo`` and ``hi`` ([-1, 1])."""
-        return float(getattr(self.exploration, "lo", -1.0)), float(
-            getattr(self.exploration, "hi", 1.0)
-        )
+        if isinstance(self.exploration, Ranged):
+            return float(self.exploration.lo), float(self.exploration.hi)
+        return -1.0, 1.0
 
     def make_exploration(self) -> Callable[..., Sequence[float]]:
         """The exploration function: ``f(vector, evaluation, params, rng)``."""
@@ -161,11 +132,10 @@ class MotorSettings:
         select their component with ``kind`` (default: the thesis's) beside its own
         parameters, which that component's parameter class validates.
         """
-        data = dict(data or {})
+        data = older_motor_keys(dict(data or {}), path)
         parts: dict[str, type[Params]] = {
             "gradient": GradientParams,
             "edges": EdgeParams,
-            "advantage": AdvantageParams,
         }
         built: dict[str, Any] = {
             name: kind.from_mapping(data.pop(name, None), f"{path}.{name}")
@@ -173,9 +143,19 @@ class MotorSettings:
         }
         for role, default in _COMPONENTS.items():
             choice = choose(role, data.pop(role, None), f"{path}.{role}", default)
-            built[role if role != "optimiser" else "optimiser_params"] = choice.params
+            built[role if role in _PARAMS_AS_ROLE else f"{role}_params"] = choice.params
             built[f"{role}_rule" if role in _RULES else f"{role}_kind"] = choice.id
         return cls(motor=MotorParams.from_mapping(data, path), **built)
+
+    def make_lag(self) -> Lag:
+        """A new lag component: ``lag_kind`` with its parameters."""
+        return registry().build("lag", self.lag_kind, self.lag_params,  # type: ignore[no-any-return]
+                                where="levels.motor.lag")
+
+    def make_gain(self) -> Gain:
+        """A new gain component: ``gain_kind`` with its parameters."""
+        return registry().build("gain", self.gain_kind, self.gain_params,  # type: ignore[no-any-return]
+                                where="levels.motor.gain")
 
     def make_specialisation(self) -> Specialisation:
         """A new specialisation rule object: ``specialisation_rule`` with its parameters."""
@@ -198,12 +178,14 @@ class MotorSettings:
     def to_dict(self) -> dict[str, Any]:
         """Nested plain dict, the shape ``from_mapping`` reads."""
         out: dict[str, Any] = self.motor.to_dict()
-        for name in ("gradient", "edges", "advantage"):
-            out[name] = getattr(self, name).to_dict()
+        out["gradient"] = self.gradient.to_dict()
+        out["edges"] = self.edges.to_dict()
         out["specialisation"] = {"kind": self.specialisation_rule, **self.specialisation.to_dict()}
         out["generalisation"] = {"kind": self.generalisation_rule, **self.generalisation.to_dict()}
         out["exploration"] = {"kind": self.exploration_kind, **self.exploration.to_dict()}
         out["optimiser"] = {"kind": self.optimiser_kind, **self.optimiser_params.to_dict()}
+        out["lag"] = {"kind": self.lag_kind, **self.lag_params.to_dict()}
+        out["gain"] = {"kind": self.gain_kind, **self.gain_params.to_dict()}
         return out
 
 
@@ -237,28 +219,28 @@ class MotorLevel:
         self.clock = 0
         self.created = 0
         self.transitions = 0
-        self.advantage = Advantage(settings.advantage) if self.params.gain == "advantage" else None
+        self.lag = settings.make_lag()
+        self.gain = settings.make_gain()
         self.actuated: Sequence[float] | None = None  # set by the owner before each cycle
         self._explore = settings.make_exploration()
         self._optimiser = settings.make_optimiser()
         self._range = settings.motor_range
         self._change = 0.0  # the last change of evaluation credited to this level
         self._fresh = True
-        self._wait = self.params.settle
-        # cycles the last probe has been kept (hold_within); hold_for: not a probe to keep
-        self._held = self.params.hold_for
+        self._wait = self.lag.settle
+        # cycles the last probe has been kept (the lag's holds); hold_for: not a probe to keep
+        self._held = self.lag.hold_for
 
     def resume(self) -> None:
-        """Mark that this level takes over from another: the last command was not its own."""
+        """Mark that this map takes over from another: the last command was not its own."""
         self._fresh = True
-        self._wait = self.params.settle
-        self._held = self.params.hold_for  # its last probe is long past: draw a new one
+        self._wait = self.lag.settle
+        self._held = self.lag.hold_for  # its last probe is long past: draw a new one
 
     def release(self) -> None:
         """Hand over to another level: a generalisation rule with ``release`` may fold the map."""
-        release = getattr(self.generalisation, "release", None)
-        if release is not None:
-            decision = release(self.map, self.active, self.clock)
+        if isinstance(self.generalisation, Releasing):
+            decision = self.generalisation.release(self.map, self.active, self.clock)
             self.active = apply_release(self.map, self.active, decision, rule=self.generalisation)
 
     def settle(self, change: float) -> None:
@@ -292,7 +274,7 @@ class MotorLevel:
             if gradient < 0.0 and smoother.value < 0.0:
                 if p.credit == "producer":
                     self._optimise(lo, hi)
-                if not self._lags(p.search_within):
+                if self.lag.searches(self.executed, self.actuated):
                     self._switch(pmap)
                 if p.credit == "active":
                     self._optimise(lo, hi)
@@ -308,27 +290,13 @@ class MotorLevel:
 
     def _holds(self) -> bool:
         """Whether to keep the last probe: the body has not done it yet, and has had time left."""
-        if self._fresh or self._held >= self.params.hold_for:
+        if self._fresh or self._held >= self.lag.hold_for:
             return False
-        return self._lags(self.params.hold_within)
-
-    def _lags(self, tol: float) -> bool:
-        """Whether the body's actuators are farther than ``tol`` (not 0) from the last probe."""
-        done = self.actuated
-        if not tol or done is None:
-            return False
-        return any(abs(a - e) > tol for a, e in zip(done, self.executed, strict=False))
+        return self.lag.holds(self.executed, self.actuated)
 
     def _followed(self) -> bool:
         """Whether settling may end now: past the takeover cycle, the actuators did the probe."""
-        tol = self.params.follow_within
-        if not tol or self._wait >= self.params.settle:
-            return False
-        done = self.actuated
-        if done is None:  # a body that reports nothing follows at once
-            return True
-        # compare the dimensions the body reports
-        return all(abs(a - e) <= tol for a, e in zip(done, self.executed, strict=False))
+        return self._wait < self.lag.settle and self.lag.settled(self.executed, self.actuated)
 
     def _explored(self, vector: list[float], evaluation: float, rng: RandomStream) -> list[float]:
         """The exploration's probe around ``vector``, checked finite and clipped to the range."""
@@ -355,7 +323,7 @@ class MotorLevel:
         out: dict[str, Any] = {
             "map": self.map.snapshot(),
             "smoother": self.smoother.state(),
-            "advantage": self.advantage.state() if self.advantage is not None else None,
+            "advantage": self.gain.state() if isinstance(self.gain, Stateful) else None,
             "active": self.active,
             "executed": list(self.executed),
             "clock": self.clock,
@@ -366,9 +334,8 @@ class MotorLevel:
             "wait": self._wait,
             "held": self._held,
         }
-        for role in ("specialisation", "generalisation"):
-            rule = getattr(self, role)
-            if hasattr(rule, "state"):
+        for role, rule in self._rules():
+            if isinstance(rule, Stateful):
                 out[role] = rule.state()
         return out
 
@@ -379,8 +346,8 @@ class MotorLevel:
         if active not in self.map:
             raise CheckpointError(f"checkpoint {f.where}.active: no node {active} in its map")
         self.smoother.restore(f.sub("smoother"))
-        if self.advantage is not None:
-            self.advantage.restore(f.sub("advantage"))
+        if isinstance(self.gain, Stateful):
+            self.gain.restore(f.sub("advantage"))
         self.active = active
         self.executed = f.numbers("executed", self.params.dim)
         self.clock, self.created = f.integer("clock", 0), f.integer("created", 0)
@@ -388,11 +355,14 @@ class MotorLevel:
         self._change, self._fresh = f.number("change"), f.flag("fresh")
         self._wait = f.integer("wait")
         # format 2 had no hold: draw a new probe
-        self._held = f.integer("held", 0) if "held" in f.data else self.params.hold_for
-        for role in ("specialisation", "generalisation"):
-            rule = getattr(self, role)
-            if hasattr(rule, "restore"):
+        self._held = f.integer("held", 0) if "held" in f.data else self.lag.hold_for
+        for role, rule in self._rules():
+            if isinstance(rule, Stateful):
                 rule.restore(f.sub(role))
+
+    def _rules(self) -> tuple[tuple[str, object], ...]:
+        """The map's rules by role."""
+        return (("specialisation", self.specialisation), ("generalisation", self.generalisation))
 
     def _switch(self, pmap: PrototypeMap) -> None:
         probe = self.executed if self.params.probe == "executed" else pmap.vector(self.active)
@@ -409,12 +379,7 @@ class MotorLevel:
     def _optimise(self, lo: float, hi: float) -> None:
         if not self.params.optimise:
             return
-        if self.advantage is not None:
-            gain = self.advantage.gain(self._change)
-        else:
-            gain = self.smoother.value * self.params.fac
-        toward: Sequence[float] = self.executed
-        if self.params.toward == "actuated" and self.actuated is not None:
-            toward = self.actuated
+        gain = self.gain.gain(self._change, self.smoother.value, self.params.fac)
+        toward = self.lag.toward(self.executed, self.actuated)
         stored = self.map.vector_list(self.active)
         self.map.set_vector(self.active, self._optimiser(stored, toward, gain, lo, hi))

@@ -10,9 +10,9 @@ from __future__ import annotations
 from typing import Protocol, runtime_checkable
 
 from cogarch.maps import PrototypeMap, Vector
-from cogarch.rules.decisions import Remove, Successor
+from cogarch.rules.decisions import Merge, Remove, Successor
 
-__all__ = ["Activation", "Generalisation", "Specialisation"]
+__all__ = ["Activation", "Generalisation", "Releasing", "Specialisation"]
 
 
 @runtime_checkable
@@ -45,8 +45,16 @@ class Generalisation(Protocol):
         """Record that ``node`` fired at ``clock`` (in the rule's own state, not on ``pmap``)."""
         ...
 
-    # Optional: ``release(pmap, active, clock) -> Merge | None``, called as the map hands
-    # over to another; a ``Merge`` folds nodes into one, which fires when the map runs again.
+
+
+@runtime_checkable
+class Releasing(Protocol):
+    """A generalisation rule that may fold a map as it hands over to another."""
+
+    def release(self, pmap: PrototypeMap, active: int, clock: int) -> Merge | None:
+        """Return ``Merge(...)`` to fold nodes into one (it fires when the map runs again),
+        or None to leave the map as it is."""
+        ...
 
 
 @runtime_checkable
