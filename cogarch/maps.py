@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import networkx as nx
 import numpy as np
@@ -89,8 +89,8 @@ class PrototypeMap:
         self.name = name
         self.edge_params = edges or EdgeParams()
         self.graph: nx.DiGraph = nx.DiGraph()
-        self._vec = np.zeros((8, dim))
-        self._origin = np.zeros((8, dim))
+        self._vec: np.ndarray = np.zeros((8, dim))
+        self._origin: np.ndarray = np.zeros((8, dim))
         self._ids: list[int] = []
         self._row: dict[int, int] = {}
         self._next = 0
@@ -150,15 +150,17 @@ class PrototypeMap:
 
     def vector(self, node: int) -> np.ndarray:
         """The prototype vector of ``node`` (a copy)."""
-        return self._vec[self._row[node]].copy()
+        row: np.ndarray = self._vec[self._row[node]]
+        return row.copy()
 
     def vector_list(self, node: int) -> list[float]:
         """The prototype vector of ``node`` as a list of floats (cheap for small vectors)."""
-        return self._vec[self._row[node]].tolist()
+        return cast(list[float], self._vec[self._row[node]].tolist())
 
     def origin(self, node: int) -> np.ndarray:
         """The ``origin`` of ``node``: the activation it was created (or last reached) from."""
-        return self._origin[self._row[node]].copy()
+        row: np.ndarray = self._origin[self._row[node]]
+        return row.copy()
 
     def set_vector(self, node: int, vector: Vector) -> None:
         """Move the prototype of ``node`` to ``vector`` (must be finite)."""

@@ -10,7 +10,7 @@ import copy
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium
 import numpy as np
@@ -43,7 +43,7 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     the nearest good target while exploring, home while retreating).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    metadata = {"render_modes": []}  # noqa: RUF012 (gymnasium's Env declares it per instance)
 
     def __init__(
         self,

@@ -230,6 +230,9 @@ class GymWorld:
         env = make_env(params.env, f"{path}.env")
         box = env.observation_space
         env.close()
+        if not isinstance(box, spaces.Box):
+            raise ConfigError(f"{path}.env: {params.env!r} observes a "
+                              f"{type(box).__name__}; a cogarch world reads a Box")
         low, high = (np.asarray(b, dtype=float).ravel() for b in (box.low, box.high))
         finite = np.isfinite(low) & np.isfinite(high)
         centre = np.where(finite, (np.where(finite, low, 0) + np.where(finite, high, 0)) / 2, 0.0)

@@ -8,6 +8,7 @@ evaluation); cogarch's controllers run through ``cogarch.bench.learning.run_cont
 
 from __future__ import annotations
 
+import functools
 import math
 import statistics
 import sys
@@ -159,7 +160,8 @@ def peers_benchmark(
     config = prepare_config(None, body=body, world=world, max_cycles=steps)
     env_kwargs = {"world": world, "body": body, "reward": reward}
     runs: dict[str, Callable[[int], list[Iteration]]] = {
-        algo: (lambda seed, a=algo: run_learner(a, seed, steps, env_kwargs)) for algo in algos
+        algo: functools.partial(run_learner, algo, steps=steps, env_kwargs=env_kwargs)
+        for algo in algos
     }
     runs["cogarch"] = lambda seed: run_cogarch(config, "agent", seed, steps)
     skipped: dict[str, str] = {}
@@ -171,7 +173,7 @@ def peers_benchmark(
     probe = build_body(config.body, config.body_params, config.sensor_offset)
     for kind, cls in (("oracle", OracleController), ("random", RandomController)):
         if (why := misfit(cls, probe)) is None:
-            runs[kind] = lambda seed, k=kind: run_cogarch(config, k, seed, steps)
+            runs[kind] = functools.partial(run_cogarch, config, kind, steps=steps)
         else:
             skipped[kind] = f"skipped: {why}"
     for kind, note in skipped.items():
