@@ -23,6 +23,8 @@ TABLES = {
     "generalisation": "levels.motor.generalisation",
     "exploration": "levels.motor.exploration",
     "optimiser": "levels.motor.optimiser",
+    "lag": "levels.motor.lag",
+    "gain": "levels.motor.gain",
     "activation": "levels.sensor.activation",
     "evaluation": "levels.context.evaluation",
 }
