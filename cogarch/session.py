@@ -5,17 +5,20 @@ from __future__ import annotations
 import contextlib
 import csv
 import dataclasses
+import errno
 import io
 import json
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from cogarch import metrics
 from cogarch.build import build_runner
+from cogarch.checkpoint import files
 from cogarch.checkpoint.capture import Checkpointer, check_capturable
-from cogarch.config import AgentConfig, load_config
-from cogarch.observer_config import build_observers, named_observers
+from cogarch.config import AgentConfig, Option, load_config
+from cogarch.observer_config import build_observers, join_observers
 from cogarch.observers import Observer, RunSetup
 from cogarch.progress import ProgressBar
 from cogarch.rundir import OutputError, RunFolder, write_atomic
@@ -103,6 +106,15 @@ def _num(value: float | None) -> str:
     return f"{value:,.0f}" if value == int(value) else f"{value:,.1f}"
 
 
+OPTION_KEYS = {
+    "body": ("--body", "body.kind"),
+    "iterations": ("--iterations", "run.iterations"),
+    "seed": ("--seed", "run.seed"),
+    "max_cycles": ("--max-cycles", "run.max_cycles"),
+}
+"""The options of :func:`prepare_config`: the flag of each and the key it sets."""
+
+
 def prepare_config(
     path: str | Path | None,
     *,
@@ -114,24 +126,23 @@ def prepare_config(
     max_cycles: int | None = None,
     observers: Sequence[str] = (),
 ) -> AgentConfig:
-    """Load an agent file with the CLI's shortcuts applied as overrides (validated alike).
+    """Load an agent file with the CLI's shortcuts applied to their keys (validated alike).
 
+    ``--body``, ``--iterations``, ``--seed`` and ``--max-cycles`` set ``body.kind`` and
+    ``run.*`` after the ``--set`` overrides; one that a ``--set`` contradicts is refused.
     ``observers`` (``--observer`` names) join the file's ``observers`` list, in the
-    config and in the agent file a checkpoint keeps, so a resumed run has them too.
+    config and in the agent file a checkpoint keeps, so a resumed run has them too; one
+    the list has already is not added twice (:func:`join_observers`).
     """
-    extra = list(overrides)
-    if body is not None:
-        extra.insert(0, f'body.kind="{body}"')
-    for key, value in (("iterations", iterations), ("seed", seed), ("max_cycles", max_cycles)):
-        if value is not None:
-            extra.append(f"run.{key}={value}")
-    config = load_config(path, extra, world=world)
-    if not observers:
+    given = {"body": body, "iterations": iterations, "seed": seed, "max_cycles": max_cycles}
+    options = [Option(flag, key, given[name]) for name, (flag, key) in OPTION_KEYS.items()
+               if given[name] is not None]
+    config = load_config(path, overrides, world=world, options=options)
+    added = join_observers(config.observers, observers)
+    if not added:
         return config
-    raw = {**config.raw, "observers": [*config.raw.get("observers", []), *observers]}
-    return dataclasses.replace(
-        config, observers=(*config.observers, *named_observers(observers)), raw=raw
-    )
+    raw = {**config.raw, "observers": [*config.raw.get("observers", []), *(c.kind for c in added)]}
+    return dataclasses.replace(config, observers=(*config.observers, *added), raw=raw)
 
 
 def run_session(
@@ -154,7 +165,8 @@ def run_session(
 
     ``out`` is checked and locked before the first cycle (cogarch.rundir); ``outputs``
     makes the observers that write the other files into the folder being built. A
-    SIGINT/SIGTERM/SIGHUP ends the run at a cycle boundary with what exists. With
+    SIGINT/SIGTERM/SIGHUP before the first cycle ends the process (cogarch.stopping), later
+    it ends the run at a cycle boundary with what exists. With
     ``out``, a checkpoint is written every ``checkpoint_every`` cycles (0: only at the end).
     ``observers`` are built already; ``named`` are observers to build by name (``--observer``).
     ``stop``, entered already by the caller, catches signals from before the run is built.
@@ -193,6 +205,9 @@ def execute(
     lock; ``resuming`` keeps an interrupted run's partial folder for it to read. The
     config's observers chosen by name are built last; one of the class of a default
     observer (the progress bar; with ``out``, the replay) takes that one's place.
+
+    A signal that stops a run replacing another before its first iteration leaves ``out``
+    as it was. A disk that fails the run's files keeps the partial folder's checkpoint.
     """
     with (StopSignals() if stop is None else contextlib.nullcontext(stop)) as signals, (
         RunFolder(out, overwrite, resuming) if out is not None else contextlib.nullcontext()
@@ -225,13 +240,45 @@ def execute(
                 config, result, out, int(getattr(runner.controller, "motor_nodes", 0)),
                 signals.signum,
             )
+            if folder is not None and _nothing_new(folder, result, signals):
+                print(f"--out {folder.target}: left as it was (interrupted before a first "
+                      "iteration: nothing new to keep)", file=sys.stderr, flush=True)
+                return dataclasses.replace(summary, out=None)
             if folder is not None:
                 write_outputs(folder.partial, result, summary)
                 folder.commit()
         except OutputError as exc:
-            where = folder.target if folder is not None else out
-            raise OutputError(f"--out {where}: {exc} (nothing written)") from None
+            if folder is None:
+                raise OutputError(f"--out {out}: {exc} (nothing written)") from None
+            raise OutputError(f"--out {folder.target}: {exc} ({_kept(folder, exc)})",
+                              exc.errno) from None
     return summary
+
+
+def _nothing_new(folder: RunFolder, result: RunResult, signals: StopSignals) -> bool:
+    """Whether a signal stopped a run that would replace another before it completed an
+    iteration (a resumed run goes on from its checkpoint's, so it always has something)."""
+    stopped = signals.signum is not None and not result.iterations
+    return stopped and folder.replacing and not folder.resuming
+
+
+def _kept(folder: RunFolder, exc: OutputError) -> str:
+    """After a write refused by the system, keep the checkpoint and say how to go on.
+
+    The checkpoints written were whole (fsynced, renamed into place), so a full disk or any
+    other refusal of the system does not make them wrong; the run's other files (and, for
+    a resumed run, the folder it went on from) are removed, freeing their space. An error
+    of the run itself removes everything.
+    """
+    if exc.errno is None or files.find(folder.partial) is None:
+        return "nothing written"
+    folder.keep({"checkpoint", files.OLD})
+    if folder.resuming:  # its checkpoint is that of the killed run it went on from, or newer
+        folder.remove_stale()
+    space = exc.errno in (errno.ENOSPC, errno.EDQUOT)
+    then = "free some space, then" if space else "once that is put right,"
+    return (f"the run's last checkpoint is kept in {folder.partial}: {then} continue it with "
+            f"'cogarch resume {folder.target}'")
 
 
 def _capturable(runner: Runner) -> bool:

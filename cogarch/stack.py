@@ -14,7 +14,7 @@ from typing import Any
 
 from cogarch.deprecation import deprecated
 from cogarch.errors import ConfigError, shown
-from cogarch.levels.base import wiring_of
+from cogarch.levels.base import Wiring, wiring_of
 from cogarch.plugins import registry
 
 __all__ = ["THESIS_STACK", "LevelSpec", "check_stack", "read_stack"]
@@ -113,7 +113,8 @@ def _move_sensor_keys(tables: dict[str, dict[str, Any]]) -> None:
 
 def check_stack(specs: Sequence[LevelSpec]) -> None:
     """Refuse a stack where a level needs a signal field no level above gives, hears on the
-    way up a field no level below reports, or where the bottom level gives no motor command.
+    way up a field no level below reports, where the bottom level gives no motor command,
+    or where a level's work is lost.
 
     What each level reads and writes comes from its kind's declared wiring for its
     parameters (:func:`~cogarch.levels.base.wiring_of`), before the first cycle.
@@ -149,3 +150,32 @@ def check_stack(specs: Sequence[LevelSpec]) -> None:
             f"{bottom.where}: no level gives the motor command (the bottom level, kind "
             f"{bottom.kind!r}, must)"
         )
+    _refuse_lost_work(specs, wirings)
+
+
+def _refuse_lost_work(specs: Sequence[LevelSpec], wirings: Sequence[Wiring]) -> None:
+    """Refuse a level every field of whose ``gives`` a level below sets again before any
+    level reads it (``needs``): its work would be overwritten, unread, every cycle.
+
+    A field read on the way down, or left to the end of the descent (the final signal
+    that the body and ``ascend`` hear), is not lost; a level that gives nothing is left be.
+    """
+    for i, (spec, wiring) in enumerate(zip(specs, wirings, strict=True)):
+        gives = tuple(dict.fromkeys(wiring.gives))
+        lost: dict[str, str] = {}  # field: the level below that sets it again unread
+        for name in gives:
+            for below, low in zip(specs[i + 1:], wirings[i + 1:], strict=True):
+                if name in low.needs:
+                    break
+                if name in low.gives:
+                    lost[name] = below.where
+                    break
+        if gives and len(lost) == len(gives):
+            by: dict[str, list[str]] = {}
+            for name, where in lost.items():
+                by.setdefault(where, []).append(repr(name))
+            sets = "; ".join(f"{', '.join(names)} by {where}" for where, names in by.items())
+            raise ConfigError(
+                f"{spec.where}: every field it gives is set again below before any level reads "
+                f"it ({sets}): the work of kind {spec.kind!r} would be lost every cycle"
+            )

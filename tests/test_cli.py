@@ -19,6 +19,7 @@ import cogarch.session
 from cogarch.bodies import KinematicBody
 from cogarch.checkpoint import files
 from cogarch.cli import cli
+from cogarch.errors import CogarchError
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SHORT = ["--body", "kinematic", "--quiet", "--iterations", "1", "--seed", "1",
@@ -156,6 +157,28 @@ def test_unknown_body_and_missing_file(tmp_path: Path):
     assert "Traceback" not in result.output
 
 
+@pytest.mark.parametrize(
+    ("args", "line"),
+    [
+        (["--body", "kinematic", "--set", "body.kind=dart"],
+         "Error: body.kind: --body and --set 'body.kind=dart' disagree (got 'kinematic' and "
+         "'dart'); give it once"),
+        (["--body", "kinematic", "--iterations", "1", "--set", "run.iterations=-5"],
+         "Error: run.iterations: --iterations and --set 'run.iterations=-5' disagree (got 1 and "
+         "-5); give it once"),
+        (["--body", 'dart" #'],
+         "Error: body.kind: unknown body 'dart\" #'; did you mean 'dart'? (known: "),
+        (["--body", "kinematic", "--set", "run.seed=3\nrun.bogus = 1"],
+         "Error: --set 'run.seed=3\\nrun.bogus = 1': the value is not one TOML value (it also "
+         "assigns run); give each key its own --set"),
+    ],
+)
+def test_options_and_set_values_are_data_and_agree_or_are_refused(args, line):
+    result = CliRunner().invoke(cli, ["run", "--quiet", "--set", "run.max_cycles=300", *args])
+    assert result.exit_code == 1, result.output
+    assert result.output.startswith(line) and len(result.output.splitlines()) == 1, result.output
+
+
 class _NaNBody(KinematicBody):
     def __init__(self) -> None:
         super().__init__()
@@ -220,17 +243,17 @@ def test_console_script_invalid_parameter(tmp_path: Path):
 
 
 def _start_long_run(out: Path, *extra: str) -> subprocess.Popen[str]:
-    """A run far too long to finish, once its partial folder (and so its handlers) exist."""
+    """A run far too long to finish, once it cycles (its first checkpoint exists): a signal
+    before its first cycle would end it with nothing written."""
     proc = subprocess.Popen(
         [_script(), "run", "--body", "kinematic", "--quiet", "--iterations", "1000000",
-         "--out", str(out), *extra],
+         "--out", str(out), "--checkpoint-every", "2000", *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    partial = out.parent / f".{out.name}.partial-{proc.pid}"
-    while not partial.exists():
+    checkpoint = out.parent / f".{out.name}.partial-{proc.pid}" / "checkpoint"
+    while not checkpoint.exists():
         assert proc.poll() is None, proc.communicate()
         time.sleep(0.05)
-    time.sleep(1.0)  # let some iterations finish (the checks below hold for any number)
     return proc
 
 
@@ -311,3 +334,86 @@ def test_an_unwritable_folder_is_refused_before_the_first_cycle(unwritable: Path
     assert result.output.startswith(f"Error: --out {out}: cannot write: ")
     assert result.output.count("\n") == 1 and "iterations" not in result.output
     assert list(unwritable.iterdir()) == []
+
+
+# -- the live viewer's options ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("host", ["::ffff:0.0.0.0", "::ffff:127.0.0.1"])
+def test_an_ipv4_mapped_host_is_refused_before_the_server_starts(host):
+    from cogarch.viz.server import MeshcatServer
+
+    # D14, D15: the probe bound it, then the server failed on every port: "it said []"
+    server = MeshcatServer(host=host)
+    mapped = host.removeprefix("::ffff:")
+    with pytest.raises(CogarchError) as info:
+        server.start()
+    assert str(info.value) == (
+        f"--host '{host}': cannot listen there (Invalid argument: an IPv4-mapped address, which "
+        f"the viewer listens on as IPv6 only; give {mapped})"
+    )
+    assert server.pid is None
+
+
+def test_the_wider_host_warning_reads_the_address_not_its_spelling():
+    from cogarch.viz.server import exposure_warning
+
+    for loopback in ("localhost", "127.0.0.2", "::1", "0:0:0:0:0:0:0:1", "::ffff:127.0.0.1"):
+        assert exposure_warning(loopback) is None, loopback
+    for wider in ("0.0.0.0", "::", "::ffff:10.1.2.3", "::ffff:0.0.0.0", "10.1.2.3", "example.org"):
+        assert f"--host {wider}: the viewer is served beyond" in (exposure_warning(wider) or "")
+
+
+@pytest.mark.parametrize(
+    ("args", "flag"),
+    [(["--view-set", "max_cps=10"], "--view-set"), (["--keep-open"], "--keep-open")],
+)
+def test_a_viewer_option_without_view_is_a_usage_error(args, flag):
+    # D19: --view-set max_cps=10 without --view ran at full speed, unsaid
+    result = CliRunner().invoke(cli, ["run", *SHORT, *args])
+    assert result.exit_code == 2, result.output
+    assert f"Error: {flag} needs --view (or --observer meshcat)" in result.output
+    assert "cycles/s" not in result.output
+
+
+# -- bench options -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        # L07: 10^21 was taken, and the random baseline ran without a usable cap
+        (["learning", "--baseline-cycles", "1000000000000000000000"],
+         "Invalid value for '--baseline-cycles': 1000000000000000000000 is not in the range "
+         "1<=x<=1000000000"),
+        (["learning", "--baseline-cycles", "1000000001"], "1<=x<=1000000000"),
+        # L01: one cycle, one round: timings of one sample each, noise 0.0
+        (["speed", "--cycles", "99"], "Invalid value for '--cycles': 99 is not in the range "
+                                      "100<=x<=1000000000"),
+        (["speed", "--repeats", "2"], "Invalid value for '--repeats': 2 is not in the range x>=3"),
+    ],
+)
+def test_bench_counts_are_bounded_before_anything_runs(args, message, monkeypatch):
+    import cogarch.bench.learning
+    import cogarch.bench.speed
+
+    def never(*args, **kwargs):
+        raise AssertionError("the benchmark ran")
+
+    monkeypatch.setattr(cogarch.bench.learning, "learning_benchmark", never)
+    monkeypatch.setattr(cogarch.bench.speed, "speed_benchmark", never)
+    result = CliRunner().invoke(cli, ["bench", *args])
+    assert result.exit_code == 2, result.output
+    assert message in result.output
+
+
+def test_bench_speed_takes_its_least_counts(monkeypatch):
+    import cogarch.bench.speed
+
+    asked = []
+    monkeypatch.setattr(cogarch.bench.speed, "speed_benchmark",
+                        lambda cycles, repeats: asked.append((cycles, repeats)) or {})
+    monkeypatch.setattr(cogarch.bench.speed, "text_report", lambda report: "done")
+    result = CliRunner().invoke(cli, ["bench", "speed", "--cycles", "100", "--repeats", "3"])
+    assert result.exit_code == 0, result.output
+    assert asked == [(100, 3)]

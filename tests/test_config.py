@@ -227,3 +227,158 @@ def test_a_folder_or_an_agent_file_without_world_is_no_world_file(tmp_path: Path
     with pytest.raises(ConfigError) as info:
         load_config(None, [KINEMATIC], world=agent)
     assert str(info.value) == f"{agent}: an agent file without a [world] table is no world file"
+
+
+@pytest.mark.parametrize(
+    ("options", "override", "message"),
+    [
+        # B02: --body first, then --set, ran the --set's body
+        ({"body": "kinematic"}, "body.kind=dart",
+         r"^body\.kind: --body and --set 'body\.kind=dart' disagree \(got 'kinematic' and "
+         r"'dart'\); give it once$"),
+        # B04, B05: the option won and the --set's value was never looked at
+        ({"iterations": 1}, "run.iterations=-5",
+         r"^run\.iterations: --iterations and --set 'run\.iterations=-5' disagree \(got 1 and "
+         r"-5\)"),
+        ({"seed": 2}, 'run.seed="abc"',
+         r"^run\.seed: --seed and --set 'run\.seed=\"abc\"' disagree"),
+        ({"max_cycles": 3000}, "run.max_cycles=1000000000000000000000",
+         r"^run\.max_cycles: --max-cycles and --set .* disagree \(got 3000 and an integer of "
+         r"about 22 digits\)"),
+        # a table holding the key, and a value of another type that compares equal
+        ({"seed": 2}, "run={seed = 3}",
+         r"^run\.seed: --seed and --set 'run=\{seed = 3\}' disagree"),
+        ({"iterations": 2}, "run.iterations=2.0", r"\(got 2 and 2\.0\)"),
+    ],
+)
+def test_an_option_and_a_set_that_disagree_are_refused(options, override, message):
+    from cogarch.session import prepare_config
+
+    with pytest.raises(ConfigError, match=message):
+        prepare_config(None, overrides=[KINEMATIC, override], **options)
+
+
+def test_an_option_and_a_set_that_agree_give_the_one_value_whichever_is_given():
+    from cogarch.session import prepare_config
+
+    assert prepare_config(None, body="kinematic", overrides=["body.kind=kinematic"]).body == (
+        "kinematic")
+    both = prepare_config(None, overrides=[KINEMATIC, "run.iterations=3"], iterations=3, seed=5)
+    assert (both.run.iterations, both.run.seed) == (3, 5)
+    # a table without the key leaves it to the option; the --set alone sets it too
+    table = prepare_config(None, overrides=[KINEMATIC, "run={max_cycles = 90}"], seed=4)
+    assert (table.run.seed, table.run.max_cycles, table.run.iterations) == (4, 90, 50)
+    assert prepare_config(None, overrides=[KINEMATIC, "run.seed=6"]).run.seed == 6
+    with pytest.raises(ValidationError, match=r"^run\.seed: must be >= 0 \(got -1\)$"):
+        prepare_config(None, overrides=[KINEMATIC, "run.seed=-1"], seed=-1)
+
+
+def test_body_option_is_data_not_toml():
+    from cogarch.session import prepare_config
+
+    # B12: spliced into body.kind="...", the quote ended the string and '#' the rest: DART ran
+    config = prepare_config(None, body='dart" #')
+    assert config.body == 'dart" #'
+    with pytest.raises(PluginError, match=r"^body\.kind: unknown body 'dart\" #'"):
+        build_runner(config)
+    sneaked = prepare_config(None, body='kinematic"\nrun.seed = 3 #')
+    assert sneaked.body == 'kinematic"\nrun.seed = 3 #' and sneaked.run.seed == 0
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        # B13: the second line's key was parsed and dropped: run.bogus was never reported
+        ("run.seed=3\nrun.bogus = 1", r"the value is not one TOML value \(it also assigns run\); "
+                                      r"give each key its own --set"),
+        ("run.seed=3\n[levels.motor]\nfac = -5", r"\(it also assigns levels\)"),
+        ("levels.sensor.prototypes=points\nrun.bogus", r"\(a line break outside a string\)"),
+    ],
+)
+def test_a_set_value_that_holds_more_than_one_value_is_refused(override, message):
+    with pytest.raises(ConfigError, match=r"^--set 'run\.seed=3\\n|^--set 'levels") as info:
+        load_config(None, [KINEMATIC, override])
+    assert len(str(info.value).splitlines()) == 1
+    assert info.match(message)
+
+
+def test_a_set_value_with_a_line_break_inside_a_string_is_one_value():
+    config = load_config(None, [KINEMATIC, 'levels.sensor.prototypes="""\npoints"""'])
+    assert config.level("sensor").params.readings.prototypes == "points"
+
+
+def _toml(value):
+    """``value`` as a TOML value, the way one writes it after --set KEY=."""
+    import json
+
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return json.dumps(value) if isinstance(value, str) else repr(value)
+
+
+def test_every_key_describe_lists_for_a_level_kind_is_taken_by_set_with_its_default():
+    from cogarch.plugins import describe_component, registry
+
+    reg = registry()
+    kinds = [k for k in reg.names("level") if reg.spec("level", k).distribution == "cogarch"]
+    assert {"hand-made-contexts", "hand-made-sensor", "learned-contexts", "learned-sensor",
+            "motor"} <= set(kinds)
+    for kind in kinds:
+        cls = reg.load("level", kind)
+        spec = reg.spec("level", kind)  # loaded: its params and select are filled in
+        select = [arg for flag, arg in zip(spec.select[::2], spec.select[1::2], strict=True)
+                  if flag == "--set"]
+        role = cls.role
+        rows = describe_component(spec.params)
+        assert rows, kind
+        for row in rows:
+            # readings.prototypes was listed, and levels.sensor.readings.prototypes refused
+            override = f"levels.{role}.{row['name']}={_toml(row['default'])}"
+            config = load_config(None, [KINEMATIC, *select, override])
+            table = config.level(role).to_dict()
+            for part in row["name"].split("."):
+                table = table[part]
+            assert table == row["default"], (kind, row["name"])
+
+
+def _with_observers(tmp_path: Path, listed: str) -> Path:
+    path = tmp_path / "watched.toml"
+    path.write_text(default_text().replace("[run]", f"observers = {listed}\n\n[run]", 1))
+    return path
+
+
+def test_an_observer_named_again_is_attached_once(tmp_path: Path):
+    from cogarch.session import prepare_config
+
+    agent = _with_observers(tmp_path, '["replay"]')
+    config = prepare_config(agent, overrides=[KINEMATIC], observers=["replay", "recorder",
+                                                                      "recorder"])
+    assert [c.kind for c in config.observers] == ["replay", "recorder"]
+    assert config.raw["observers"] == ["replay", "recorder"]  # what a checkpoint keeps
+    same = _with_observers(tmp_path, '[{ kind = "replay", frames = 3000 }]')  # the default
+    assert len(prepare_config(same, observers=["replay"]).observers) == 1
+
+
+def test_an_observer_named_again_with_other_parameters_is_refused(tmp_path: Path):
+    from cogarch.session import prepare_config
+
+    agent = _with_observers(tmp_path, '["recorder", { kind = "replay", frames = 100 }]')
+    with pytest.raises(ConfigError) as info:
+        prepare_config(agent, overrides=[KINEMATIC], observers=["replay"])
+    assert str(info.value) == ("--observer replay: observers[1] attaches it already, with other "
+                               "parameters (got frames = 100); give it in one place")
+
+
+def test_a_world_file_with_other_tables_is_refused_not_read_in_part(tmp_path: Path):
+    # I15: [run] max_cycles = 7 and an invalid [levels.motor] fac = -5 ran as if not there
+    world = tmp_path / "world.toml"
+    world.write_text("[world]\ntargets = [{ at = [5.0, 5.0], value = 1.0 }]\n\n"
+                     "[run]\nmax_cycles = 7\n\n[levels.motor]\nfac = -5\n")
+    with pytest.raises(ConfigError) as info:
+        load_config(None, [KINEMATIC], world=world)
+    assert str(info.value) == f"{world}: a world file holds only [world] (got levels, run)"
+    world.write_text("note = 1\n[world]\ntargets = [{ at = [5.0, 5.0], value = 1.0 }]\n")
+    with pytest.raises(ConfigError, match=r"holds only \[world\] \(got note\)$"):
+        load_config(None, [KINEMATIC], world=world)
+    world.write_text("[world]\ntargets = [{ at = [5.0, 5.0], value = 1.0 }]\n")
+    assert len(load_config(None, [KINEMATIC], world=world).world.targets) == 1

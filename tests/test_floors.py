@@ -10,7 +10,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "cogarch"
 
 FLOORS: tuple[tuple[str, ...], ...] = (
-    ("errors", "params", "deprecation", "rng", "checkpoint.fields", "evaluation",
+    ("errors", "params", "deprecation", "rng", "inputs", "checkpoint.fields", "evaluation",
      "exploration", "optimise", "advantage", "bodies", "worlds.base", "worlds.facts"),
     ("maps", "rules", "plugins"),
     ("worlds",),

@@ -30,8 +30,10 @@ class Level(Protocol):
     those it sets every cycle (a field set only now and then, such as ``handover``, is
     read where present and listed in neither); where they depend on the level's
     parameters, the class declares :class:`Wired`. The stack is refused before the first
-    cycle when a need is not given above, or when the bottom level does not give
-    ``motor``. ``role`` names the place in an agent file this kind usually stands in
+    cycle when a need is not given above, when the bottom level does not give ``motor``,
+    or when every field a level gives is set again by a level below before any level
+    between needs it (that level's work would be lost every cycle: a second motor or
+    context level). ``role`` names the place in an agent file this kind usually stands in
     (``context``, ``sensor`` or ``motor`` in the default agent); a kind with a role of
     its own stands anywhere its needs are met.
     """
