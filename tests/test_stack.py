@@ -289,7 +289,7 @@ CONTEXT, SENSOR, MOTOR = ('[levels.context]\nkind = "hand-made-contexts"\n',
         # A03: a second context level under the first
         ((CONTEXT, CONTEXT.replace("context]", "context2]"), SENSOR, MOTOR),
          r"levels\.context: every field it gives is set again below before any level reads it "
-         r"\('context', 'evaluation', 'delta', 'gradient' by levels\.context2\)"),
+         r"\('context', 'evaluation', 'delta', 'gradient', 'slope' by levels\.context2\)"),
         # two different sensor kinds: the upper one's owner is overwritten before the motor
         ((CONTEXT, '[levels.cell]\nkind = "straight"\n', SENSOR, MOTOR),
          r"levels\.cell: every field it gives is set again below .*\('owner' by levels\.sensor\)"),
