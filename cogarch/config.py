@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.errors import ConfigError, shown
+from cogarch.extends import resolve_extends
 from cogarch.inputs import AGENT_FILE_LIMIT, read_input
 from cogarch.observer_config import ObserverChoice, parse_observers
 from cogarch.params import CYCLE_LIMIT, LENGTH_LIMIT, Params, param
@@ -266,13 +267,14 @@ def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, An
     """
     from dataclasses import fields, is_dataclass
 
-    from cogarch.worlds.shape import bounded, size_of
+    from cogarch.worlds.facts import facts_of
 
     params = dict(body.get(kind, {}))
     bound = params.get("bound")
     given: dict[str, Any] = {}
-    if bounded(world):
-        given["bound"] = size_of(world) / 2.0
+    facts = facts_of(world)
+    if facts.bounded:
+        given["bound"] = facts.size / 2.0
     wanted = getattr(world, "body_params", None)
     if callable(wanted):
         given.update(wanted())
@@ -319,7 +321,7 @@ def load_config(
     comes first, the one value the run gets is the one validated.
     """
     raw, source = _read(path)
-    raw = copy.deepcopy(raw)
+    raw = resolve_extends(copy.deepcopy(raw), source, _read)
     if world is not None:
         raw["world"] = load_world(world)
     parsed = []

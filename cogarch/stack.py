@@ -14,6 +14,7 @@ from typing import Any
 
 from cogarch.deprecation import deprecated
 from cogarch.errors import ConfigError, shown
+from cogarch.levels.base import Wiring, wiring_of
 from cogarch.plugins import registry
 
 __all__ = ["THESIS_STACK", "LevelSpec", "check_stack", "read_stack"]
@@ -111,47 +112,62 @@ def _move_sensor_keys(tables: dict[str, dict[str, Any]]) -> None:
 
 
 def check_stack(specs: Sequence[LevelSpec]) -> None:
-    """Refuse a stack where a level needs a signal field no level above gives, where the
-    bottom level does not give the motor command, or where a level's work is lost."""
+    """Refuse a stack where a level needs a signal field no level above gives, hears on the
+    way up a field no level below reports, where the bottom level gives no motor command,
+    or where a level's work is lost.
+
+    What each level reads and writes comes from its kind's declared wiring for its
+    parameters (:func:`~cogarch.levels.base.wiring_of`), before the first cycle.
+    """
     if not specs:
         raise ConfigError("levels: the stack is empty; the bottom level must give the motor "
                           "command")
-    classes = [registry().load("level", s.kind, where=f"{s.where}.kind") for s in specs]
+    wirings = [
+        wiring_of(registry().load("level", spec.kind, where=f"{spec.where}.kind"), spec.params)
+        for spec in specs
+    ]
     given: set[str] = set()
-    for spec, cls in zip(specs, classes, strict=True):
-        for need in getattr(cls, "needs", ()):
+    for i, (spec, wiring) in enumerate(zip(specs, wirings, strict=True)):
+        for need in wiring.needs:
             if need not in given:
-                above = ", ".join(s.name for s in specs[: specs.index(spec)]) or "none"
+                above = ", ".join(s.name for s in specs[:i]) or "none"
                 raise ConfigError(
                     f"{spec.where}: kind {spec.kind!r} needs {need!r} from a level above, and "
                     f"none gives it (levels above: {above})"
                 )
-        gives = getattr(cls, "gives", ())
-        given.update(gives)
+        given.update(wiring.gives)
+        reported = {field for w in wirings[i + 1:] for field in w.reports}
+        for heard in wiring.hears:
+            if heard not in reported:
+                below = ", ".join(s.name for s in specs[i + 1:]) or "none"
+                raise ConfigError(
+                    f"{spec.where}: kind {spec.kind!r} hears {heard!r} from a level below, and "
+                    f"none reports it (levels below: {below})"
+                )
     bottom = specs[-1]
-    if "motor" not in gives:
+    if "motor" not in wirings[-1].gives:
         raise ConfigError(
             f"{bottom.where}: no level gives the motor command (the bottom level, kind "
             f"{bottom.kind!r}, must)"
         )
-    _refuse_lost_work(specs, classes)
+    _refuse_lost_work(specs, wirings)
 
 
-def _refuse_lost_work(specs: Sequence[LevelSpec], classes: Sequence[Any]) -> None:
+def _refuse_lost_work(specs: Sequence[LevelSpec], wirings: Sequence[Wiring]) -> None:
     """Refuse a level every field of whose ``gives`` a level below sets again before any
     level reads it (``needs``): its work would be overwritten, unread, every cycle.
 
     A field read on the way down, or left to the end of the descent (the final signal
     that the body and ``ascend`` hear), is not lost; a level that gives nothing is left be.
     """
-    for i, (spec, cls) in enumerate(zip(specs, classes, strict=True)):
-        gives = tuple(dict.fromkeys(getattr(cls, "gives", ())))
+    for i, (spec, wiring) in enumerate(zip(specs, wirings, strict=True)):
+        gives = tuple(dict.fromkeys(wiring.gives))
         lost: dict[str, str] = {}  # field: the level below that sets it again unread
         for name in gives:
-            for below, low in zip(specs[i + 1:], classes[i + 1:], strict=True):
-                if name in getattr(low, "needs", ()):
+            for below, low in zip(specs[i + 1:], wirings[i + 1:], strict=True):
+                if name in low.needs:
                     break
-                if name in getattr(low, "gives", ()):
+                if name in low.gives:
                     lost[name] = below.where
                     break
         if gives and len(lost) == len(gives):

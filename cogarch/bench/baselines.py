@@ -15,9 +15,9 @@ from cogarch.errors import ValidationError
 from cogarch.levels.signal import Feedback, Percept
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
+from cogarch.worlds.facts import facts_of
 from cogarch.worlds.obstacles import obstacles_of, robot_radius_of
 from cogarch.worlds.paths import planner_for
-from cogarch.worlds.shape import bounded, size_of
 
 __all__ = ["OracleController", "PathOracle", "Phases", "RandomController", "misfit"]
 
@@ -114,7 +114,8 @@ class PathOracle:
     """
 
     def __init__(self, world: World, body: Body, gain: float = 2.0) -> None:
-        half = size_of(world) / 2.0 if bounded(world) else None
+        facts = facts_of(world)
+        half = facts.size / 2.0 if facts.bounded else None
         self.planner = planner_for(obstacles_of(world), robot_radius_of(world), half)
         self.world = world
         self.body = body

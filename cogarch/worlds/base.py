@@ -10,7 +10,7 @@ optional, read through defaults where a world lacks them:
 - ``tasks() -> Tasks``, the world's tasks and when a phase ends (default: the thesis's
   explore/retreat, :class:`cogarch.worlds.tasks.ExploreRetreat`).
 
-:mod:`cogarch.worlds.shape` and :func:`cogarch.worlds.tasks.tasks_of` apply the defaults.
+:mod:`cogarch.worlds.facts` and :func:`cogarch.worlds.tasks.tasks_of` apply the defaults.
 """
 
 from __future__ import annotations

@@ -18,9 +18,9 @@ import numpy as np
 
 from cogarch.errors import ConfigError, shown
 from cogarch.params import LENGTH_LIMIT
+from cogarch.worlds.facts import facts_of
 from cogarch.worlds.geometry import Box, Scene, distance_to_boxes, points_in_boxes
 from cogarch.worlds.paths import planner_for
-from cogarch.worlds.shape import bounded, size_of
 
 __all__ = [
     "DEFAULT_ROBOT_RADIUS",
@@ -101,7 +101,8 @@ def robot_radius_of(world: Any) -> float:
 
 def scene_of(world: Any) -> Scene:
     """The scene of any world: its obstacles, and its walls if it is bounded."""
-    return Scene(obstacles_of(world), size_of(world) / 2.0 if bounded(world) else None)
+    facts = facts_of(world)
+    return Scene(obstacles_of(world), facts.size / 2.0 if facts.bounded else None)
 
 
 def check_layout(
