@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from process_helpers import spawn
 
 import cogarch
 import cogarch.session
@@ -221,7 +222,7 @@ def test_console_script_invalid_parameter(tmp_path: Path):
 
 def _start_long_run(out: Path, *extra: str) -> subprocess.Popen[str]:
     """A run far too long to finish, once its partial folder (and so its handlers) exist."""
-    proc = subprocess.Popen(
+    proc = spawn(
         [_script(), "run", "--body", "kinematic", "--quiet", "--iterations", "1000000",
          "--out", str(out), *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,

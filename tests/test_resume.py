@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from process_helpers import spawn, stop
 
 from cogarch.checkpoint import files
 from cogarch.checkpoint.resume import resume_session
@@ -96,14 +97,14 @@ def test_a_run_killed_after_a_checkpoint_resumes_to_the_straight_run(tmp_path: P
     cmd = [sys.executable, "-c", "from cogarch.cli import main; main()", "run", "--body",
            "kinematic", "--iterations", "60", "--seed", "1", "--quiet", "--out", str(out),
            "--checkpoint-every", "300"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = spawn(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
         while not list(tmp_path.glob(".run.partial-*/checkpoint/manifest.json")):
             assert proc.poll() is None, proc.stderr.read().decode()
             time.sleep(0.005)
         os.kill(proc.pid, signal.SIGKILL)
     finally:
-        proc.wait()
+        stop(proc)
     assert proc.returncode == -signal.SIGKILL
     assert not out.exists()
     (partial,) = tmp_path.glob(".run.partial-*")

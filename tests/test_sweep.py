@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from process_helpers import spawn, stop
 
 import cogarch.experiments.sweep as sweep_module
 from cogarch.bench.learning import figures, run_controller
@@ -228,7 +229,7 @@ def dask_cluster():
     """A scheduler and one worker on 127.0.0.1; both are killed whatever the test does."""
     procs: list[subprocess.Popen[str]] = []
     try:
-        scheduler = subprocess.Popen(
+        scheduler = spawn(
             [str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
              "--no-dashboard"], stderr=subprocess.PIPE, text=True)
         procs.append(scheduler)
@@ -239,7 +240,7 @@ def dask_cluster():
                 address = m.group(1)
                 break
         assert address, "dask scheduler printed no address"
-        worker = subprocess.Popen(
+        worker = spawn(
             [str(BIN / "dask"), "worker", address, "--nworkers", "1", "--nthreads", "1",
              "--no-dashboard", "--name", "the-real-worker"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -247,8 +248,7 @@ def dask_cluster():
         yield address
     finally:
         for proc in reversed(procs):
-            proc.kill()
-            proc.wait(timeout=30)
+            stop(proc)
 
 
 def test_a_sweep_runs_on_a_real_cluster_by_address(tmp_path, dask_cluster):
@@ -279,7 +279,7 @@ def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_pat
     path = _file(tmp_path, SMALL.replace("seeds = [0, 1]", f"seeds = {list(range(2000))}")
                  .replace("iterations = 3", "iterations = 20"))
     out = tmp_path / "out"
-    proc = subprocess.Popen([str(BIN / "cogarch"), "sweep", str(path), "--out", str(out),
+    proc = spawn([str(BIN / "cogarch"), "sweep", str(path), "--out", str(out),
                              "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     try:
@@ -295,7 +295,7 @@ def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_pat
         proc.send_signal(signum)
         _, err = proc.communicate(timeout=60)
     finally:
-        proc.kill()
+        proc.kill()  # only the sweep: the check below is that it ended its own workers
     assert proc.returncode == 130, err
     assert "interrupted: the runs that finished are in" in err
     rows = _rows(out / "results.csv")

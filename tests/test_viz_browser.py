@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import asyncio
 import base64
-import contextlib
 import json
 import math
 import os
 import re
 import selectors
-import shutil
 import signal
 import socket
 import subprocess
@@ -28,11 +26,11 @@ import numpy as np
 import pytest
 import umsgpack
 from PIL import Image
+from process_helpers import CHROMIUM, chromium, spawn, stop
 from tornado.websocket import websocket_connect
 
 from cogarch.viz.scene import COLORS
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 CLI = [str(Path(sys.executable).with_name("cogarch"))]
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium")
 
@@ -47,13 +45,7 @@ class Page:
 
     def __init__(self, size: tuple[int, int] = (1024, 768)) -> None:
         self.profile = tempfile.TemporaryDirectory()
-        self.browser = subprocess.Popen(
-            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-             "--disable-quic", "--no-first-run", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", f"--user-data-dir={self.profile.name}",
-             f"--window-size={size[0]},{size[1]}", "--remote-debugging-port=0", "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
-        )
+        self.browser = chromium(self.profile.name, size)
         self.loop = asyncio.new_event_loop()
         self.ident = 0
         try:
@@ -131,9 +123,7 @@ class Page:
         return Image.open(out).convert("RGB")
 
     def close(self) -> None:
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(self.browser.pid, signal.SIGKILL)
-        self.browser.wait(timeout=10)
+        stop(self.browser)
         self.loop.close()
         self.profile.cleanup()
 
@@ -179,10 +169,8 @@ class Cli:
     def __init__(self, *args: str) -> None:
         self.tag = uuid.uuid4().hex
         env = dict(os.environ, COGARCH_TEST_TAG=self.tag)
-        self.proc = subprocess.Popen(
-            [*CLI, "run", "--view", "--quiet", "--body", "kinematic", *args],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
-        )
+        self.proc = spawn([*CLI, "run", "--view", "--quiet", "--body", "kinematic", *args],
+                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
         self.out = b""
         self.url = ""
 
@@ -247,9 +235,7 @@ class Cli:
 
     def kill(self) -> None:
         """Stop whatever is left (after a failed test)."""
-        if self.proc.poll() is None:
-            self.proc.kill()
-            self.proc.wait()
+        stop(self.proc)
         for pid in self.servers():
             os.kill(pid, signal.SIGKILL)
 
