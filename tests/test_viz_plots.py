@@ -3,7 +3,9 @@
 from itertools import pairwise
 from pathlib import Path
 
+import numpy as np
 from click.testing import CliRunner
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from PIL import Image
 
 from cogarch.cli import cli
@@ -129,3 +131,28 @@ def test_of_many_maps_those_with_the_most_nodes_are_drawn_and_the_rest_counted()
     assert all(f"s{k}: 2 nodes" in " ".join(titles) for k in range(0, MAX_MAPS + 5, 3))
     assert fig._suptitle.get_text() == "5 more maps not drawn (those with the fewest nodes)"
     assert titles[0].startswith("s0:") and titles[1].startswith("s1:")
+
+
+def test_the_legend_of_the_places_covers_no_node_nor_another_panel():
+    # nodes over the whole plane (three maps in columns, as a learned sensor map's contexts
+    # lie): no place inside the axes is free for a legend
+    columns = [MapView(f"all.sensor c{k}", "world", 2, None,
+                       tuple((i, (float(x), float(y))) for i, (x, y) in enumerate(
+                           (x, y) for x in range(-10 + 7 * k, -3 + 7 * k) for y in range(-10, 11))),
+                       ()) for k in range(3)]
+    motors = [MapView(f"m{k}", "motor", 2, 0, ((0, (0.5, 0.5)),), ()) for k in range(5)]
+    fig = map_figure(motors, columns)
+    FigureCanvasAgg(fig).draw()
+    renderer = fig.canvas.get_renderer()
+    places = fig.axes[0]
+    box = places.get_legend().get_window_extent(renderer)
+    radius = np.sqrt(28) / 2 * fig.dpi / 72  # a node's marker (s=28 points squared), in pixels
+    nodes = np.concatenate([places.transData.transform(c.get_offsets())
+                            for c in places.collections if c.get_label().startswith("all.")])
+    assert len(nodes) == 3 * 7 * 21
+    inside = ((nodes[:, 0] > box.x0 - radius) & (nodes[:, 0] < box.x1 + radius)
+              & (nodes[:, 1] > box.y0 - radius) & (nodes[:, 1] < box.y1 + radius))
+    assert not inside.any(), f"the legend {box} covers {int(inside.sum())} nodes"
+    others = [*fig.axes[1:], *(ax.title for ax in fig.axes), places.xaxis.label]
+    for other in others:
+        assert not box.overlaps(other.get_window_extent(renderer)), other

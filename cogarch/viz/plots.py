@@ -156,7 +156,9 @@ def _places(ax: Any, maps: Sequence[MapView]) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x")
     ax.set_ylabel("y")
-    ax.legend(fontsize=7, loc="best")
+    # below the axes, where it covers no node (tight_layout makes room for it)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2,
+              frameon=False)
     ax.set_title("maps of places in the world", fontsize=9)
 
 
