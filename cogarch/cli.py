@@ -176,8 +176,8 @@ body_option = click.option("--body", cls=_BodyOption, default=None, metavar="NAM
 @click.option("--iterations", type=int, default=None, help="Iterations to run (explore + retreat).")
 @click.option("--seed", type=int, default=None, help="Seed of the run's random generator.")
 @click.option("--out", type=click.Path(file_okay=False), default=None,
-              help="Folder for the run's files: curve.csv, summary.json, curve.png, map.png "
-              "and replay.html. They appear together when the run ends; a folder that "
+              help="Folder for the run's files: curve.csv, summary.json, curve.png, paths.png, "
+              "map.png and replay.html. They appear together when the run ends; a folder that "
               "already holds a run is refused unless --overwrite.")
 @click.option("--overwrite", is_flag=True,
               help="With --out: replace a folder that holds an earlier run, as a whole.")

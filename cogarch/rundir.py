@@ -24,7 +24,8 @@ from cogarch.errors import CogarchError
 __all__ = ["OutputError", "RUN_FILES", "RunFolder", "holds_a_run", "write_atomic"]
 
 RUN_FILES = (
-    "curve.csv", "summary.json", "curve.png", "map.png", "replay.html", "checkpoint", "observers",
+    "curve.csv", "summary.json", "curve.png", "paths.png", "map.png", "replay.html", "checkpoint",
+    "observers",
 )
 """What ``cogarch run --out`` writes (``observers``: the files of observers chosen by name);
 a folder with the curve or the summary holds a run."""

@@ -26,7 +26,8 @@ def test_a_short_run_reports_every_figure() -> None:
     assert report["rss_growth_mb"] == round(report["rss_mb_1m"] - report["rss_mb_100k"], 1)
     assert report["peak_rss_mb"] >= report["rss_mb_1m"]
     files = report["output_bytes"]
-    assert set(files) == {"curve.csv", "summary.json", "curve.png", "map.png", "replay.html"}
+    assert set(files) == {"curve.csv", "summary.json", "curve.png", "paths.png", "map.png",
+                          "replay.html"}
     assert report["replay_bytes"] == files["replay.html"] > 0
     assert report["wall_s"] >= report["outputs_s"] >= 0
 

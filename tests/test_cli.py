@@ -87,7 +87,7 @@ def test_short_run_labels_say_which_iterations(tmp_path: Path):
 def test_run_help_names_the_files_and_the_exit_statuses():
     text = CliRunner().invoke(cli, ["run", "--help"]).output
     flat = " ".join(text.split())
-    assert "curve.csv, summary.json, curve.png, map.png and replay.html" in flat
+    assert "curve.csv, summary.json, curve.png, paths.png, map.png and replay.html" in flat
     assert "3 the run stopped at its cycle cap" in flat and "130 stopped by SIGINT" in flat
 
 
@@ -125,7 +125,8 @@ def test_second_run_into_a_folder_is_refused_unless_overwrite(tmp_path: Path):
     assert forced.exit_code == 0, forced.output
     assert json.loads((out / "summary.json").read_text())["seed"] == 2
     assert sorted(p.name for p in out.iterdir()) == [
-        "checkpoint", "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
+        "checkpoint", "curve.csv", "curve.png", "map.png", "paths.png", "replay.html",
+        "summary.json"
     ]
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
 
@@ -250,7 +251,8 @@ def test_a_signal_writes_what_exists_and_leaves_no_temp_files(tmp_path: Path, si
     assert len(rows) == summary["iterations_done"] + 1
     assert f"interrupted ({name})" in stdout
     assert sorted(p.name for p in out.iterdir()) == [
-        "checkpoint", "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
+        "checkpoint", "curve.csv", "curve.png", "map.png", "paths.png", "replay.html",
+        "summary.json"
     ]
     assert files.read(out / "checkpoint").manifest["cycle"] == summary["cycles"]
     assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no partial folder, lock or .tmp

@@ -20,7 +20,7 @@ from cogarch.observers import Observer
 from cogarch.session import run_session
 from cogarch.viz.outputs import run_outputs
 
-OUTPUTS = ("curve.csv", "replay.html", "curve.png", "map.png")
+OUTPUTS = ("curve.csv", "replay.html", "curve.png", "paths.png", "map.png")
 """The files of a run that a resume must write byte for byte as a straight run does."""
 
 

@@ -268,7 +268,7 @@ def test_live_viewer_and_replay_show_targets_and_robot(tmp_path: Path) -> None:
         cli.assert_clean()
     finally:
         cli.kill()
-    for name in ("replay.html", "curve.png", "map.png", "curve.csv", "summary.json"):
+    for name in ("replay.html", "curve.png", "paths.png", "map.png", "curve.csv", "summary.json"):
         assert (out / name).is_file(), name
     text = (out / "replay.html").read_text()
     assert "<script src=" not in text and len(text) < 10_000_000  # self-contained, sensible size

@@ -13,6 +13,7 @@ nothing here imports ``cogarch.bench``. Modules, lower first:
 - ``signals``: SIGTERM/SIGHUP as a clean exit for library code that serves;
 - ``live``: the viewer observer and ``live_viewer``; ``replay``: the recording observer,
   ``replay.html`` and ``cogarch replay``'s server (``recording_upgrade`` reads a
-  recording of an older checkpoint); ``plots``: ``curve.png`` and ``map.png``;
+  recording of an older checkpoint); ``plots``: ``curve.png``, ``paths.png`` and
+  ``map.png``; ``paths``: the first and last iterations' paths, for ``paths.png``;
   ``outputs``: the observers that write a run's pictures; ``sensitivity``.
 """

@@ -9,16 +9,18 @@ from typing import TYPE_CHECKING
 from cogarch.levels.snapshot import MapView
 from cogarch.observers import Observer
 from cogarch.viz.frame import PINNED
+from cogarch.viz.paths import IterationPath, IterationPaths
 from cogarch.viz.replay import ReplayRecorder
 
 if TYPE_CHECKING:
-    from cogarch.runner import Runner, RunResult
+    from cogarch.runner import IterationRecord, Runner, RunResult
 
-__all__ = ["RunPictures", "by_context", "run_outputs"]
+__all__ = ["RunPictures", "by_context", "run_outputs", "shown_paths"]
 
 
 class RunPictures(Observer):
-    """Draws the run's learning curve and its learned maps into ``out`` when it ends.
+    """Draws the run's learning curve, the paths of its first and last iterations (when
+    ``paths`` recorded them) and its learned maps into ``out`` when it ends.
 
     ``map.png`` shows the maps of places (space ``world``, such as a learned sensor map)
     together on one plane, each in its own colour (a map whose nodes a level above parts
@@ -26,15 +28,19 @@ class RunPictures(Observer):
     ``abstract`` (bearing cells, space ``body``, are left out).
     """
 
-    def __init__(self, out: Path) -> None:
+    def __init__(self, out: Path, paths: IterationPaths | None = None) -> None:
         self.out = Path(out)
+        self.paths = paths
 
     def on_end(self, runner: Runner, result: RunResult) -> None:
-        from cogarch.viz.plots import plot_curve, plot_maps
+        from cogarch.viz.plots import plot_curve, plot_maps, plot_paths
 
         cycles = [r.cycles for r in result.iterations]
         plot_curve([(result.seed, cycles)], self.out / "curve.png",
                    f"seed {result.seed}: {len(cycles)} iterations, {result.cycles:,} cycles")
+        if self.paths is not None:
+            plot_paths(runner.arena, shown_paths(self.paths, result.iterations),
+                       self.out / "paths.png")
         snapshot = getattr(runner.controller, "snapshot", None)  # baselines have none
         if snapshot is None:
             return
@@ -67,6 +73,28 @@ def by_context(view: MapView, parts: Sequence[tuple[str, str, tuple[int, ...]]]
     return out
 
 
+def shown_paths(paths: IterationPaths, records: Sequence[IterationRecord]
+                ) -> list[tuple[IterationPath, str]]:
+    """The first and the last finished iteration's paths with their captions (one path when
+    they are one iteration; the unfinished one's when none finished)."""
+    done = [p for p in (paths.first, paths.last) if p is not None]
+    if not done:
+        current = paths.current
+        return [(current, f"iteration {current.iteration} (unfinished): "
+                          f"{current.cycles:,} cycles so far")]
+    if len(done) == 2 and done[0] is done[1]:
+        done = done[:1]
+    shown = []
+    for path, which in zip(done, ("first", "last") if len(done) == 2 else ("only",), strict=True):
+        record = records[path.iteration - 1] if path.iteration <= len(records) else None
+        where = ""
+        if record is not None and record.target >= 0:
+            where = f", target {record.target} (value {record.target_value:+g})"
+        shown.append((path, f"{which}: iteration {path.iteration}, {path.cycles:,} cycles{where}"))
+    return shown
+
+
 def run_outputs(out: Path) -> list[Observer]:
     """The observers that write a run's replay and pictures into ``out``."""
-    return [ReplayRecorder(Path(out) / "replay.html"), RunPictures(out)]
+    paths = IterationPaths()
+    return [ReplayRecorder(Path(out) / "replay.html"), paths, RunPictures(out, paths)]

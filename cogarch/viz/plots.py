@@ -1,4 +1,5 @@
-"""Pictures of a run: the learning curve against the thesis's Table 3, and the learned motor maps.
+"""Pictures of a run: the learning curve against the thesis's Table 3, the learned maps, and the
+robot's paths in the arena.
 
 Drawn with matplotlib's object API on the Agg canvas (no pyplot, no display needed)
 and written atomically.
@@ -16,14 +17,22 @@ from typing import Any
 import numpy as np
 from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
 from matplotlib.collections import LineCollection
+from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Rectangle
 
 from cogarch.levels.snapshot import MapView
 from cogarch.metrics import THESIS_TABLE3
 from cogarch.rundir import write_atomic
+from cogarch.viz.paths import IterationPath
+from cogarch.worlds.base import World
+from cogarch.worlds.shape import bounded, size_of
 
-__all__ = ["map_figure", "plot_curve", "plot_learning_report", "plot_maps", "save_png"]
+__all__ = ["map_figure", "paths_figure", "plot_curve", "plot_learning_report", "plot_maps",
+           "plot_paths", "save_png"]
 
 
 def save_png(fig: Figure, path: Path, dpi: int = 110) -> None:
@@ -185,3 +194,76 @@ def _draw_edges(ax: Any, edges: Sequence[tuple[tuple[float, float], tuple[float,
     ax.quiver(tip[:, 0], tip[:, 1], head[:, 0], head[:, 1], color=colors[shown], pivot="tip",
               angles="xy", scale_units="xy", scale=1, width=0.006, headwidth=5,
               headlength=5, headaxislength=4.5, zorder=2)
+
+
+def plot_paths(world: World, paths: Sequence[tuple[IterationPath, str]], path: Path) -> None:
+    """The arena with each ``(path, caption)`` in a panel of its own, to ``path``."""
+    save_png(paths_figure(world, paths), path)
+
+
+_PATH_COLORS = ("tab:orange", "tab:blue")
+"""The first iteration's path, and the last one's."""
+
+
+def paths_figure(world: World, paths: Sequence[tuple[IterationPath, str]]) -> Figure:
+    """The arena (home, targets coloured by value, walls if bounded) under each path.
+
+    Each path is one line (its ``gid`` ``path-<iteration>``) from a circle at its start;
+    a cross marks where each task ended (a target reached, home again). The panels share
+    their axes: the arena's square, widened to hold every path.
+    """
+    fig = Figure(figsize=(4.6 * max(1, len(paths)) + 1.0, 5.2), layout="constrained")
+    half = size_of(world) / 2.0
+    xs = [x for p, _ in paths for x, _ in p.points]
+    ys = [y for p, _ in paths for _, y in p.points]
+    pad = 0.03 * 2 * half
+    lo_x, hi_x = min([-half, *xs]) - pad, max([half, *xs]) + pad
+    lo_y, hi_y = min([-half, *ys]) - pad, max([half, *ys]) + pad
+    values = [t.value for t in world.targets]
+    reach = max([abs(v) for v in values] + [1e-12])
+    norm, cmap = Normalize(-reach, reach), colormaps["RdYlGn"]
+    axes = [fig.add_subplot(1, max(1, len(paths)), k + 1) for k in range(max(1, len(paths)))]
+    for k, ax in enumerate(axes):
+        _arena(ax, world, half, norm, cmap)
+        if k < len(paths):
+            trail, caption = paths[k]
+            color = _PATH_COLORS[min(k, 1)] if len(paths) > 1 else _PATH_COLORS[1]
+            px, py = zip(*trail.points, strict=True)
+            ax.plot(px, py, color=color, lw=1.1, zorder=4, gid=f"path-{trail.iteration}")
+            ax.scatter([px[0]], [py[0]], s=40, color=color, edgecolors="black", zorder=5)
+            ends = [trail.points[i] for i, c in enumerate(trail.at) if c in set(trail.reached)]
+            if ends:
+                ex, ey = zip(*ends, strict=True)
+                ax.scatter(ex, ey, s=60, marker="X", color=color, edgecolors="black", zorder=5)
+            ax.set_title(caption, fontsize=9)
+        ax.set_xlim(lo_x, hi_x)
+        ax.set_ylim(lo_y, hi_y)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+    bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes, shrink=0.8)
+    bar.set_label("target value")
+    marks = [Line2D([], [], marker="o", color="grey", markeredgecolor="black", ls="none",
+                    label="start"),
+             Line2D([], [], marker="X", color="grey", markeredgecolor="black", ls="none",
+                    label="a task ended (target reached, home again)")]
+    fig.legend(handles=marks, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
+    return fig
+
+
+def _arena(ax: Any, world: World, half: float, norm: Normalize, cmap: Any) -> None:
+    """The arena's floor, walls (when bounded), home and targets (each within its radius)."""
+    walled = bounded(world)
+    ax.add_patch(Rectangle((-half, -half), 2 * half, 2 * half, facecolor="#f2f3f5",
+                           edgecolor="#2b2f38" if walled else "none", lw=3 if walled else 0,
+                           zorder=0))
+    for k, t in enumerate(world.targets):
+        ax.add_patch(Circle((t.x, t.y), world.radius, facecolor=cmap(norm(t.value)),
+                            edgecolor="black", lw=0.6, alpha=0.85, zorder=2))
+        ax.annotate(f"target {k}: {t.value:+g}", (t.x, t.y - world.radius), ha="center",
+                    va="top", fontsize=7, zorder=3, xytext=(0, -2), textcoords="offset points")
+    hx, hy = world.home
+    ax.add_patch(Circle((hx, hy), world.radius, facecolor="white", edgecolor="#2060ff", lw=1.4,
+                        zorder=2))
+    ax.annotate("home", (hx, hy - world.radius), ha="center", va="top", fontsize=7,
+                color="#2060ff", zorder=3, xytext=(0, -2), textcoords="offset points")
