@@ -33,7 +33,14 @@ class RunSetup:
 
 
 class Observer:
-    """Base class: override what you need. ``on_cycle`` is only called when overridden."""
+    """Base class: override what you need. ``on_cycle`` is only called when overridden.
+
+    An observer watches: it draws no random number from ``runner.rng`` and moves
+    nothing, so the run is the same without it. Within one cycle the runner calls
+    ``on_phase`` for a task that ended, then ``on_iteration`` if that ended an
+    iteration, then ``on_cycle``. ``cogarch.testing.check_observer`` checks all this;
+    docs/plugins.md lists what an observer may read of the runner.
+    """
 
     def setup(self, run: RunSetup) -> None:
         """Before the run, for an observer chosen by name: what it needs to know of the run.
@@ -43,19 +50,23 @@ class Observer:
         """
 
     def on_start(self, runner: Runner) -> None:
-        """The run begins; the body is at its start pose."""
+        """The run begins; the body is at its start pose (a resumed run's: the checkpoint's)."""
 
     def on_cycle(self, runner: Runner) -> None:
-        """A cycle ended (``runner.cycle``, ``runner.sensor``, ``runner.motor``)."""
+        """A cycle ended: ``runner.cycle`` cycles are done, ``runner.sensor`` is what the body
+        sensed after ``runner.motor`` moved it, ``runner.body.pose`` where it is."""
 
     def on_phase(self, runner: Runner, end: PhaseEnd) -> None:
-        """A task ended: explore at a target, or retreat at home."""
+        """A task ended in this cycle: ``end.task`` (explore at target ``end.target``, or
+        retreat at home, -1), what it earned (``end.value``), ``end.ends_iteration``."""
 
     def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
-        """An iteration (explore + retreat) finished."""
+        """An iteration (explore + retreat) ended in this cycle: ``record`` holds its number,
+        cycles, optimal cycles, target reached, its value and the motor prototypes."""
 
     def on_end(self, runner: Runner, result: RunResult) -> None:
-        """The run ended (finished or capped)."""
+        """The run ended (finished, capped or stopped by a signal; ``result.stopped`` says
+        why an unfinished one ended), after its last cycle and checkpoint."""
 
 
 class Recorder(Observer):

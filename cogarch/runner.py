@@ -28,8 +28,14 @@ class Controller(Protocol):
 
 @dataclass(frozen=True)
 class IterationRecord:
-    """One iteration of the world's tasks (thesis: explore + retreat): cycles spent, the physical
-    limit, the last target reached in it, map size."""
+    """One iteration of the world's tasks (thesis: explore + retreat), as observers get it.
+
+    ``iteration`` counts from 1; ``cycles`` it took; ``optimal_cycles`` the fewest it could
+    have taken from where it started at the body's ``max_step`` (the physical limit;
+    ``optimal_cycles / cycles`` is its path efficiency); ``target`` the index of the last
+    target reached in it (-1 for none) and ``target_value`` what that earned (0.0);
+    ``motor_nodes`` the controller's motor prototypes at its end (0 if it counts none).
+    """
 
     iteration: int
     cycles: int

@@ -73,14 +73,14 @@ def _run(env: dict[str, str], cwd: Path, *args: str) -> subprocess.CompletedProc
     return subprocess.run(args, env=env, cwd=cwd, capture_output=True, text=True, timeout=300)
 
 
-def test_the_docs_hold_two_tutorial_plugins_with_their_tests() -> None:
+def test_the_docs_hold_three_tutorial_plugins_with_their_tests() -> None:
     tutorials = _tutorials()
-    assert set(tutorials) == {"newplugin", "pointplugin"}
+    assert set(tutorials) == {"newplugin", "pointplugin", "logplugin"}
     for files in tutorials.values():
         assert "pyproject.toml" in files and any(p.startswith("tests/") for p in files)
 
 
-@pytest.mark.parametrize("folder", ["newplugin", "pointplugin"])
+@pytest.mark.parametrize("folder", ["newplugin", "pointplugin", "logplugin"])
 def test_each_tutorial_plugin_passes_its_own_tests(folder: str, tmp_path: Path) -> None:
     env = _install(folder, tmp_path)
     res = _run(env, tmp_path, sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
@@ -136,3 +136,22 @@ def test_the_point_body_is_listed_and_the_oracle_skipped_as_the_docs_say(
             "'holonomic'")
     assert f"`{note}`" in DOC.read_text(encoding="utf-8")
     assert note in res.stdout.splitlines()
+
+
+def test_the_iteration_log_writes_its_lines_and_needs_a_run_folder(tmp_path: Path) -> None:
+    env = _install("logplugin", tmp_path)
+    doc = " ".join(DOC.read_text(encoding="utf-8").split())
+    res = _run(env, tmp_path, COGARCH, "run", "--body", "kinematic", "--iterations", "3",
+               "--quiet", "--observer", "itlog", "--out", "run")
+    assert res.returncode == 0, res.stderr
+    header, *lines = (tmp_path / "run" / "observers" / "iterations.csv").read_text().splitlines()
+    assert header == "iteration,cycles,target,value,efficiency" and f"`{header}`" in doc
+    curve = (tmp_path / "run" / "curve.csv").read_text().splitlines()[1:]
+    assert [line.split(",")[:2] for line in lines] == [row.split(",")[:2] for row in curve]
+    assert all(0 < float(line.split(",")[4]) <= 1 for line in lines)  # shortest over spent
+    refused = _run(env, tmp_path, COGARCH, "run", "--body", "kinematic", "--iterations", "1",
+                   "--observer", "itlog")
+    assert refused.returncode == 1
+    assert refused.stderr == ("Error: --observer itlog: the log is written into the run folder: "
+                              "give --out DIR\n")
+    assert f"`{refused.stderr.strip()}`" in doc

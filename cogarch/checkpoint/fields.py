@@ -19,7 +19,16 @@ __all__ = ["Fields"]
 
 
 class Fields:
-    """A mapping of a state tree at ``where`` (a dotted path used in error messages)."""
+    """A mapping of a state tree at ``where`` (a dotted path used in error messages).
+
+    ``Fields(data, where)`` refuses a ``data`` that is not a mapping; ``data`` stays
+    readable as is. Each accessor takes a key, checks the value's type (and bounds,
+    length or shape when asked) and returns it, or raises
+    :class:`~cogarch.errors.CheckpointError` as ``checkpoint <where>.<key>: expected
+    <what> (got <value>)``; a missing key is ``checkpoint <where>: missing '<key>'``.
+    ``sub`` and ``tables`` descend, naming the path below (``where.key``,
+    ``where.key[i]``). docs/plugins.md tabulates the accessors.
+    """
 
     def __init__(self, data: Any, where: str) -> None:
         if not isinstance(data, Mapping):
