@@ -2,7 +2,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: run test lint bench clean chromium
+.PHONY: run test test-quick lint bench clean chromium
 
 # torch's CPU build goes in first (pinned as cogarch-gym's peers extra pins it), so that pip
 # pulls no CUDA build for Stable-Baselines3.
@@ -27,10 +27,17 @@ chromium:
 		(apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
 		chromium chromium-driver) >$(APT_LOG) 2>&1; } || echo "no chromium: browser tests skip"
 
+# the whole suite, as CI runs it
 test: $(VENV)/.installed chromium
 	$(VENV)/bin/ruff check cogarch tests plugins
 	$(VENV)/bin/mypy
 	$(PY) -m pytest
+
+# while working: the suite without the tests marked slow (30 of them, about 60% of its time)
+test-quick: $(VENV)/.installed
+	$(VENV)/bin/ruff check cogarch tests plugins
+	$(VENV)/bin/mypy
+	$(PY) -m pytest -m "not slow"
 
 bench: $(VENV)/.installed
 	$(VENV)/bin/cogarch bench learning --body kinematic --seeds 5 --iterations 50 --json

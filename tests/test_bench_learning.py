@@ -136,6 +136,8 @@ def test_the_level_figures_say_which_levels_learn_and_how_contexts_track_phases(
     assert report["sensor_nodes_median"] == 16  # 8 bearing sectors in each of 2 contexts
     assert report["contexts_median"] == 2
     assert report["context_purity_last10"] == 1.0  # the contexts are the visible tasks
-    learned = learning_benchmark(None, body="kinematic", seeds=1, iterations=2, baselines=(),
-                                 overrides=["levels.context.points=learned"])
+    # the flag comes from the agent file: a capped run says it as well as a finished one
+    # (whose first iteration, learning its evaluated points, takes over 100,000 cycles)
+    learned = learning_benchmark(None, body="kinematic", seeds=1, iterations=1, baselines=(),
+                                 overrides=["levels.context.points=learned"], max_cycles=2000)
     assert learned["evaluation_supplied"] is False

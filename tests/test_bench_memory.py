@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from click.testing import CliRunner
 
 from cogarch.cli import cli
@@ -14,6 +15,7 @@ FIELDS = ("cycles", "iterations_done", "motor_nodes", "run_s", "outputs_s", "wal
           "output_bytes", "rss_by_cycle", "targets", "meets_targets")
 
 
+@pytest.mark.slow
 def test_a_short_run_reports_every_figure() -> None:
     result = CliRunner().invoke(cli, ["bench", "memory", "--cycles", "2000", "--json"])
     assert result.exit_code == 0, result.output

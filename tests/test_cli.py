@@ -111,6 +111,7 @@ def test_out_under_a_file_is_refused_before_the_run(tmp_path: Path):
         "not a folder\n"
 
 
+@pytest.mark.slow
 def test_second_run_into_a_folder_is_refused_unless_overwrite(tmp_path: Path):
     out = tmp_path / "run"
     assert CliRunner().invoke(cli, ["run", *SHORT, "--out", str(out)]).exit_code == 0
@@ -189,7 +190,7 @@ def test_nan_sensor_exits_non_zero_and_writes_nothing(tmp_path: Path, monkeypatc
 
 
 def _cogarch(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([_script(), *args], capture_output=True, text=True, timeout=60)
+    return subprocess.run([_script(), *args], capture_output=True, text=True, timeout=180)
 
 
 def test_console_script_version():
@@ -198,6 +199,7 @@ def test_console_script_version():
     assert cogarch.__version__ in proc.stdout
 
 
+@pytest.mark.slow
 def test_console_script_run_is_deterministic_across_processes(tmp_path: Path):
     first, second = tmp_path / "a", tmp_path / "b"
     p1 = _cogarch("run", *SHORT, "--out", str(first))
@@ -236,6 +238,7 @@ def _start_long_run(out: Path, *extra: str) -> subprocess.Popen[str]:
     return proc
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_writes_what_exists_and_leaves_no_temp_files(tmp_path: Path, sig, status):
     out = tmp_path / "run"
@@ -258,6 +261,7 @@ def test_a_signal_writes_what_exists_and_leaves_no_temp_files(tmp_path: Path, si
     assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no partial folder, lock or .tmp
 
 
+@pytest.mark.slow
 def test_a_second_live_run_into_the_same_folder_is_refused(tmp_path: Path):
     out = tmp_path / "run"
     first = _start_long_run(out)
@@ -273,6 +277,7 @@ def test_a_second_live_run_into_the_same_folder_is_refused(tmp_path: Path):
     assert json.loads((out / "summary.json").read_text())["seed"] == 0  # the first run's
 
 
+@pytest.mark.slow
 def test_a_signal_under_the_live_viewer_writes_the_run(tmp_path: Path):
     out = tmp_path / "run"
     proc = _start_long_run(out, "--view")

@@ -196,14 +196,18 @@ def test_a_checkpoint_naming_a_context_the_map_lacks_is_refused():
         LearnedContexts(world=WORLD).restore(Fields(state, "context"))
 
 
+@pytest.mark.slow
 def test_the_example_resumes_bit_identically(tmp_path: Path):
     from test_resume import _differing, _resume, _summary
 
     from cogarch.session import run_session
     from cogarch.viz.outputs import run_outputs
 
+    # seed 4: a first iteration of 2,758 cycles, after which the agent has 90 motor maps
+    # (seed 1's took 17,816 cycles and grew 450 maps, whose replay made the test four
+    # times as long for the same check)
     def run(out: Path, iterations: int) -> None:
-        run_session(EXAMPLE, body="kinematic", iterations=iterations, seed=1, out=out,
+        run_session(EXAMPLE, body="kinematic", iterations=iterations, seed=4, out=out,
                     progress=False, outputs=run_outputs)
 
     straight, part = tmp_path / "straight", tmp_path / "part"

@@ -231,6 +231,7 @@ def test_the_default_generalisation_keeps_fragments():
                                         "prune_after": 0}
 
 
+@pytest.mark.slow
 def test_the_example_resumes_bit_identically(tmp_path: Path):
     from test_resume import _differing, _resume, _summary
 

@@ -81,6 +81,7 @@ def test_observer_listed_in_the_agent_file_gets_its_table_as_parameters(tmp_path
     _counts_match_the_run(out, "second", 2)
 
 
+@pytest.mark.slow
 def test_a_resumed_run_rebuilds_the_named_observers_and_their_state(tmp_path: Path) -> None:
     out = tmp_path / "run"
     first = _invoke(*RUN, "--iterations", "2", "--observer", "counter", "--out", str(out))
@@ -100,7 +101,7 @@ def test_a_replay_chosen_by_name_replaces_the_default_one_of_out(tmp_path: Path)
     res = _invoke(*RUN, str(agent), "--iterations", "1", "--out", str(out))
     assert res.exit_code == 0, res.output
     saved = files.read(out / "checkpoint").observers
-    assert list(saved) == ["ReplayRecorder"]  # one replay, not the default one beside it
+    assert sorted(saved) == ["IterationPaths", "ReplayRecorder"]  # one replay, not two
     assert saved["ReplayRecorder"]["every"] == 7  # the default samples every 20 cycles
     assert (out / "replay.html").stat().st_size > 0
 

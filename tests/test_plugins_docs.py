@@ -80,6 +80,7 @@ def test_the_docs_hold_three_tutorial_plugins_with_their_tests() -> None:
         assert "pyproject.toml" in files and any(p.startswith("tests/") for p in files)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("folder", ["newplugin", "pointplugin", "logplugin"])
 def test_each_tutorial_plugin_passes_its_own_tests(folder: str, tmp_path: Path) -> None:
     env = _install(folder, tmp_path)
@@ -107,6 +108,7 @@ def point(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, str], Pat
     return _install("pointplugin", root), root
 
 
+@pytest.mark.slow
 def test_the_point_body_and_ring_world_run_with_every_output(
     point: tuple[dict[str, str], Path]
 ) -> None:
@@ -138,6 +140,7 @@ def test_the_point_body_is_listed_and_the_oracle_skipped_as_the_docs_say(
     assert note in res.stdout.splitlines()
 
 
+@pytest.mark.slow
 def test_the_iteration_log_writes_its_lines_and_needs_a_run_folder(tmp_path: Path) -> None:
     env = _install("logplugin", tmp_path)
     doc = " ".join(DOC.read_text(encoding="utf-8").split())

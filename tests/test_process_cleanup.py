@@ -67,8 +67,8 @@ def test_inner_start_a_child_and_wait(tmp_path: Path) -> None:
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
 @pytest.mark.parametrize("kind", [
-    "family", pytest.param("chromium", marks=pytest.mark.skipif(CHROMIUM is None,
-                                                                reason="needs Debian's chromium")),
+    "family", pytest.param("chromium", marks=[
+        pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium"), pytest.mark.slow]),
 ])
 def test_a_sigterm_to_the_test_run_ends_every_process_its_tests_started(tmp_path: Path,
                                                                          kind: str) -> None:

@@ -83,6 +83,7 @@ def test_a_run_stopped_mid_iteration_resumes_to_the_straight_run(straight: Path,
     assert _differing(out, straight) == []
 
 
+@pytest.mark.slow
 def test_the_dart_body_resumes_bit_identically(tmp_path: Path):
     straight, out = tmp_path / "straight", tmp_path / "run"
     _run(straight, 10, body="dart")
@@ -91,11 +92,14 @@ def test_the_dart_body_resumes_bit_identically(tmp_path: Path):
     assert _differing(out, straight) == []
 
 
+@pytest.mark.slow
 def test_a_run_killed_after_a_checkpoint_resumes_to_the_straight_run(tmp_path: Path):
+    # 20 iterations (about 6,000 cycles): it is killed after its first checkpoint, at cycle
+    # 300 or soon after, with most of the run still to go
     straight, out = tmp_path / "straight", tmp_path / "run"
-    _run(straight, 60, seed=1)
+    _run(straight, 20, seed=1)
     cmd = [sys.executable, "-c", "from cogarch.cli import main; main()", "run", "--body",
-           "kinematic", "--iterations", "60", "--seed", "1", "--quiet", "--out", str(out),
+           "kinematic", "--iterations", "20", "--seed", "1", "--quiet", "--out", str(out),
            "--checkpoint-every", "300"]
     proc = spawn(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:

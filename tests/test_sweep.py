@@ -161,6 +161,7 @@ def test_a_results_file_that_is_not_a_sweeps_is_refused_before_a_cluster_starts(
 
 # --- running -----------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_local_sweep_writes_the_benchmarks_figures_then_skips_what_is_done(tmp_path):
     path, out = _file(tmp_path, SMALL), tmp_path / "out"
     result = CliRunner().invoke(cli, ["sweep", str(path), "--out", str(out), "--workers", "2",
@@ -251,6 +252,7 @@ def dask_cluster():
             stop(proc)
 
 
+@pytest.mark.slow
 def test_a_sweep_runs_on_a_real_cluster_by_address(tmp_path, dask_cluster):
     from distributed import Client
 
@@ -270,6 +272,7 @@ def test_a_sweep_runs_on_a_real_cluster_by_address(tmp_path, dask_cluster):
     assert len(_rows(out / "results.csv")) == 4
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_path, signum):
     import psutil

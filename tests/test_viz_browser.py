@@ -32,7 +32,8 @@ from tornado.websocket import websocket_connect
 from cogarch.viz.scene import COLORS
 
 CLI = [str(Path(sys.executable).with_name("cogarch"))]
-pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium")
+pytestmark = [pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium"),
+              pytest.mark.slow]
 
 
 class Page:
