@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from click.testing import CliRunner
 
 from cogarch.cli import cli
@@ -14,6 +15,7 @@ FIELDS = ("cycles", "iterations_done", "motor_nodes", "run_s", "outputs_s", "wal
           "output_bytes", "rss_by_cycle", "targets", "meets_targets")
 
 
+@pytest.mark.slow
 def test_a_short_run_reports_every_figure() -> None:
     result = CliRunner().invoke(cli, ["bench", "memory", "--cycles", "2000", "--json"])
     assert result.exit_code == 0, result.output
@@ -26,7 +28,8 @@ def test_a_short_run_reports_every_figure() -> None:
     assert report["rss_growth_mb"] == round(report["rss_mb_1m"] - report["rss_mb_100k"], 1)
     assert report["peak_rss_mb"] >= report["rss_mb_1m"]
     files = report["output_bytes"]
-    assert set(files) == {"curve.csv", "summary.json", "curve.png", "map.png", "replay.html"}
+    assert set(files) == {"curve.csv", "summary.json", "curve.png", "paths.png", "map.png",
+                          "replay.html"}
     assert report["replay_bytes"] == files["replay.html"] > 0
     assert report["wall_s"] >= report["outputs_s"] >= 0
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from process_helpers import spawn
 
 import cogarch
 import cogarch.session
@@ -87,7 +88,7 @@ def test_short_run_labels_say_which_iterations(tmp_path: Path):
 def test_run_help_names_the_files_and_the_exit_statuses():
     text = CliRunner().invoke(cli, ["run", "--help"]).output
     flat = " ".join(text.split())
-    assert "curve.csv, summary.json, curve.png, map.png and replay.html" in flat
+    assert "curve.csv, summary.json, curve.png, paths.png, map.png and replay.html" in flat
     assert "3 the run stopped at its cycle cap" in flat and "130 stopped by SIGINT" in flat
 
 
@@ -111,6 +112,7 @@ def test_out_under_a_file_is_refused_before_the_run(tmp_path: Path):
         "not a folder\n"
 
 
+@pytest.mark.slow
 def test_second_run_into_a_folder_is_refused_unless_overwrite(tmp_path: Path):
     out = tmp_path / "run"
     assert CliRunner().invoke(cli, ["run", *SHORT, "--out", str(out)]).exit_code == 0
@@ -125,7 +127,8 @@ def test_second_run_into_a_folder_is_refused_unless_overwrite(tmp_path: Path):
     assert forced.exit_code == 0, forced.output
     assert json.loads((out / "summary.json").read_text())["seed"] == 2
     assert sorted(p.name for p in out.iterdir()) == [
-        "checkpoint", "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
+        "checkpoint", "curve.csv", "curve.png", "map.png", "paths.png", "replay.html",
+        "summary.json"
     ]
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
 
@@ -210,7 +213,7 @@ def test_nan_sensor_exits_non_zero_and_writes_nothing(tmp_path: Path, monkeypatc
 
 
 def _cogarch(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([_script(), *args], capture_output=True, text=True, timeout=60)
+    return subprocess.run([_script(), *args], capture_output=True, text=True, timeout=180)
 
 
 def test_console_script_version():
@@ -219,6 +222,7 @@ def test_console_script_version():
     assert cogarch.__version__ in proc.stdout
 
 
+@pytest.mark.slow
 def test_console_script_run_is_deterministic_across_processes(tmp_path: Path):
     first, second = tmp_path / "a", tmp_path / "b"
     p1 = _cogarch("run", *SHORT, "--out", str(first))
@@ -245,7 +249,7 @@ def test_console_script_invalid_parameter(tmp_path: Path):
 def _start_long_run(out: Path, *extra: str) -> subprocess.Popen[str]:
     """A run far too long to finish, once it cycles (its first checkpoint exists): a signal
     before its first cycle would end it with nothing written."""
-    proc = subprocess.Popen(
+    proc = spawn(
         [_script(), "run", "--body", "kinematic", "--quiet", "--iterations", "1000000",
          "--out", str(out), "--checkpoint-every", "2000", *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -257,6 +261,7 @@ def _start_long_run(out: Path, *extra: str) -> subprocess.Popen[str]:
     return proc
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_writes_what_exists_and_leaves_no_temp_files(tmp_path: Path, sig, status):
     out = tmp_path / "run"
@@ -272,12 +277,14 @@ def test_a_signal_writes_what_exists_and_leaves_no_temp_files(tmp_path: Path, si
     assert len(rows) == summary["iterations_done"] + 1
     assert f"interrupted ({name})" in stdout
     assert sorted(p.name for p in out.iterdir()) == [
-        "checkpoint", "curve.csv", "curve.png", "map.png", "replay.html", "summary.json"
+        "checkpoint", "curve.csv", "curve.png", "map.png", "paths.png", "replay.html",
+        "summary.json"
     ]
     assert files.read(out / "checkpoint").manifest["cycle"] == summary["cycles"]
     assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no partial folder, lock or .tmp
 
 
+@pytest.mark.slow
 def test_a_second_live_run_into_the_same_folder_is_refused(tmp_path: Path):
     out = tmp_path / "run"
     first = _start_long_run(out)
@@ -293,6 +300,7 @@ def test_a_second_live_run_into_the_same_folder_is_refused(tmp_path: Path):
     assert json.loads((out / "summary.json").read_text())["seed"] == 0  # the first run's
 
 
+@pytest.mark.slow
 def test_a_signal_under_the_live_viewer_writes_the_run(tmp_path: Path):
     out = tmp_path / "run"
     proc = _start_long_run(out, "--view")

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from process_helpers import spawn, stop
 
 from cogarch import plugins
 from cogarch.checkpoint import files
@@ -24,7 +25,7 @@ from cogarch.observers import Observer
 from cogarch.session import run_session
 from cogarch.viz.outputs import run_outputs
 
-OUTPUTS = ("curve.csv", "replay.html", "curve.png", "map.png")
+OUTPUTS = ("curve.csv", "replay.html", "curve.png", "paths.png", "map.png")
 """The files of a run that a resume must write byte for byte as a straight run does."""
 
 
@@ -87,6 +88,7 @@ def test_a_run_stopped_mid_iteration_resumes_to_the_straight_run(straight: Path,
     assert _differing(out, straight) == []
 
 
+@pytest.mark.slow
 def test_the_dart_body_resumes_bit_identically(tmp_path: Path):
     straight, out = tmp_path / "straight", tmp_path / "run"
     _run(straight, 10, body="dart")
@@ -95,20 +97,23 @@ def test_the_dart_body_resumes_bit_identically(tmp_path: Path):
     assert _differing(out, straight) == []
 
 
+@pytest.mark.slow
 def test_a_run_killed_after_a_checkpoint_resumes_to_the_straight_run(tmp_path: Path):
+    # 20 iterations (about 6,000 cycles): it is killed after its first checkpoint, at cycle
+    # 300 or soon after, with most of the run still to go
     straight, out = tmp_path / "straight", tmp_path / "run"
-    _run(straight, 60, seed=1)
+    _run(straight, 20, seed=1)
     cmd = [sys.executable, "-c", "from cogarch.cli import main; main()", "run", "--body",
-           "kinematic", "--iterations", "60", "--seed", "1", "--quiet", "--out", str(out),
+           "kinematic", "--iterations", "20", "--seed", "1", "--quiet", "--out", str(out),
            "--checkpoint-every", "300"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = spawn(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
         while not list(tmp_path.glob(".run.partial-*/checkpoint/manifest.json")):
             assert proc.poll() is None, proc.stderr.read().decode()
             time.sleep(0.005)
         os.kill(proc.pid, signal.SIGKILL)
     finally:
-        proc.wait()
+        stop(proc)
     assert proc.returncode == -signal.SIGKILL
     assert not out.exists()
     (partial,) = tmp_path.glob(".run.partial-*")

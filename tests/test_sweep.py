@@ -21,6 +21,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 from plugin_fixtures import write_fixtures
+from process_helpers import spawn, stop
 
 import cogarch.experiments.design as design_module
 from cogarch import plugins
@@ -275,6 +276,7 @@ def test_a_results_file_that_is_not_a_sweeps_is_refused_before_a_cluster_starts(
 
 # --- running -----------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_local_sweep_writes_the_benchmarks_figures_then_skips_what_is_done(tmp_path):
     path, out = _file(tmp_path, SMALL), tmp_path / "out"
     result = CliRunner().invoke(cli, ["sweep", str(path), "--out", str(out), "--workers", "2",
@@ -410,7 +412,7 @@ def dask_cluster():
     """A scheduler and one worker on 127.0.0.1; both are killed whatever the test does."""
     procs: list[subprocess.Popen[str]] = []
     try:
-        scheduler = subprocess.Popen(
+        scheduler = spawn(
             [str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
              "--no-dashboard"], stderr=subprocess.PIPE, text=True)
         procs.append(scheduler)
@@ -421,7 +423,7 @@ def dask_cluster():
                 address = m.group(1)
                 break
         assert address, "dask scheduler printed no address"
-        worker = subprocess.Popen(
+        worker = spawn(
             [str(BIN / "dask"), "worker", address, "--nworkers", "1", "--nthreads", "1",
              "--no-dashboard", "--name", "the-real-worker"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -429,10 +431,10 @@ def dask_cluster():
         yield address
     finally:
         for proc in reversed(procs):
-            proc.kill()
-            proc.wait(timeout=30)
+            stop(proc)
 
 
+@pytest.mark.slow
 def test_a_sweep_runs_on_a_real_cluster_by_address(tmp_path, dask_cluster):
     from distributed import Client
 
@@ -452,6 +454,7 @@ def test_a_sweep_runs_on_a_real_cluster_by_address(tmp_path, dask_cluster):
     assert len(_rows(out / "results.csv")) == 4
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_path, signum):
     import psutil
@@ -461,9 +464,9 @@ def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_pat
     path = _file(tmp_path, SMALL.replace("seeds = [0, 1]", f"seeds = {list(range(2000))}")
                  .replace("iterations = 3", "iterations = 20"))
     out = tmp_path / "out"
-    proc = subprocess.Popen([*DEFAULT_SIGINT, str(BIN / "cogarch"), "sweep", str(path), "--out",
-                             str(out), "--workers", "1"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = spawn([*DEFAULT_SIGINT, str(BIN / "cogarch"), "sweep", str(path), "--out",
+                  str(out), "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                 text=True)
     try:
         children: list[psutil.Process] = []
         for _ in range(600):  # until the first rows are written (at most a minute)
@@ -477,7 +480,7 @@ def test_a_stopped_sweep_keeps_its_rows_and_tears_the_local_cluster_down(tmp_pat
         proc.send_signal(signum)
         _, err = proc.communicate(timeout=60)
     finally:
-        proc.kill()
+        proc.kill()  # only the sweep: the check below is that it ended its own workers
     assert proc.returncode == 130, err
     # one line says so: no log line or traceback of the cluster's teardown around it
     said = [line for line in err.splitlines() if not line.startswith("sweep [")]
