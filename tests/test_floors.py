@@ -11,14 +11,17 @@ PACKAGE = ROOT / "cogarch"
 
 FLOORS: tuple[tuple[str, ...], ...] = (
     ("errors", "params", "deprecation", "rng", "inputs", "checkpoint.fields", "evaluation",
-     "exploration", "optimise", "advantage", "bodies", "worlds.base", "worlds.facts"),
+     "exploration", "optimise", "advantage", "bodies", "worlds.base", "worlds.facts",
+     "worlds.geometry"),
     ("maps", "rules", "plugins"),
-    ("worlds",),
+    ("worlds", "sensors"),
     ("levels", "agent"),
     ("runner", "observers", "progress", "metrics"),
-    ("stack", "config", "extends", "resolved", "observer_config", "build", "rundir",
+    ("stack", "sensor_config", "config", "extends", "resolved", "observer_config", "build",
+     "rundir",
      "stopping", "session", "checkpoint", "bench", "experiments", "viz"),
-    ("testing", "level_conformance", "cli", "checkpoint.command"),
+    ("testing", "level_conformance", "sensor_conformance", "observer_conformance", "cli",
+     "checkpoint.command"),
 )
 """Floors from the ground up, by module or package under ``cogarch`` (the longest name
 that matches a module places it)."""
