@@ -29,7 +29,7 @@ from cogarch.metrics import THESIS_TABLE3
 from cogarch.rundir import write_atomic
 from cogarch.viz.paths import IterationPath
 from cogarch.worlds.base import World
-from cogarch.worlds.shape import bounded, size_of
+from cogarch.worlds.facts import facts_of
 
 __all__ = ["map_figure", "paths_figure", "plot_curve", "plot_learning_report", "plot_maps",
            "plot_paths", "save_png"]
@@ -213,7 +213,7 @@ def paths_figure(world: World, paths: Sequence[tuple[IterationPath, str]]) -> Fi
     their axes: the arena's square, widened to hold every path.
     """
     fig = Figure(figsize=(4.6 * max(1, len(paths)) + 1.0, 5.2), layout="constrained")
-    half = size_of(world) / 2.0
+    half = facts_of(world).size / 2.0
     xs = [x for p, _ in paths for x, _ in p.points]
     ys = [y for p, _ in paths for _, y in p.points]
     pad = 0.03 * 2 * half
@@ -253,7 +253,7 @@ def paths_figure(world: World, paths: Sequence[tuple[IterationPath, str]]) -> Fi
 
 def _arena(ax: Any, world: World, half: float, norm: Normalize, cmap: Any) -> None:
     """The arena's floor, walls (when bounded), home and targets (each within its radius)."""
-    walled = bounded(world)
+    walled = facts_of(world).bounded
     ax.add_patch(Rectangle((-half, -half), 2 * half, 2 * half, facecolor="#f2f3f5",
                            edgecolor="#2b2f38" if walled else "none", lw=3 if walled else 0,
                            zorder=0))
