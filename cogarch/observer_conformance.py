@@ -43,10 +43,10 @@ def check_observer(observer: Any, *, iterations: int = 3, seed: int = 0) -> None
     observer with ``state()``/``restore()`` is also checkpointed after ``iterations - 1``
     iterations and resumed as a fresh copy, which must end in the straight run's state.
     """
-    from cogarch.testing import _fresh, _name
+    from cogarch.testing.common import fresh, name_of
 
-    make = _fresh(observer, tuple(CALLBACKS))
-    name = _name(observer)
+    make = fresh(observer, tuple(CALLBACKS))
+    name = name_of(observer)
     _check_signatures(make(), name)
     assert iterations >= 2, f"{name} (observer): iterations must be at least 2 (got {iterations})"
     with tempfile.TemporaryDirectory() as tmp:

@@ -254,11 +254,11 @@ def test_the_example_resumes_bit_identically(tmp_path: Path):
 def test_the_grid_index_finds_the_nearest_prototype_of_the_whole_map():
     import numpy as np
 
-    from cogarch.levels.learned_sensor import _Cells
+    from cogarch.levels.prototype_grid import ContextCells
     from cogarch.maps import PrototypeMap
 
     gen = np.random.default_rng(5)
-    cells = _Cells(PrototypeMap(4), _RemoveAll(), 0.7)
+    cells = ContextCells(PrototypeMap(4), _RemoveAll(), 0.7)
     for _ in range(300):
         cells.add(gen.uniform(-10, 10, 4).tolist())
     for k in range(0, 300, 3):  # removed prototypes are forgotten by the index
@@ -274,11 +274,11 @@ def test_the_grid_search_keeps_every_prototype_within_its_radius():
     """A kept answer is only right if the search kept every prototype within ``rho``."""
     import numpy as np
 
-    from cogarch.levels.learned_sensor import _Cells
+    from cogarch.levels.prototype_grid import ContextCells
     from cogarch.maps import PrototypeMap
 
     gen = np.random.default_rng(11)
-    cells = _Cells(PrototypeMap(4), _RemoveAll(), 1.0)
+    cells = ContextCells(PrototypeMap(4), _RemoveAll(), 1.0)
     points = gen.uniform(-8, 8, (200, 4))
     for row in points:
         cells.add(row.tolist())

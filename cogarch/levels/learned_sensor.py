@@ -14,282 +14,28 @@ is dropped.
 
 from __future__ import annotations
 
-import functools
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields, Stateful
 from cogarch.errors import CheckpointError, ValidationError
 from cogarch.levels.base import Wiring
-from cogarch.levels.components import Choice, choose
-from cogarch.levels.handover import PROGRESS_DOC, SLOPE_MIN_DOC, NodeMeans, handover_credit
+from cogarch.levels.handover import NodeMeans, handover_credit
+from cogarch.levels.learned_sensor_params import LearnedSensorParams, LearnedSensorReadings
+from cogarch.levels.prototype_grid import ContextCells
 from cogarch.levels.signal import Fragments, Signal
-from cogarch.levels.slope import reading_param, slope_min_param, slope_wiring
+from cogarch.levels.slope import slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
 from cogarch.maps import PrototypeMap
-from cogarch.params import LENGTH_LIMIT, Params, param
 from cogarch.rng import RandomStream
-from cogarch.rules.base import Generalisation
 from cogarch.rules.decisions import apply_prune
 from cogarch.worlds.base import World
 
-__all__ = ["LearnedSensor", "LearnedSensorParams",
-           "LearnedSensorReadings"]
+__all__ = ["LearnedSensor", "LearnedSensorParams", "LearnedSensorReadings"]
 
 ONE = "all"
 """The name of the one sensor map of ``maps = "one"`` (its motor maps are ``all.s<node>``)."""
-
-
-@dataclass(frozen=True)
-class LearnedSensorReadings(Params):
-    """Readings of the learned sensor level (docs/model.md, "The learned sensor level")."""
-
-    prefix = "sensor"
-
-    heading_weight: float = param(
-        1.0, lo=0.0, hi=100.0,
-        doc="weight of the heading's (cos, sin) beside the sensor vector (0: position only; "
-        "sanity limit: heading would swamp any position by then)",
-    )
-    scope: str = param(
-        "all",
-        choices=("all", "successors"),
-        doc="1-NN over every prototype, or over the active prototype and its successors",
-    )
-    reach: float = param(
-        2.0, lo=0.0, lo_open=True, hi=LENGTH_LIMIT,
-        doc="an input further than this from the active prototype, with no other prototype "
-        "available, forces a new one (sensor-space distance)",
-    )
-    factual: str = param(
-        "feedback",
-        choices=("feedback", "context"),
-        doc="the factual evaluation: the world's feedback when a phase ends, against the "
-        "context's evaluation a cycle before; or the context's evaluation every cycle, "
-        "against the firing prototype's own",
-    )
-    threshold: float = param(
-        0.5, lo=0.0, hi=1e6,
-        doc="a new prototype when expected and factual evaluation differ by more than this",
-    )
-    motor_start: str = param(
-        "empty",
-        choices=("empty", "copy"),
-        doc="a new prototype's motor map starts empty, or as a copy of its nearest "
-        "neighbour's",
-    )
-    hysteresis: float = param(
-        0.6, lo=0.0, hi=LENGTH_LIMIT,
-        doc="another prototype fires only when nearer than the firing one by this (without "
-        "it two prototypes at one place, each turning the robot into the other, dither)",
-    )
-    handover: str = param(
-        "progress",
-        choices=("none", "progress"),
-        doc="what a motor map earns when another prototype takes over: nothing (thesis), "
-        "or horizon x the change in the prototypes' mean progress",
-    )
-    horizon: float = param(10.0, lo=0.0, hi=1e4,
-                           doc="progress mode: cycles of progress a handover is worth")
-    progress_rate: float = param(0.01, lo=0.0, lo_open=True, hi=1.0,
-                                 doc="progress mode: weight of each cycle in a prototype's mean")
-    progress: str = reading_param(PROGRESS_DOC)
-    slope_min: float = slope_min_param(SLOPE_MIN_DOC)
-    maps: str = param(
-        "per-context",
-        choices=("per-context", "one"),
-        doc="one sensor map per context of the level above, or one map for all, whose "
-        "fragments a learned context level above reads as its contexts",
-    )
-    feedback_edge: str = param(
-        "learn",
-        choices=("learn", "cut", "enter"),
-        doc="across a phase's feedback the transition is learned; or cut: the prototype "
-        "after it (a surprise's, or the nearest) has no edge from the one before; or enter: "
-        "no edge, and no surprise prototype: the nearest fires as on entering a map",
-    )
-    trace_weight: float = param(
-        0.0, lo=0.0, hi=100.0,
-        doc="weight of a decaying trace of the last feedback value, sensed after the heading "
-        "(0: not sensed)",
-    )
-    trace_decay: float = param(0.999, lo=0.0, hi=1.0,
-                               doc="factor of the feedback trace each cycle")
-    recall_weight: float = param(
-        0.0, lo=0.0, hi=100.0,
-        doc="weight of the sensor vector where the last feedback came, sensed last (0: not "
-        "sensed)",
-    )
-
-
-_GENERALISATION = {"kind": "thesis", "drop_fragments": False}
-"""The generalisation of a level without a table: orphans go, fragments stay (they are
-what a context level above may split off)."""
-
-
-@dataclass(frozen=True)
-class LearnedSensorParams:
-    """The readings, the ``activation`` and the ``generalisation`` component tables."""
-
-    readings: LearnedSensorReadings = field(default_factory=LearnedSensorReadings)
-    activation: Choice | None = None
-    generalisation: Choice | None = None
-
-    @classmethod
-    def from_mapping(cls, data: Mapping[str, Any] | None, path: str = "sensor"
-                     ) -> LearnedSensorParams:
-        """Build from the level's table (without ``kind``)."""
-        data = dict(data or {})
-        activation = choose("activation", data.pop("activation", None), f"{path}.activation",
-                            "nearest")
-        generalisation = choose("generalisation", data.pop("generalisation", _GENERALISATION),
-                                f"{path}.generalisation", "thesis")
-        return cls(LearnedSensorReadings.from_mapping(data, path), activation, generalisation)
-
-    def to_dict(self) -> dict[str, Any]:
-        """The table this is read from."""
-        built = self.with_defaults()
-        assert built.activation is not None and built.generalisation is not None
-        return {**self.readings.to_dict(), "activation": built.activation.to_dict(),
-                "generalisation": built.generalisation.to_dict()}
-
-    def with_defaults(self) -> LearnedSensorParams:
-        """The same, with the default components where none was chosen."""
-        return LearnedSensorParams(
-            self.readings,
-            self.activation or choose("activation", None, "sensor.activation", "nearest"),
-            self.generalisation or choose("generalisation", _GENERALISATION,
-                                          "sensor.generalisation", "thesis"),
-        )
-
-
-_BRUTE = 32
-"""Up to this many prototypes the index compares them all; beyond, it searches its grid."""
-
-_MARGIN = 0.5
-"""Cells beyond the nearest distance within which a search keeps every prototype."""
-
-
-class _Grid:
-    """A uniform grid over the position part of the prototypes: exact 1-NN in near-flat time.
-
-    Its cells are the level's ``reach`` wide: about the spacing of the prototypes.
-    Prototypes never move in this level, so the grid changes only when one is added or
-    removed. A prototype beyond the ring of cells ``r`` around the input's cell is at least
-    ``r * cell`` away, so a search stops at the first ring that bounds what it must see.
-    """
-
-    def __init__(self, cell: float) -> None:
-        self.cell = cell
-        self.cells: dict[tuple[int, int], dict[int, tuple[float, ...]]] = {}
-        self.points: dict[int, tuple[float, ...]] = {}  # every node's vector
-        self.keys: dict[int, tuple[int, int]] = {}  # each node's cell
-        self.extent = 0  # the largest |cell index| in use: no ring beyond it holds anything
-        self._ref: tuple[tuple[float, ...], float, list[tuple[int, tuple[float, ...]]]] | None = (
-            None)  # the last search: its input, its radius and the prototypes within it
-
-    def _key(self, x: Sequence[float]) -> tuple[int, int]:
-        return math.floor(x[0] / self.cell), math.floor(x[1] / self.cell)
-
-    def add(self, node: int, x: Sequence[float]) -> None:
-        key = self._key(x)
-        self.cells.setdefault(key, {})[node] = self.points[node] = tuple(x)
-        self.keys[node] = key
-        self._ref = None
-        self.extent = max(self.extent, abs(key[0]), abs(key[1]))
-
-    def remove(self, node: int) -> None:
-        key = self.keys.pop(node)
-        del self.points[node]
-        self._ref = None
-        cell = self.cells[key]
-        del cell[node]
-        if not cell:
-            del self.cells[key]
-
-    def nearest(self, x: Sequence[float]) -> int:
-        """The node nearest to ``x`` over every dimension (the grid must hold one).
-
-        The last search kept every prototype within ``rho`` of its input ``q``. While the
-        nearest of those to ``x`` is within ``rho - |x - q|``, no other prototype can be
-        nearer (triangle inequality); the input moves a little each cycle, so most cycles
-        compare a handful of prototypes.
-        """
-        ref = self._ref
-        if ref is not None:
-            q, rho, near = ref
-            slack = rho - math.dist(q, x)
-            if slack > 0.0:
-                best, best_d = -1, math.inf
-                for node, v in near:
-                    d = math.dist(v, x)
-                    if d < best_d:
-                        best, best_d = node, d
-                if best_d <= slack:
-                    return best
-        best, near, rho = self._search(x)
-        self._ref = (tuple(x), rho, near)
-        return best
-
-    def _search(self, x: Sequence[float]) -> tuple[int, list[tuple[int, tuple[float, ...]]], float]:
-        """The nearest node, every node within ``rho`` of ``x``, and ``rho``: the nearest
-        distance plus ``_MARGIN`` cells."""
-        brute = len(self.points) <= _BRUTE
-        ix, iy = self._key(x)
-        last = self.extent + max(abs(ix), abs(iy))
-        cells, cell = self.cells, self.cell
-        seen: list[tuple[int, tuple[float, ...], float]] = []
-        best, best_d = -1, math.inf
-        for r in range(last + 1):
-            rows = [self.points.items()] if brute else [
-                cells[ix + dx, iy + dy].items() for dx, dy in _ring(r)
-                if (ix + dx, iy + dy) in cells]
-            for row in rows:
-                for node, v in row:
-                    d = math.dist(v, x)
-                    seen.append((node, v, d))
-                    if d < best_d:
-                        best, best_d = node, d
-            # every node beyond this ring is at least r * cell away
-            if brute or best_d + _MARGIN * cell <= r * cell:
-                break
-        rho = best_d + _MARGIN * cell
-        return best, [(node, v) for node, v, d in seen if d <= rho], rho
-
-
-@functools.cache
-def _ring(r: int) -> tuple[tuple[int, int], ...]:
-    """The offsets of the cells at Chebyshev distance ``r`` from a cell."""
-    if r == 0:
-        return ((0, 0),)
-    out = [(dx, dy) for dx in range(-r, r + 1) for dy in (-r, r)]
-    out += [(dx, dy) for dx in (-r, r) for dy in range(-r + 1, r)]
-    return tuple(out)
-
-
-class _Cells:
-    """One context's sensor map and its grid, generalisation rule, firing prototype, clock."""
-
-    def __init__(self, pmap: PrototypeMap, rule: Generalisation, cell: float) -> None:
-        self.map = pmap
-        self.rule = rule
-        self.grid = _Grid(cell)
-        self.firing = -1
-        self.clock = 0
-
-    def add(self, x: list[float], **attrs: Any) -> int:
-        node = self.map.add_node(x, **attrs)
-        self.grid.add(node, x)
-        return node
-
-    def reindex(self) -> None:
-        """Rebuild the grid from the map (after a restore)."""
-        self.grid = _Grid(self.grid.cell)
-        ids, vectors = self.map.vectors()
-        for node, v in zip(ids, vectors.tolist(), strict=True):
-            self.grid.add(node, v)
 
 
 class LearnedSensor:
@@ -331,7 +77,7 @@ class LearnedSensor:
         evaluated = world.contexts()
         points = next((p for p, _ in evaluated.values() if p), [])
         self.sensor_dim = len(points[0]) if points else 2
-        self.cells: dict[str, _Cells] = {}
+        self.cells: dict[str, ContextCells] = {}
         self.one = self.readings.maps == "one"
         for ctx in [ONE] if self.one else list(owners) or list(evaluated):
             self._cells(ctx)
@@ -354,13 +100,13 @@ class LearnedSensor:
         """The map that serves context ``ctx``."""
         return ONE if self.one else ctx
 
-    def _cells(self, ctx: str) -> _Cells:
+    def _cells(self, ctx: str) -> ContextCells:
         cells = self.cells.get(ctx)
         if cells is None:
             assert self.params.generalisation is not None
             rule = self.params.generalisation.build()
             pmap = PrototypeMap(self.dim, name=f"{ctx}.sensor")
-            cells = self.cells[ctx] = _Cells(pmap, rule, self.readings.reach)
+            cells = self.cells[ctx] = ContextCells(pmap, rule, self.readings.reach)
         return cells
 
     def owners(self) -> list[str]:
@@ -441,7 +187,7 @@ class LearnedSensor:
         self._context, self._last_eval = ctx, evaluation
         return signal
 
-    def _fire(self, cells: _Cells, x: list[float], evaluation: float, signal: Signal,
+    def _fire(self, cells: ContextCells, x: list[float], evaluation: float, signal: Signal,
               *, continuing: bool) -> int:
         """The firing prototype of ``cells`` for input ``x``: fired, or grown and fired."""
         pmap, r = cells.map, self.readings
@@ -473,13 +219,13 @@ class LearnedSensor:
         cells.rule.touch(pmap, node, cells.clock)
         return node
 
-    def _nearest(self, cells: _Cells, x: list[float]) -> int:
+    def _nearest(self, cells: ContextCells, x: list[float]) -> int:
         """The activation's choice over the whole map (by the grid index for the built-in)."""
         if self._indexed:
             return cells.grid.nearest(x)
         return int(self.activation.fire(cells.map, x))
 
-    def _candidate(self, cells: _Cells, active: int, x: list[float]) -> int:
+    def _candidate(self, cells: ContextCells, active: int, x: list[float]) -> int:
         """The activation's choice (``scope = "all"``) or the nearest of the active prototype
         and its successors."""
         pmap = cells.map
@@ -500,7 +246,7 @@ class LearnedSensor:
         gap = math.dist(pmap.vector_list(active), x) - math.dist(pmap.vector_list(best), x)
         return best if gap > self.readings.hysteresis else active
 
-    def _feedback(self, cells: _Cells, x: list[float], value: float, signal: Signal, *,
+    def _feedback(self, cells: ContextCells, x: list[float], value: float, signal: Signal, *,
                   cut: bool) -> None:
         """A phase ended: feedback the agent's own evaluation did not expect makes a prototype
         (connected from the firing one unless the transition across feedback is ``cut``)."""
@@ -511,7 +257,7 @@ class LearnedSensor:
         connect = active in cells.map and not cut
         cells.firing = self._grow(cells, x, value, signal, active if connect else -1)
 
-    def _grow(self, cells: _Cells, x: list[float], value: float, signal: Signal,
+    def _grow(self, cells: ContextCells, x: list[float], value: float, signal: Signal,
               active: int) -> int:
         """A new prototype at ``x`` holding ``value``, connected from ``active`` (if any)."""
         pmap = cells.map
@@ -525,7 +271,7 @@ class LearnedSensor:
             self._transition(cells, active, node, signal)
         return node
 
-    def _transition(self, cells: _Cells, active: int, node: int, signal: Signal) -> None:
+    def _transition(self, cells: ContextCells, active: int, node: int, signal: Signal) -> None:
         """Learn ``active -> node``; prune what local pressure left and drop its motor maps."""
         pmap = cells.map
         pmap.transition(active, node)

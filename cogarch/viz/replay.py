@@ -17,32 +17,24 @@ on localhost.
 
 from __future__ import annotations
 
-import bisect
-import contextlib
-import dataclasses
-import errno
-import http.server
-import io
-import os
-import threading
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, BinaryIO
+from typing import TYPE_CHECKING, Any
 
-import meshcat
 import numpy as np
 
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, CogarchError, ConfigError
-from cogarch.levels.snapshot import SPACES
+from cogarch.errors import CheckpointError, ConfigError
 from cogarch.observers import Observer, RunSetup
 from cogarch.params import Params, param
 from cogarch.rundir import write_atomic
-from cogarch.viz.frame import PINNED, Frame, MapFrame, Placement, placement_matrix
-from cogarch.viz.offline import OfflineWindow
+from cogarch.viz.frame import Frame, MapFrame
+from cogarch.viz.recording_state import copy_from, copy_state, frame_from, frame_state, pairs
 from cogarch.viz.recording_upgrade import is_old_recording, upgrade_recording
-from cogarch.viz.scene import ROOT, Scene
+from cogarch.viz.replay_page import replay_html
+from cogarch.viz.replay_server import check_replay_folder, serve_replay
+from cogarch.viz.scene import Scene
 
 if TYPE_CHECKING:
     from cogarch.runner import Runner, RunResult
@@ -179,8 +171,8 @@ class ReplayRecorder(Observer):
             "left": self._left,
             "next_map": self._next_map,
             "copied": dict(self._copied),
-            "samples": [_frame_state(s) for s in self.samples],
-            "maps": {name: [_copy_state(cycle, c) for cycle, c in kept]
+            "samples": [frame_state(s) for s in self.samples],
+            "maps": {name: [copy_state(cycle, c) for cycle, c in kept]
                      for name, kept in self.maps.items()},
             "fields": [{"name": name, "version": version, "values": grid}
                        for (name, version), grid in self.scene.fields.items()],
@@ -203,15 +195,15 @@ class ReplayRecorder(Observer):
         fields = {}
         for g in f.tables("fields"):
             fields[(g.text("name"), g.integer("version"))] = g.array("values", (side, side))
-        samples = [_frame_of(s) for s in f.tables("samples")]
+        samples = [frame_from(s) for s in f.tables("samples")]
         m = f.sub("maps")
-        maps = {name: [_copy_of(c, name) for c in m.tables(name)] for name in m.data}
+        maps = {name: [copy_from(c, name) for c in m.tables(name)] for name in m.data}
         for where, cycles in (("samples", [s.cycle for s in samples]),
                               *((f"maps.{n}", [c for c, _ in k]) for n, k in maps.items())):
             if cycles != sorted(cycles):
                 raise CheckpointError(f"checkpoint {f.where}.{where}: not in cycle order")
         self.every, self._left = every, left
-        self._next_map, self._copied = f.integer("next_map", 0), _pairs(f.sub("copied"), "text")
+        self._next_map, self._copied = f.integer("next_map", 0), pairs(f.sub("copied"), "text")
         self.samples, self.maps, self._restored = samples, maps, fields
         self._entries = {name: sum(c.size for _, c in kept) for name, kept in maps.items()}
 
@@ -219,315 +211,3 @@ class ReplayRecorder(Observer):
         """The replay page of what was recorded."""
         assert self.scene is not None
         return replay_html(self.scene, self.samples, self.maps, self.params)
-
-
-def _frame_state(frame: Frame) -> dict[str, Any]:
-    """A frame without map content as JSON-able data."""
-    return {
-        "cycle": frame.cycle,
-        "pose": list(frame.pose),
-        "links": None if frame.links is None else {
-            name: {"position": list(p.position), "quaternion": list(p.quaternion),
-                   "scale": list(p.scale)}
-            for name, p in frame.links.items()
-        },
-        "context": frame.context,
-        "field": None if frame.field is None else {"name": frame.field[0],
-                                                  "version": frame.field[1]},
-        "firing": dict(frame.firing),
-        "active": dict(frame.active),
-    }
-
-
-def _pairs(f: Fields, kind: str) -> tuple[tuple[str, Any], ...]:
-    """A table of names to integers (``kind`` "integer") or to texts, in its order, checked."""
-    read = f.integer if kind == "integer" else f.text
-    return tuple((str(key), read(key)) for key in f.data)
-
-
-def _frame_of(f: Fields) -> Frame:
-    """The frame :func:`_frame_state` gave, every field checked."""
-    links = None
-    if f.given("links"):
-        lf = f.sub("links")
-        links = {}
-        for name in lf.data:
-            p = lf.sub(name)
-            links[name] = Placement(tuple(p.numbers("position", 3)),
-                                    tuple(p.numbers("quaternion", 4)), tuple(p.numbers("scale", 3)))
-    field = None
-    if f.given("field"):
-        ff = f.sub("field")
-        field = (ff.text("name"), ff.integer("version"))
-    return Frame(
-        cycle=f.integer("cycle", 0), pose=tuple(f.numbers("pose", 3)),  # type: ignore[arg-type]
-        links=links, context=f.optional_text("context"), field=field,
-        firing=_pairs(f.sub("firing"), "integer"), active=_pairs(f.sub("active"), "text"),
-    )
-
-
-def _copy_state(cycle: int, content: MapFrame) -> dict[str, Any]:
-    """A map copy as JSON-able data: nodes (id, x, y) and edges (u, v, reliability) as arrays."""
-    return {
-        "cycle": cycle,
-        "level": content.level,
-        "space": content.space,
-        "nodes": np.array(content.nodes, dtype=float).reshape(-1, 3),
-        "edges": np.array(content.edges, dtype=float).reshape(-1, 3),
-    }
-
-
-def _copy_of(f: Fields, name: str) -> tuple[int, MapFrame]:
-    """The map copy :func:`_copy_state` gave, every field checked."""
-    n, e = f.array("nodes", (-1, 3)), f.array("edges", (-1, 3))
-    for key, ids in (("nodes", n[:, :1]), ("edges", e[:, :2])):
-        if not np.array_equal(ids, ids.round()):
-            raise CheckpointError(f"checkpoint {f.where}.{key}: node ids are not integers")
-    space = f.text("space")
-    if space not in SPACES:
-        raise CheckpointError(f"checkpoint {f.where}.space: {space!r} is none of {SPACES}")
-    nodes = tuple((int(i), float(x), float(y)) for i, x, y in n)
-    edges = tuple((int(u), int(v), float(w)) for u, v, w in e)
-    return f.integer("cycle", 0), MapFrame(f.text("level"), name, space, nodes, edges)
-
-
-class _Track:
-    """One animated property, keyed only where its value changes (three.js interpolates between)."""
-
-    def __init__(self, kind: str) -> None:
-        self.kind = kind
-        self.times: list[int] = []
-        self.values: list[Any] = []
-
-    def add(self, frame: int, value: Any) -> None:
-        """Key ``value`` at ``frame`` if it differs from the last key."""
-        if self.values and self.values[-1] == value:
-            return
-        self.times.append(frame)
-        self.values.append(value)
-
-    def lower(self, name: str, last: int) -> dict[str, Any]:
-        """The track as three.js parses it, held to frame ``last``."""
-        times, values = list(self.times), list(self.values)
-        if times[-1] < last:
-            times.append(last)
-            values.append(values[-1])
-        flat = values if self.kind == "bool" else [v for value in values for v in value]
-        return {"name": name, "type": self.kind, "times": times, "values": flat}
-
-
-class _SetAnimation:
-    """meshcat's set_animation command with compact typed-array tracks."""
-
-    def __init__(self, clips: dict[str, list[dict[str, Any]]], fps: int) -> None:
-        self.clips = clips
-        self.fps = fps
-
-    def lower(self) -> dict[str, Any]:
-        """The command as meshcat's viewer reads it (tracks as flat times and values)."""
-        return {
-            "type": "set_animation",
-            "path": "",
-            "options": {"play": True, "repetitions": 1},
-            "animations": [
-                {"path": f"/meshcat/{ROOT}/{path}",
-                 "clip": {"fps": self.fps, "name": "default", "tracks": tracks}}
-                for path, tracks in self.clips.items()
-            ],
-        }
-
-
-def _thin(items: Sequence[Any], most: int) -> list[Any]:
-    """At most ``most`` items, evenly spread, first and last kept."""
-    if len(items) <= most:
-        return list(items)
-    idx = np.unique(np.linspace(0, len(items) - 1, most).round().astype(int))
-    return [items[i] for i in idx]
-
-
-def _with_maps(frame: Frame, maps: dict[str, list[tuple[int, MapFrame]]],
-               cycles: dict[str, list[int]]) -> Frame:
-    """``frame`` with the latest copy, at or before it, of every pinned map and running map."""
-    running = {name for _, name in frame.active}
-    attached = []
-    for name, kept in maps.items():
-        if kept[0][1].space not in PINNED and name not in running:
-            continue
-        i = bisect.bisect_right(cycles[name], frame.cycle) - 1
-        if i >= 0:
-            attached.append(kept[i][1])
-    return dataclasses.replace(frame, maps=tuple(attached))
-
-
-def replay_html(scene: Scene, samples: Sequence[Frame],
-                maps: dict[str, list[tuple[int, MapFrame]]], params: ReplayParams) -> str:
-    """Build the scene and its animation from recorded samples; return the page."""
-    window = OfflineWindow()
-    vis = meshcat.Visualizer(window=window)
-    scene.build(vis)
-    cycles = {name: [c for c, _ in kept] for name, kept in maps.items()}
-    frames = [_with_maps(s, maps, cycles) for s in _thin(samples, params.frames)]
-    tracks: dict[str, dict[str, _Track]] = {}
-
-    def track(path: str, prop: str, kind: str) -> _Track:
-        props = tracks.setdefault(path, {})
-        if prop not in props:
-            props[prop] = _Track(kind)
-        return props[prop]
-
-    for f, frame in enumerate(frames):
-        scene.require(vis, frame)  # slots follow the maps frame by frame, as live
-        places, visible = scene.state(frame)
-        for path, p in places.items():
-            track(path, ".position", "vector3").add(f, p.position)
-            track(path, ".quaternion", "quaternion").add(f, p.quaternion)
-            track(path, ".scale", "vector3").add(f, p.scale)
-        for path, on in visible.items():
-            shown = track(path, ".visible", "bool")
-            if not shown.times and f > 0:  # built after the first frame: hidden until then
-                shown.add(0, False)
-            shown.add(f, on)
-    root = vis[ROOT]
-    for path, props in tracks.items():  # the scene as at the first frame, animated or not
-        if ".position" in props:
-            first = Placement(*(props[k].values[0] for k in (".position", ".quaternion", ".scale")))
-            root[path].set_transform(placement_matrix(first))
-        if ".visible" in props:
-            root[path].set_property("visible", props[".visible"].values[0])
-    if params.trail_frames:
-        _trail(scene, vis, samples, frames, params, track)
-    last = len(frames) - 1
-    if last > 0:
-        clips = {
-            path: [t.lower(name, last) for name, t in props.items()]
-            for path, props in tracks.items()
-            if any(len(t.times) > 1 for t in props.values())
-        }
-        window.send(_SetAnimation(clips, params.fps))
-    return window.html(params.fps)
-
-
-def _trail(scene: Scene, vis: meshcat.Visualizer, samples: Sequence[Frame],
-           frames: Sequence[Frame], params: ReplayParams,
-           track: Callable[[str, str, str], _Track]) -> None:
-    """Trail pieces drawn from every sample, each shown from its last frame for a while."""
-    cycles = [s.cycle for s in samples]
-    step = max(1, -(-len(frames) // params.trail_pieces))
-    for k, start in enumerate(range(0, len(frames) - 1, step)):
-        end = min(start + step, len(frames) - 1)
-        lo = bisect.bisect_left(cycles, frames[start].cycle)
-        hi = bisect.bisect_right(cycles, frames[end].cycle)
-        points = [(s.pose[0], s.pose[1]) for s in samples[lo:hi]]
-        if len(points) < 2:
-            continue
-        scene.trail_piece(vis, k, points)
-        path = f"world/trail/{k}"
-        vis[ROOT][path].set_property("visible", False)
-        t = track(path, ".visible", "bool")
-        t.add(0, False)
-        t.add(end, True)
-        if end + params.trail_frames < len(frames) - 1:
-            t.add(end + params.trail_frames, False)
-
-
-class _Handler(http.server.BaseHTTPRequestHandler):
-    """Serves one page, ``replay.html`` of ``folder``, at ``/`` and ``/replay.html``; nothing else.
-
-    The page is self-contained, so every other path is 404: no listing, no other
-    file. The page is read only if its real path (symlinks resolved) is in the folder,
-    and it is sent in chunks of :data:`CHUNK` bytes, so that a request holds no more of
-    it in memory whatever its size.
-    """
-
-    folder: Path
-
-    def do_GET(self) -> None:
-        self._answer(body=True)
-
-    def do_HEAD(self) -> None:
-        self._answer(body=False)
-
-    def _answer(self, body: bool) -> None:
-        page = _page_of(self.folder) if self.path.split("?", 1)[0] in _PAGE_PATHS else None
-        source = _open(page) if page is not None else None
-        if source is None:
-            self.send_error(404, "only the replay page is served here")
-            return
-        with source:
-            size = os.fstat(source.fileno()).st_size  # of the file opened, if it is replaced
-            self.send_response(200)
-            self.send_header("Content-Type", "text/html; charset=utf-8")
-            self.send_header("Content-Length", str(size))
-            self.send_header("Cache-Control", "no-store")
-            self.end_headers()
-            if body:
-                _send(source, self.wfile, size)
-
-    def log_message(self, format: str, *args: Any) -> None:
-        """No request log on stderr."""
-
-
-_PAGE_PATHS = ("/", "/replay.html")
-
-CHUNK = 1 << 16
-"""Bytes of the page read and sent at a time (64 KiB)."""
-
-
-def _open(page: Path) -> BinaryIO | None:
-    """``page`` opened for reading, or None if it cannot be (it went away meanwhile)."""
-    try:
-        return page.open("rb")
-    except OSError:
-        return None
-
-
-def _send(source: BinaryIO, out: io.BufferedIOBase, size: int) -> None:
-    """Copy ``size`` bytes of ``source`` to ``out``, :data:`CHUNK` at a time (fewer if it ends)."""
-    left = size
-    while left > 0:
-        chunk = source.read(min(CHUNK, left))
-        if not chunk:
-            return
-        out.write(chunk)
-        left -= len(chunk)
-
-
-def _page_of(folder: Path) -> Path | None:
-    """``folder/replay.html``'s real path if it is a file that lies inside ``folder``."""
-    root = folder.resolve()
-    page = (folder / "replay.html").resolve()
-    if not page.is_relative_to(root) or not page.is_file():
-        return None
-    return page
-
-
-def check_replay_folder(folder: Path) -> None:
-    """Refuse, in one line, a folder without a servable replay page."""
-    page = folder / "replay.html"
-    if not page.is_file():
-        raise CogarchError(f"{folder}: no replay.html (cogarch run --out {folder} writes one)")
-    if _page_of(folder) is None:
-        raise CogarchError(f"{page}: links to {page.resolve()}, outside the folder; not served")
-
-
-@contextlib.contextmanager
-def serve_replay(folder: Path, port: int = 0, host: str = "127.0.0.1"
-                 ) -> Iterator[tuple[str, http.server.ThreadingHTTPServer]]:
-    """Serve ``folder``'s replay page on ``host``; yield the URL, then shut down."""
-    check_replay_folder(folder)
-    handler = type("Handler", (_Handler,), {"folder": Path(folder)})
-    try:
-        server = http.server.ThreadingHTTPServer((host, port), handler)
-    except OSError as exc:
-        if exc.errno == errno.EADDRINUSE:
-            raise CogarchError(f"port {port} on {host} is in use (--port 0 picks a free one)"
-                               ) from None
-        raise CogarchError(f"cannot listen on {host} port {port}: {exc.strerror or exc}") from None
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    try:
-        yield f"http://{host}:{server.server_address[1]}/replay.html", server
-    finally:
-        server.shutdown()
-        server.server_close()
-        thread.join(timeout=5)
