@@ -395,5 +395,5 @@ def test_a_run_into_a_mount_point_is_put_in_place(tmp_path: Path):
         $COGARCH run {short} --out {bound} > /dev/null; echo "bind: $?"
         ls -A {bound}
     """, tmp_path)
-    listing = "checkpoint\ncurve.csv\ncurve.png\nmap.png\nreplay.html\nsummary.json\n"
+    listing = "checkpoint\ncurve.csv\ncurve.png\nmap.png\npaths.png\nreplay.html\nsummary.json\n"
     assert done.stdout == f"tmpfs: 0\n{listing}bind: 0\n{listing}", done.stdout + done.stderr
