@@ -27,17 +27,18 @@ chromium:
 		(apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
 		chromium chromium-driver) >$(APT_LOG) 2>&1; } || echo "no chromium: browser tests skip"
 
-# the whole suite, as CI runs it
+# the whole suite, as CI runs it, on two workers (pytest-xdist): on two cores its 1,300 tests
+# took 5 min 52 s so against 11 min 13 s in one process (docs/performance.md)
 test: $(VENV)/.installed chromium
 	$(VENV)/bin/ruff check cogarch tests plugins
 	$(VENV)/bin/mypy
-	$(PY) -m pytest
+	$(PY) -m pytest -n 2
 
 # while working: the suite without the tests marked slow (30 of them, about 60% of its time)
 test-quick: $(VENV)/.installed
 	$(VENV)/bin/ruff check cogarch tests plugins
 	$(VENV)/bin/mypy
-	$(PY) -m pytest -m "not slow"
+	$(PY) -m pytest -n 2 -m "not slow"
 
 bench: $(VENV)/.installed
 	$(VENV)/bin/cogarch bench learning --body kinematic --seeds 5 --iterations 50 --json
