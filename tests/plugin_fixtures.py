@@ -300,3 +300,29 @@ def write_fixtures(root: Path) -> Path:
         )
         (info / "entry_points.txt").write_text(textwrap.dedent(entry_points), encoding="utf-8")
     return root
+
+
+def install_tutorial(files: dict[str, str], root: Path) -> dict[str, str]:
+    """Write a tutorial's ``files`` under ``root`` with a dist-info folder declaring its
+    pyproject's entry points; the environment in which Python finds it there."""
+    import os
+    import tomllib
+
+    for path, text in files.items():
+        (root / path).parent.mkdir(parents=True, exist_ok=True)
+        (root / path).write_text(text, encoding="utf-8")
+    project = tomllib.loads(files["pyproject.toml"])["project"]
+    info = root / f"{project['name'].replace('-', '_')}-{project['version']}.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(
+        f"Metadata-Version: 2.1\nName: {project['name']}\nVersion: {project['version']}\n",
+        encoding="utf-8",
+    )
+    groups = [
+        f"[{group}]\n" + "".join(f"{name} = {value}\n" for name, value in points.items())
+        for group, points in project["entry-points"].items()
+    ]
+    (info / "entry_points.txt").write_text("\n".join(groups), encoding="utf-8")
+    env = {k: v for k, v in os.environ.items() if k != "COGARCH_PREFER"}
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(root), env.get("PYTHONPATH")) if p)
+    return env

@@ -7,14 +7,13 @@ tutorial's pyproject.toml (as ``pip install -e`` would) and run what the docs sa
 
 from __future__ import annotations
 
-import os
 import re
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
+from plugin_fixtures import install_tutorial
 
 from cogarch.plugins import KINDS, Registry
 
@@ -48,25 +47,7 @@ def _tutorials() -> dict[str, dict[str, str]]:
 
 def _install(folder: str, root: Path) -> dict[str, str]:
     """Write tutorial ``folder`` under ``root`` with its entry points; the env that finds it."""
-    files = _tutorials()[folder]
-    for path, text in files.items():
-        (root / path).parent.mkdir(parents=True, exist_ok=True)
-        (root / path).write_text(text, encoding="utf-8")
-    project = tomllib.loads(files["pyproject.toml"])["project"]
-    info = root / f"{project['name'].replace('-', '_')}-{project['version']}.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text(
-        f"Metadata-Version: 2.1\nName: {project['name']}\nVersion: {project['version']}\n",
-        encoding="utf-8",
-    )
-    groups = [
-        f"[{group}]\n" + "".join(f"{name} = {value}\n" for name, value in points.items())
-        for group, points in project["entry-points"].items()
-    ]
-    (info / "entry_points.txt").write_text("\n".join(groups), encoding="utf-8")
-    env = {k: v for k, v in os.environ.items() if k != "COGARCH_PREFER"}
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(root), env.get("PYTHONPATH")) if p)
-    return env
+    return install_tutorial(_tutorials()[folder], root)
 
 
 def _run(env: dict[str, str], cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:

@@ -7,14 +7,13 @@ a fenced block; the test writes them out, registers the entry points of its pypr
 
 from __future__ import annotations
 
-import os
 import re
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
+from plugin_fixtures import install_tutorial
 
 DOC = Path(__file__).parents[1] / "docs" / "sensors.md"
 COGARCH = str(Path(sys.executable).with_name("cogarch"))
@@ -35,21 +34,7 @@ def plugin(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, str], Pa
     root = tmp_path_factory.mktemp("sensorplugin")
     files = {m["path"]: m["text"] for m in FILE.finditer(DOC.read_text(encoding="utf-8"))}
     assert {"pyproject.toml", "clearance.toml"} <= set(files)
-    for path, text in files.items():
-        (root / path).parent.mkdir(parents=True, exist_ok=True)
-        (root / path).write_text(text, encoding="utf-8")
-    project = tomllib.loads(files["pyproject.toml"])["project"]
-    info = root / f"{project['name'].replace('-', '_')}-{project['version']}.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text(
-        f"Metadata-Version: 2.1\nName: {project['name']}\nVersion: {project['version']}\n",
-        encoding="utf-8",
-    )
-    groups = [f"[{group}]\n" + "".join(f"{n} = {v}\n" for n, v in points.items())
-              for group, points in project["entry-points"].items()]
-    (info / "entry_points.txt").write_text("\n".join(groups), encoding="utf-8")
-    env = {k: v for k, v in os.environ.items() if k != "COGARCH_PREFER"}
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(root), env.get("PYTHONPATH")) if p)
+    env = install_tutorial(files, root)
     return env, root
 
 
