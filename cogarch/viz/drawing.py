@@ -30,6 +30,8 @@ COLORS = {
     "firing": 0xFFD400,
     "edge": 0xA8BCD8,
     "text": 0x202020,
+    "obstacle": 0x8C7359,
+    "ray": 0xE8A33D,
 }
 """Colours of the scene (0xRRGGBB); the browser test looks for good, bad and robot."""
 

@@ -2,9 +2,9 @@
 
 A :class:`Frame` holds the pose (and a DART body's link placements), the active context
 and its evaluation field's version, the firing node of each map that shows one, the
-running map of each level, and the content of the maps the snapshot carried (see
-``cogarch.levels.snapshot.Detail``). Frames are plain data: the replay keeps them and
-writes them into checkpoints.
+running map of each level, the content of the maps the snapshot carried (see
+``cogarch.levels.snapshot.Detail``) and the readings of the sensors the scene draws.
+Frames are plain data: the replay keeps them and writes them into checkpoints.
 """
 
 from __future__ import annotations
@@ -82,6 +82,8 @@ class Frame:
 
     ``firing`` maps a map's name to its firing node (pinned maps and each level's
     running map), ``active`` a level's name to its running map, as (key, value) pairs.
+    ``senses`` holds the readings of the drawn sensors (range rays, beacon bins), one
+    sensor after the other, as the agent was given them.
     """
 
     cycle: int
@@ -92,6 +94,7 @@ class Frame:
     firing: tuple[tuple[str, int], ...] = ()
     active: tuple[tuple[str, str], ...] = ()
     maps: tuple[MapFrame, ...] = ()
+    senses: tuple[float, ...] = ()
 
 
 def map_frame(level: str, view: MapView) -> MapFrame:

@@ -24,7 +24,7 @@ from cogarch.errors import ConfigError
 from cogarch.observers import Observer
 from cogarch.params import Params, param
 from cogarch.viz.frame import Placement, placement_matrix
-from cogarch.viz.scene import ROOT, Scene
+from cogarch.viz.scene import ROOT, Scene, scene_of
 from cogarch.viz.server import LOOPBACK, MeshcatServer
 from cogarch.viz.signals import exit_on_signals
 
@@ -97,9 +97,7 @@ class MeshcatViewer(Observer):
         self._c0 = 0
 
     def on_start(self, runner: Runner) -> None:
-        shapes_of = getattr(runner.body, "visual_shapes", None)
-        shapes = shapes_of() if shapes_of is not None else None
-        self.scene = Scene(runner.arena, shapes, self.params.field_cells)
+        self.scene = scene_of(runner, self.params.field_cells)
         self._sent_places, self._sent_visible = {}, {}
         self._pieces.clear()
         self._piece_points = 0
@@ -124,6 +122,8 @@ class MeshcatViewer(Observer):
         self._left = p.check_every
         x, y, _ = runner.body.pose
         self._trail.append((x, y))
+        if self.scene is not None:
+            self.scene.track(runner)
         now = time.perf_counter()
         if p.max_cps:
             ahead = (runner.cycle - self._c0) / p.max_cps - (now - self._t0)

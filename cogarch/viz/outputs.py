@@ -11,6 +11,8 @@ from cogarch.observers import Observer
 from cogarch.viz.frame import PINNED
 from cogarch.viz.paths import IterationPath, IterationPaths
 from cogarch.viz.replay import ReplayRecorder
+from cogarch.viz.senses import position_first
+from cogarch.worlds.obstacles import obstacles_of
 
 if TYPE_CHECKING:
     from cogarch.runner import IterationRecord, Runner, RunResult
@@ -23,14 +25,19 @@ class RunPictures(Observer):
     ``paths`` recorded them) and its learned maps into ``out`` when it ends.
 
     ``map.png`` shows the maps of places (space ``world``, such as a learned sensor map)
-    together on one plane, each in its own colour (a map whose nodes a level above parts
-    into contexts: each context in its own colour), then every map in space ``motor`` or
-    ``abstract`` (bearing cells, space ``body``, are left out).
+    together on one plane among the world's obstacles, each in its own colour (a map whose
+    nodes a level above parts into contexts: each context in its own colour), then every
+    map in space ``motor`` or ``abstract`` (bearing cells, space ``body``, are left out).
+    While the body's sensor vector does not start with its position, a map in space
+    ``world`` holds readings: its prototypes are drawn where ``replay``'s scene saw them
+    fire on average (without a replay, they are left out).
     """
 
-    def __init__(self, out: Path, paths: IterationPaths | None = None) -> None:
+    def __init__(self, out: Path, paths: IterationPaths | None = None,
+                 replay: ReplayRecorder | None = None) -> None:
         self.out = Path(out)
         self.paths = paths
+        self.replay = replay
 
     def on_end(self, runner: Runner, result: RunResult) -> None:
         from cogarch.viz.plots import plot_curve, plot_maps, plot_paths
@@ -48,9 +55,13 @@ class RunPictures(Observer):
         every = [m for level in view.levels for m in level.maps if m.nodes]
         maps = [m for m in every if m.space not in PINNED]
         parts = [p for level in view.levels for p in level.parts]
-        places = [c for m in every if m.space == "world" for c in by_context(m, parts)]
+        worldly = [m for m in every if m.space == "world"]
+        if not position_first(runner.body):  # maps of readings: drawn where they fired
+            scene = self.replay.scene if self.replay is not None else None
+            worldly = [scene.places.placed_view(m) for m in worldly] if scene is not None else []
+        places = [c for m in worldly for c in by_context(m, parts)]
         if maps or places:
-            plot_maps(maps, self.out / "map.png", places)
+            plot_maps(maps, self.out / "map.png", places, obstacles_of(runner.arena))
 
 
 def by_context(view: MapView, parts: Sequence[tuple[str, str, tuple[int, ...]]]
@@ -97,4 +108,5 @@ def shown_paths(paths: IterationPaths, records: Sequence[IterationRecord]
 def run_outputs(out: Path) -> list[Observer]:
     """The observers that write a run's replay and pictures into ``out``."""
     paths = IterationPaths()
-    return [ReplayRecorder(Path(out) / "replay.html"), paths, RunPictures(out, paths)]
+    replay = ReplayRecorder(Path(out) / "replay.html")
+    return [replay, paths, RunPictures(out, paths, replay)]

@@ -30,6 +30,8 @@ from cogarch.rundir import write_atomic
 from cogarch.viz.paths import IterationPath
 from cogarch.worlds.base import World
 from cogarch.worlds.facts import facts_of
+from cogarch.worlds.geometry import Box
+from cogarch.worlds.obstacles import obstacles_of
 
 __all__ = ["map_figure", "paths_figure", "plot_curve", "plot_learning_report", "plot_maps",
            "plot_paths", "save_png"]
@@ -79,16 +81,19 @@ def plot_learning_report(report: Mapping[str, Any], path: Path) -> None:
     plot_curve(runs, path, title)
 
 
-def plot_maps(maps: Sequence[MapView], path: Path, places: Sequence[MapView] = ()) -> None:
+def plot_maps(maps: Sequence[MapView], path: Path, places: Sequence[MapView] = (),
+              obstacles: Sequence[Box] = ()) -> None:
     """Each map (with its content) as the thesis drew the motor maps, to ``path``; maps of
-    places (space ``world``) first, together on one plane, each in its own colour."""
-    save_png(map_figure(maps, places), path)
+    places (space ``world``) first, together on one plane among ``obstacles``, each in its
+    own colour."""
+    save_png(map_figure(maps, places, obstacles), path)
 
 
 _AXES = {"motor": ("left wheel", "right wheel")}
 
 
-def map_figure(maps: Sequence[MapView], places: Sequence[MapView] = ()) -> Figure:
+def map_figure(maps: Sequence[MapView], places: Sequence[MapView] = (),
+               obstacles: Sequence[Box] = ()) -> Figure:
     """Each map: nodes at their vectors, edges as thick as reliable, arrowheads to the target.
 
     Maps hold their content (``nodes``, ``edges``); a map in space ``motor`` is drawn
@@ -104,7 +109,9 @@ def map_figure(maps: Sequence[MapView], places: Sequence[MapView] = ()) -> Figur
     rows = math.ceil(n / cols)
     fig = Figure(figsize=(4.2 * cols, 4.2 * rows))
     if places:
-        _places(fig.add_subplot(rows, cols, 1), places)
+        ax = fig.add_subplot(rows, cols, 1)
+        _obstacles(ax, obstacles)
+        _places(ax, places)
     for k, view in enumerate(maps):
         ax = fig.add_subplot(rows, cols, k + 1 + first)
         at = {i: (v[0], v[1] if len(v) > 1 else 0.0) for i, v in view.nodes or ()}
@@ -145,6 +152,14 @@ def _most(maps: Sequence[MapView], limit: int) -> tuple[list[MapView], int]:
     ranked = sorted(range(len(maps)), key=lambda k: (-len(maps[k].nodes or ()), k))
     keep = sorted(ranked[:limit])
     return [maps[k] for k in keep], len(maps) - limit
+
+
+def _obstacles(ax: Any, boxes: Sequence[Box]) -> None:
+    """Each obstacle as a filled box turned by its angle (``gid`` ``obstacle-<index>``)."""
+    for k, b in enumerate(boxes):
+        ax.add_patch(Rectangle((b.x - b.w / 2, b.y - b.h / 2), b.w, b.h, angle=b.angle,
+                               rotation_point="center", facecolor="#8c7359",
+                               edgecolor="#4a3c2e", lw=0.8, zorder=1, gid=f"obstacle-{k}"))
 
 
 def _places(ax: Any, maps: Sequence[MapView]) -> None:
@@ -252,11 +267,13 @@ def paths_figure(world: World, paths: Sequence[tuple[IterationPath, str]]) -> Fi
 
 
 def _arena(ax: Any, world: World, half: float, norm: Normalize, cmap: Any) -> None:
-    """The arena's floor, walls (when bounded), home and targets (each within its radius)."""
+    """The arena's floor, walls (when bounded), obstacles, home and targets (each within its
+    radius)."""
     walled = facts_of(world).bounded
     ax.add_patch(Rectangle((-half, -half), 2 * half, 2 * half, facecolor="#f2f3f5",
                            edgecolor="#2b2f38" if walled else "none", lw=3 if walled else 0,
                            zorder=0))
+    _obstacles(ax, obstacles_of(world))
     for k, t in enumerate(world.targets):
         ax.add_patch(Circle((t.x, t.y), world.radius, facecolor=cmap(norm(t.value)),
                             edgecolor="black", lw=0.6, alpha=0.85, zorder=2))

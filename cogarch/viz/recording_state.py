@@ -29,6 +29,7 @@ def frame_state(frame: Frame) -> dict[str, Any]:
                                                   "version": frame.field[1]},
         "firing": dict(frame.firing),
         "active": dict(frame.active),
+        "senses": list(frame.senses),
     }
 
 
@@ -56,6 +57,7 @@ def frame_from(f: Fields) -> Frame:
         cycle=f.integer("cycle", 0), pose=tuple(f.numbers("pose", 3)),  # type: ignore[arg-type]
         links=links, context=f.optional_text("context"), field=field,
         firing=pairs(f.sub("firing"), "integer"), active=pairs(f.sub("active"), "text"),
+        senses=tuple(f.numbers("senses")) if "senses" in f.data else (),  # older recordings
     )
 
 

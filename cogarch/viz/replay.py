@@ -29,12 +29,13 @@ from cogarch.errors import CheckpointError, ConfigError
 from cogarch.observers import Observer, RunSetup
 from cogarch.params import Params, param
 from cogarch.rundir import write_atomic
+from cogarch.viz.firing_places import FiringPlaces
 from cogarch.viz.frame import Frame, MapFrame
 from cogarch.viz.recording_state import copy_from, copy_state, frame_from, frame_state, pairs
 from cogarch.viz.recording_upgrade import is_old_recording, upgrade_recording
 from cogarch.viz.replay_page import replay_html
 from cogarch.viz.replay_server import check_replay_folder, serve_replay
-from cogarch.viz.scene import Scene
+from cogarch.viz.scene import Scene, scene_of
 
 if TYPE_CHECKING:
     from cogarch.runner import Runner, RunResult
@@ -88,6 +89,7 @@ class ReplayRecorder(Observer):
         self._next_map = 0
         self._copied: tuple[tuple[str, str], ...] = ()  # the running maps at the last copy
         self._restored: dict[tuple[str, int], np.ndarray] | None = None  # fields, until on_start
+        self._restored_places: FiringPlaces | None = None  # likewise
         self._backfill = False  # restored from an older recording: copy the maps it lacks
 
     def setup(self, run: RunSetup) -> None:
@@ -96,11 +98,11 @@ class ReplayRecorder(Observer):
         self.path = run.folder / "replay.html"
 
     def on_start(self, runner: Runner) -> None:
-        shapes_of = getattr(runner.body, "visual_shapes", None)
-        shapes = shapes_of() if shapes_of is not None else None
-        self.scene = Scene(runner.arena, shapes, self.params.field_cells)
+        self.scene = scene_of(runner, self.params.field_cells)
         if self._restored is not None:  # a resumed run goes on with what was recorded
             self.scene.fields, self._restored = self._restored, None
+            if self._restored_places is not None:
+                self.scene.places, self._restored_places = self._restored_places, None
             if self._backfill:
                 start = self.scene.frame(runner, "all")
                 for content in start.maps:
@@ -131,6 +133,7 @@ class ReplayRecorder(Observer):
         """Keep a frame without map content; copy the running maps when due or when they change."""
         scene = self.scene
         assert scene is not None
+        scene.track(runner)
         frame = scene.frame(runner, "none")
         if frame.active and (frame.active != self._copied or runner.cycle >= self._next_map):
             for content in scene.frame(runner, "active").maps:
@@ -164,7 +167,8 @@ class ReplayRecorder(Observer):
         self._entries[name] = sum(c.size for _, c in kept)
 
     def state(self) -> dict[str, Any]:
-        """Everything recorded so far, for a checkpoint: samples, map copies, fields, counters."""
+        """Everything recorded so far, for a checkpoint: samples, map copies, fields, where each
+        prototype of a map of readings fired, counters."""
         assert self.scene is not None
         return {
             "every": self.every,
@@ -176,6 +180,7 @@ class ReplayRecorder(Observer):
                      for name, kept in self.maps.items()},
             "fields": [{"name": name, "version": version, "values": grid}
                        for (name, version), grid in self.scene.fields.items()],
+            "places": self.scene.places.state(),
         }
 
     def restore(self, f: Fields) -> None:
@@ -205,6 +210,9 @@ class ReplayRecorder(Observer):
         self.every, self._left = every, left
         self._next_map, self._copied = f.integer("next_map", 0), pairs(f.sub("copied"), "text")
         self.samples, self.maps, self._restored = samples, maps, fields
+        self._restored_places = FiringPlaces()
+        if f.data.get("places") is not None:  # older recordings have none
+            self._restored_places.restore(f.sub("places"))
         self._entries = {name: sum(c.size for _, c in kept) for name, kept in maps.items()}
 
     def html(self) -> str:

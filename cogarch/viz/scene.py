@@ -1,4 +1,5 @@
-"""What the viewer and the replay draw: the arena, the robot, the evaluation field, the maps.
+"""What the viewer and the replay draw: the arena, its obstacles, the robot and its senses,
+the evaluation field, the maps.
 
 Any level is drawn from the agent's snapshot (see :mod:`cogarch.viz.frame`): a map in
 space ``world`` as pins at its vectors, one in space ``body`` as pins on a ring around
@@ -14,11 +15,18 @@ viewer sends the paths whose state changed; the replay turns the same states int
 animation tracks. Paths are relative to the scene's root node: the arena's contents
 (ground, targets, home, robot, fields, pins, trail) under ``world``, which on the
 unbounded plane moves to keep the robot in view; the labels and the insets stay put.
+
+The robot's range rays and beacon bins (:mod:`cogarch.viz.senses`) are drawn in its
+frame from the readings the agent was given. While the body's sensor vector does not
+start with its position, a map in space ``world`` holds readings, not places: each of
+its prototypes is drawn at the mean position where it fired (:meth:`Scene.track`
+samples it; the agent never gets it).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+import dataclasses
+from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -26,32 +34,40 @@ import numpy as np
 from cogarch.levels.snapshot import AgentView, Detail, FieldView
 from cogarch.plugins import registry
 from cogarch.viz.drawing import COLORS, ROOT
+from cogarch.viz.firing_places import FiringPlaces
 from cogarch.viz.frame import Frame, MapFrame, Placement, frame_of, placement_of_matrix
-from cogarch.viz.scene_geometry import SceneGeometry
+from cogarch.viz.scene_geometry import OBSTACLE_LINK, SceneGeometry
 from cogarch.viz.scene_state import SceneState
+from cogarch.viz.senses import DrawnSensor, drawn_sensors, position_first
 from cogarch.viz.slots import Inset, Slots
 from cogarch.worlds.facts import facts_of
 
 if TYPE_CHECKING:
     from cogarch.runner import Runner
 
-__all__ = ["COLORS", "ROOT", "Scene"]
+__all__ = ["COLORS", "ROOT", "Scene", "scene_of"]
 
 
 class Scene(SceneGeometry, SceneState):
     """The world, the robot, the active context's field and every level's maps, drawn by meshcat.
 
     ``world`` is read through ``cogarch.worlds.facts`` (its size and walls may be
-    absent); ``shapes`` are a DART body's ``visual_shapes()``.
+    absent); ``shapes`` are a DART body's ``visual_shapes()`` (its obstacle links left
+    out: the scene draws the world's obstacles itself); ``sensors`` the body's drawn
+    sensors; ``position_first`` whether its sensor vector starts with its position.
     """
 
     def __init__(self, world: Any, shapes: Mapping[str, Any] | None = None,
-                 field_cells: int = 48) -> None:
+                 field_cells: int = 48, *, sensors: Sequence[DrawnSensor] = (),
+                 position_first: bool = True) -> None:
         self.world = world
         facts = facts_of(world)
         self.size = facts.size
         self.bounded = facts.bounded
-        self.shapes = dict(shapes or {})
+        self.shapes = {n: s for n, s in (shapes or {}).items() if not n.startswith(OBSTACLE_LINK)}
+        self.sensors = tuple(sensors)
+        self.position_first = position_first
+        self.places = FiringPlaces()
         self.field_cells = field_cells
         self.fields: dict[tuple[str, int], np.ndarray] = {}
         self.half = self.size / 2
@@ -77,16 +93,38 @@ class Scene(SceneGeometry, SceneState):
         """What ``runner`` shows now, its maps' content as ``detail`` asks of the snapshot.
 
         A controller without ``snapshot`` (a benchmark's baseline) shows the world and body.
+        The frame carries the drawn sensors' readings as the agent was given them, and a
+        map of readings with its nodes where they fired (see :meth:`track`).
         """
         x, y, h = runner.body.pose
         links = None
         transforms = getattr(runner.body, "transforms", None)
         if self.shapes and transforms is not None:
-            links = {name: placement_of_matrix(m) for name, m in transforms().items()}
+            links = {name: placement_of_matrix(m) for name, m in transforms().items()
+                     if not name.startswith(OBSTACLE_LINK)}
         snapshot = getattr(runner.controller, "snapshot", None)
         view: AgentView | None = snapshot(detail) if snapshot is not None else None
-        return frame_of(int(runner.cycle), (float(x), float(y), float(h)), links, view,
-                        self._field(view))
+        frame = frame_of(int(runner.cycle), (float(x), float(y), float(h)), links, view,
+                         self._field(view))
+        senses = tuple(round(float(v), 3) for s in self.sensors
+                       for v in runner.sensor[s.start:s.stop])
+        maps = frame.maps
+        if not self.position_first:
+            maps = tuple(self.places.placed(m) if m.space == "world" else m for m in maps)
+        return dataclasses.replace(frame, maps=maps, senses=senses)
+
+    def track(self, runner: Runner) -> None:
+        """Note where the firing prototype of each map of readings fires now (only while the
+        sensor vector does not start with the position: otherwise the maps hold places)."""
+        snapshot = getattr(runner.controller, "snapshot", None)
+        if self.position_first or snapshot is None:
+            return
+        x, y, _ = runner.body.pose
+        view: AgentView = snapshot("none")
+        for level in view.levels:
+            for m in level.maps:
+                if m.space == "world" and m.firing is not None:
+                    self.places.add(m.name, m.firing, float(x), float(y))
 
     def _field(self, view: AgentView | None) -> tuple[str, int] | None:
         """The key of the active context's field, its grid computed once per version.
@@ -114,3 +152,11 @@ class Scene(SceneGeometry, SceneState):
         xs = np.linspace(-self.half, self.half, self.field_cells + 1)
         return np.array([[evaluate((float(x), float(y)), shown.points, shown.values) for x in xs]
                          for y in xs])
+
+
+def scene_of(runner: Runner, field_cells: int) -> Scene:
+    """The scene of ``runner``'s world and body: its DART links, its drawn sensors."""
+    body = runner.body
+    shapes_of = getattr(body, "visual_shapes", None)
+    return Scene(runner.arena, shapes_of() if shapes_of is not None else None, field_cells,
+                 sensors=drawn_sensors(body), position_first=position_first(body))

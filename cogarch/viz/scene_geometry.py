@@ -1,9 +1,10 @@
-"""What the scene sends to meshcat: the static arena and robot, then pins, panels, labels,
-evaluation surfaces and trail pieces as frames need them."""
+"""What the scene sends to meshcat: the static arena, its obstacles, the robot and its senses,
+then pins, panels, labels, evaluation surfaces and trail pieces as frames need them."""
 
 from __future__ import annotations
 
 import io
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -12,11 +13,20 @@ import meshcat.geometry as g
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from cogarch.viz.drawing import COLORS, ROOT, Z_UP, lambert, rgb255, rgb_hex, safe, tf
-from cogarch.viz.frame import PINNED, Frame, MapFrame
+from cogarch.viz.drawing import COLORS, ROOT, Z_UP, lambert, place, rgb255, rgb_hex, safe, tf
+from cogarch.viz.frame import PINNED, Frame, MapFrame, placement_matrix
+from cogarch.viz.senses import DrawnSensor
+from cogarch.viz.senses_drawing import build_senses
 from cogarch.viz.slots import Inset, Slots
+from cogarch.worlds.obstacles import obstacles_of
 
-__all__ = ["SceneGeometry"]
+__all__ = ["OBSTACLE_HEIGHT", "OBSTACLE_LINK", "SceneGeometry"]
+
+OBSTACLE_HEIGHT = 0.5
+"""Height of a drawn obstacle (world units): the DART robot's walls and obstacles are as high."""
+
+OBSTACLE_LINK = "obstacle_"
+"""How a DART body's obstacle links are named; the scene draws the world's boxes instead."""
 
 
 _MAP_COLORS = (0xFF9F1C, 0x17BECF, 0xE377C2, 0x8C564B)
@@ -40,6 +50,7 @@ class SceneGeometry:
     half: float
     bounded: bool
     shapes: dict[str, Any]
+    sensors: tuple[DrawnSensor, ...]
     centre: tuple[float, float]
     panel_side: float
     fields: dict[tuple[str, int], np.ndarray]
@@ -52,7 +63,8 @@ class SceneGeometry:
     _reset: Callable[[], None]
 
     def build(self, vis: meshcat.Visualizer) -> None:
-        """Send the static scene: background, camera, ground, targets, home, title, robot."""
+        """Send the static scene: background, camera, ground, obstacles, targets, home, title,
+        the robot and its senses."""
         vis["/Grid"].set_property("visible", False)
         vis["/Axes"].set_property("visible", False)
         vis["/Background"].set_property("top_color", [0.97, 0.97, 0.98])
@@ -81,8 +93,14 @@ class SceneGeometry:
             node.set_transform(tf(t.x, t.y, 0.15, Z_UP))
         world["home"].set_object(g.Cylinder(0.2, w.radius), lambert(COLORS["home"]))
         world["home"].set_transform(tf(w.home[0], w.home[1], 0.1, Z_UP))
+        for i, b in enumerate(obstacles_of(w)):
+            node = world[f"obstacles/{i}"]
+            node.set_object(g.Box([b.w, b.h, OBSTACLE_HEIGHT]), lambert(COLORS["obstacle"]))
+            node.set_transform(placement_matrix(
+                place(b.x, b.y, OBSTACLE_HEIGHT / 2, math.radians(b.angle))))
         self._label(root["labels/title"], "arena", -half, half + 0.9, 1.0, anchor="left")
         self._robot(world)
+        build_senses(world["robot"], self.sensors)
         self._reset()
 
     def require(self, vis: meshcat.Visualizer, frame: Frame) -> None:

@@ -6,6 +6,8 @@ import math
 
 from cogarch.viz.drawing import edge, place, safe
 from cogarch.viz.frame import Frame, MapFrame, Placement
+from cogarch.viz.senses import DrawnSensor
+from cogarch.viz.senses_drawing import senses_state
 from cogarch.viz.slots import Inset, Slots
 
 __all__ = ["SceneState"]
@@ -23,6 +25,7 @@ class SceneState:
     size: float
     bounded: bool
     panel_reach: float
+    sensors: tuple[DrawnSensor, ...]
     view: tuple[float, float]
     labels: set[str]
     content: dict[str, MapFrame]
@@ -40,6 +43,8 @@ class SceneState:
             cx, cy = self._follow(x, y)
             places["world"] = place(-cx, -cy, 0.0)
         places["world/robot"] = place(x, y, 0.0, h)
+        if self.sensors:
+            places.update(senses_state(self.sensors, frame.senses))
         if frame.links is not None:
             for name, p in frame.links.items():
                 places[f"world/links/{safe(name)}"] = p
