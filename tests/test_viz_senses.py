@@ -142,6 +142,9 @@ def test_a_prototype_of_a_map_of_readings_is_drawn_at_the_mean_place_where_it_fi
                        ((3, 4, 1.0),))
     assert places.placed(content).nodes == ((3, 2.0, 4.0),)  # 4 never fired: not drawn
     assert places.placed(content).edges == ()
+    view = MapView("blue.sensor", "world", 2, 4, ((3, (0.9, 0.1)), (4, (0.5, 0.5))), ((3, 4, 1.0),))
+    shown = places.placed_view(view)  # as map.png draws it
+    assert (shown.nodes, shown.edges, shown.firing) == (((3, (2.0, 4.0)),), (), None)
 
 
 def test_where_prototypes_fired_and_what_the_senses_read_go_through_a_checkpoint() -> None:

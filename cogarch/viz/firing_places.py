@@ -58,13 +58,6 @@ class FiringPlaces:
         firing = view.firing if view.firing in kept else None
         return dataclasses.replace(view, nodes=nodes, edges=edges, firing=firing)
 
-    def forget(self, name: str, alive: set[int]) -> None:
-        """Drop the nodes of map ``name`` that are no longer in it."""
-        nodes = self.sums.get(name)
-        if nodes is not None:
-            for node in [n for n in nodes if n not in alive]:
-                del nodes[node]
-
     def state(self) -> dict[str, Any]:
         """For a checkpoint: by map, rows of (node, sum of x, sum of y, count)."""
         return {name: np.array([[n, *s] for n, s in nodes.items()], dtype=float).reshape(-1, 4)
