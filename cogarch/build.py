@@ -17,7 +17,8 @@ from cogarch.observers import Observer
 from cogarch.plugins import registry
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner
-from cogarch.sensor_config import build_sensors
+from cogarch.sensor_config import build_sensors, sensed_space
+from cogarch.sensors.base import Space
 from cogarch.sensors.suite import SensedBody
 from cogarch.worlds.obstacles import obstacles_of, robot_radius_of
 
@@ -61,9 +62,10 @@ def build_levels(config: AgentConfig) -> list[Level]:
     owners the level above will ask it for."""
     levels: list[Level] = []
     owners: tuple[str, ...] = ()
+    senses = sensed_space(config.sensors, config.world)
     for spec in config.levels:
         handed = handed_to(registry().load("level", spec.kind, where=f"{spec.where}.kind"),
-                           spec, owners, levels)
+                           spec, owners, levels, senses)
         level: Level = registry().build(
             "level", spec.kind, spec.params, where=spec.where,
             context={"name": spec.name, "world": config.world, **handed},
@@ -73,11 +75,13 @@ def build_levels(config: AgentConfig) -> list[Level]:
     return levels
 
 
-def handed_to(kind: Any, spec: Any, owners: Sequence[str], built: Sequence[object]
-              ) -> dict[str, Any]:
-    """The keyword a level class of ``kind`` takes for what the level above names:
+def handed_to(kind: Any, spec: Any, owners: Sequence[str], built: Sequence[object],
+              senses: Space | None = None) -> dict[str, Any]:
+    """The keywords a level class of ``kind`` takes for what the level above names:
     ``owners`` (the names, as data); a class written for the older ``above`` (the levels
-    themselves) still gets them, with a warning naming the new form."""
+    themselves) still gets them, with a warning naming the new form. A class that takes
+    ``senses`` also gets the space of the percept's sensor vector (None: the body declares
+    no sensors)."""
     try:
         taken = set(inspect.signature(kind).parameters)
     except (TypeError, ValueError):  # a factory whose signature cannot be read
@@ -85,8 +89,12 @@ def handed_to(kind: Any, spec: Any, owners: Sequence[str], built: Sequence[objec
     if "above" in taken and "owners" not in taken:
         deprecated(f"{spec.where}: level kind {spec.kind!r} takes above= (the levels above "
                    "it); take owners= instead, the names the level above will ask for")
-        return {"above": tuple(built)}
-    return {"owners": tuple(owners)}
+        handed: dict[str, Any] = {"above": tuple(built)}
+    else:
+        handed = {"owners": tuple(owners)}
+    if "senses" in taken:
+        handed["senses"] = senses
+    return handed
 
 
 def build_agent(config: AgentConfig, rng: RandomStream, *, frozen: bool = False) -> Agent:

@@ -23,6 +23,7 @@ from cogarch.levels.snapshot import SPACES, LevelView
 from cogarch.plugins import registry
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner
+from cogarch.sensor_config import sensed_space
 
 __all__ = ["check_level"]
 
@@ -74,16 +75,17 @@ def _stack(level: type, params: Any, settings: Sequence[str] = ()
     built: list[Any] = []
     mine = None
     owners: tuple[str, ...] = ()
+    senses = sensed_space(config.sensors, config.world)
     for spec in config.levels:
         context = {"name": spec.name, "world": config.world}
         if spec.name == level.role:  # type: ignore[attr-defined]
-            mine = level(params, **context, **handed_to(level, spec, owners, built))
+            mine = level(params, **context, **handed_to(level, spec, owners, built, senses))
             built.append(mine)
         else:
             kind = registry().load("level", spec.kind, where=spec.where)
             built.append(registry().build("level", spec.kind, spec.params, where=spec.where,
                                           context={**context, **handed_to(kind, spec, owners,
-                                                                          built)}))
+                                                                          built, senses)}))
         owners = tuple(built[-1].owners()) if isinstance(built[-1], Owning) else ()
     return config, mine, built
 

@@ -17,9 +17,11 @@ from typing import Any
 
 from cogarch.errors import ConfigError, shown
 from cogarch.plugins import registry
+from cogarch.sensors.base import Space
 from cogarch.worlds.looks import LOOK_PATTERN
 
-__all__ = ["MAX_SENSORS", "SensorSpec", "build_sensors", "check_position", "read_sensors"]
+__all__ = ["MAX_SENSORS", "SensorSpec", "build_sensors", "check_position", "read_sensors",
+           "sensed_space"]
 
 MAX_SENSORS = 32
 """Sanity limit of sensors on a body: each is read every cycle."""
@@ -88,6 +90,15 @@ def build_sensors(specs: Sequence[SensorSpec], world: Any) -> list[tuple[str, An
                                   context={"world": world, "path": s.where}))
         for s in specs
     ]
+
+
+def sensed_space(specs: Sequence[SensorSpec], world: Any) -> Space | None:
+    """The space of the percept's ``sensor`` vector that the declared sensors give, names
+    ``<sensor>.<reading>`` (as ``SensedBody.space``); None without any: the body's own
+    ``sense()``, which only the run shows."""
+    if not specs:
+        return None
+    return Space.joined([sensor.space.prefixed(name) for name, sensor in build_sensors(specs, world)])
 
 
 def check_position(levels: Sequence[Any], sensors: Sequence[SensorSpec], world: Any) -> None:

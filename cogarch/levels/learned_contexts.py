@@ -29,6 +29,7 @@ from cogarch.levels.base import Wiring
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.finite_evaluation import finite_evaluation, finite_gradient
 from cogarch.levels.point_memory import MemoryParams, PointMemory
+from cogarch.levels.sensed import SensedWidth
 from cogarch.levels.signal import Fragments, Signal
 from cogarch.levels.slope import rises
 from cogarch.levels.snapshot import Detail, FieldView, LevelView, map_view, wanted
@@ -36,8 +37,8 @@ from cogarch.maps import PrototypeMap
 from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation
 from cogarch.rules.decisions import apply_prune
+from cogarch.sensors.base import Space
 from cogarch.worlds.base import World
-from cogarch.worlds.fit import misfit
 
 __all__ = ["LearnedContexts", "LearnedContextsParams", "LearnedContextsReadings"]
 
@@ -126,6 +127,7 @@ class LearnedContexts:
         name: str = "context",
         world: World,
         owners: Sequence[str] = (),
+        senses: Space | None = None,
     ) -> None:
         self.params = (params or LearnedContextsParams()).with_defaults()
         self._readings = self.params.readings.for_world(world)  # search = "auto" resolved
@@ -135,8 +137,8 @@ class LearnedContexts:
         self._where = f"levels.{name}.evaluation"  # the component's key, in its errors
         self._evaluate: Evaluate = self.params.evaluation.build()
         self._gradient = gradient_of(self._evaluate)
-        points = next((p for p, _ in world.contexts().values() if p), [])
-        self.dim = len(points[0]) if points else 2
+        self.sized = SensedWidth.of(world, senses)  # its points are sensor vectors
+        self.dim = self.sized.width
         self.map = PrototypeMap(self.dim, name=f"{name}.contexts")
         self.rule: Generalisation = self.params.generalisation.build()
         self.memories: dict[int, PointMemory] = {}
@@ -154,8 +156,9 @@ class LearnedContexts:
     def step(self, signal: Signal, rng: RandomStream) -> Signal:
         """Learn from a phase that ended, evaluate the sensor vector in the firing context."""
         fb, vs = signal.feedback, signal.percept.sensor
-        if len(vs) != self.dim:
-            raise ValidationError(f"levels.{self.name}: {misfit(len(vs), self.dim)}")
+        misfit = self.sized.misfit(len(vs))
+        if misfit is not None:
+            raise ValidationError(f"levels.{self.name}: {misfit}")
         if fb.ended is not None and self._active in self.memories:
             self.memories[self._active].learn(vs, fb.value)
         if self.firing == -1:  # the first cycle: one context, before the map has a prototype

@@ -1,7 +1,8 @@
 """A learned sensor level: sensor prototypes grown from the stream, each owning a motor map.
 
-What it senses is the body's sensor vector (the planar position on the thesis bodies)
-followed by the heading as ``heading_weight * (cos, sin)``. Per context of the level
+What it senses is the body's sensor vector (the planar position on the thesis bodies;
+whatever the declared sensors read on a body that declares them: range rays, beacons, no
+position needed) followed by the heading as ``heading_weight * (cos, sin)``. Per context of the level
 above it keeps one PrototypeMap (thesis 3.3.4, model-spec section 6): the firing prototype
 is the 1-NN of the ``activation`` component, over the whole map or over the active
 prototype and its successors (``scope``); a new prototype is made at the input when the
@@ -25,6 +26,7 @@ from cogarch.errors import CheckpointError, ValidationError
 from cogarch.levels.base import Wiring
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.handover import PROGRESS_DOC, SLOPE_MIN_DOC, NodeMeans, handover_credit
+from cogarch.levels.sensed import SensedWidth
 from cogarch.levels.signal import Fragments, Signal
 from cogarch.levels.slope import reading_param, slope_min_param, slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
@@ -33,6 +35,7 @@ from cogarch.params import LENGTH_LIMIT, Params, param
 from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation
 from cogarch.rules.decisions import apply_prune
+from cogarch.sensors.base import Space
 from cogarch.worlds.base import World
 
 __all__ = ["LearnedSensor", "LearnedSensorParams",
@@ -319,6 +322,7 @@ class LearnedSensor:
         name: str = "sensor",
         world: World,
         owners: Sequence[str] = (),
+        senses: Space | None = None,
     ) -> None:
         self.params = (params or LearnedSensorParams()).with_defaults()
         self.name = name
@@ -329,8 +333,10 @@ class LearnedSensor:
         self._indexed = (self.params.activation.id == "nearest"
                          and getattr(self.activation.params, "key", "") == "vector")
         evaluated = world.contexts()
-        points = next((p for p, _ in evaluated.values() if p), [])
-        self.sensor_dim = len(points[0]) if points else 2
+        self.sized = SensedWidth.of(world, senses)
+        self.sensor_dim = self.sized.width
+        # prototypes lead with the position only where the body's own sense() is read
+        self.space = "world" if senses is None else "abstract"
         self.cells: dict[str, _Cells] = {}
         self.one = self.readings.maps == "one"
         for ctx in [ONE] if self.one else list(owners) or list(evaluated):
@@ -391,11 +397,9 @@ class LearnedSensor:
     def _sensed(self, signal: Signal) -> list[float]:
         """The sensor vector, then ``heading_weight * (cos, sin)``."""
         sensor = list(signal.percept.sensor)
-        if len(sensor) != self.sensor_dim:
-            raise ValidationError(
-                f"levels.{self.name}: the body senses {len(sensor)} values, the world's "
-                f"evaluated points have {self.sensor_dim}"
-            )
+        misfit = self.sized.misfit(len(sensor))
+        if misfit is not None:
+            raise ValidationError(f"levels.{self.name}: {misfit}")
         w = self.readings.heading_weight
         heading = signal.percept.channel("heading")
         if heading is None:
@@ -543,10 +547,11 @@ class LearnedSensor:
         return sum(len(c.map) for c in self.cells.values())
 
     def snapshot(self, detail: Detail = "all") -> LevelView:
-        """Each context's sensor map (position first: drawn on the arena), the firing one."""
+        """Each context's sensor map (position first: drawn on the arena; declared sensors:
+        abstract), the firing one."""
         key = None if self._context is None else self._key(self._context)
         maps = tuple(
-            map_view(c.map, "world", c.firing if name == key else None,
+            map_view(c.map, self.space, c.firing if name == key else None,
                      wanted(detail, name == key))
             for name, c in self.cells.items()
         )
