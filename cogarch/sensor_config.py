@@ -98,7 +98,8 @@ def sensed_space(specs: Sequence[SensorSpec], world: Any) -> Space | None:
     ``sense()``, which only the run shows."""
     if not specs:
         return None
-    return Space.joined([sensor.space.prefixed(name) for name, sensor in build_sensors(specs, world)])
+    built = build_sensors(specs, world)
+    return Space.joined([sensor.space.prefixed(name) for name, sensor in built])
 
 
 def check_position(levels: Sequence[Any], sensors: Sequence[SensorSpec], world: Any) -> None:

@@ -60,9 +60,9 @@ def test_without_declared_sensors_the_learned_levels_take_the_world_points_lengt
 @pytest.mark.parametrize(
     ("setting", "message"),
     [
-        ('levels.sensor={kind = "hand-made-sensor", prototypes = "bearing"}',
-         "levels.sensor: kind 'hand-made-sensor' needs the position (it reads the evaluation's "
-         "gradient as a bearing in the plane), and world.position_visible = false hides it"),
+        ('levels.context={kind = "hand-made-contexts"}',
+         "levels.context: kind 'hand-made-contexts' needs the position (it evaluates the "
+         "position among the world's points), and world.position_visible = false hides it"),
         ('body.sensors=[{kind = "range"}, {kind = "position"}]',
          "body.sensors[1].kind: 'position' senses the position, which world.position_visible = "
          "false hides"),
