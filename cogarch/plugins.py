@@ -611,7 +611,7 @@ class Registry:
         ctx = dict(context or {})
         if spec.params is None:
             return self._make(spec, obj, where=where, **ctx)
-        arg = _param_argument(obj, spec.params)
+        arg = _param_argument(obj, spec.params)  # type: ignore[arg-type]  # a class hashes
         if arg is None:
             return self._make(spec, obj, value, where=where, **ctx)
         return self._make(spec, obj, where=where, **{arg: value}, **ctx)
@@ -686,6 +686,7 @@ def _params_of(obj: Any) -> type[Any] | None:
     return None
 
 
+@functools.cache  # read once per factory: a learned level builds a motor map per prototype
 def _param_argument(obj: Any, cls: type) -> str | None:
     """The argument annotated with ``cls``, when the factory does not take it first.
 

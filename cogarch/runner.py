@@ -137,8 +137,9 @@ class Runner:
         told = {task: task if self._visible else HIDDEN for task in self.tasks.names}
         feedback = {task: Feedback(told[task]) for task in self.tasks.names}
         body, tasks, controller = self.body, self.tasks, self.controller
+        sensed = _Senses(body)
         if loop is None:
-            percept = self._sensed(body, 0)
+            percept = sensed(0)
             fb = feedback[tasks.task]
             start = body.pose[:2]
             iteration_start = 0
@@ -147,7 +148,7 @@ class Runner:
             earlier_s = 0.0
         else:
             result.iterations = list(loop.iterations)
-            percept = self._sensed(body, loop.cycle, loop.sensor)
+            percept = sensed(loop.cycle, loop.sensor)
             fb, start = loop.feedback, loop.start
             iteration_start, phase, cycle = loop.iteration_start, loop.phase, loop.cycle
             earlier_s = loop.wall_s
@@ -159,7 +160,7 @@ class Runner:
             motor = controller.step(percept, fb)
             body.apply(motor)
             cycle += 1
-            percept = self._sensed(body, cycle)
+            percept = sensed(cycle)
             self.cycle, self.sensor, self.motor = cycle, percept.sensor, motor
             end = tasks.check(body.pose)  # tasks are judged at the chassis, not the sensor
             if end is None:
@@ -288,24 +289,30 @@ class Runner:
         )
         self.cycle, self.sensor, self.motor = cycle, tuple(sensor), motor
 
-    @staticmethod
-    def _sensed(
-        body: Body, cycle: int, sensor: Sequence[float] | None = None
-    ) -> Percept:
-        """What ``body`` lets the agent sense now, every channel checked finite.
 
-        ``sensor`` replaces ``body.sense()`` (a restored loop's saved sensor vector).
-        """
+class _Senses:
+    """What ``body`` lets the agent sense each cycle, every channel checked finite; what the
+    body can report (actuators, declared sensors) is read once, not probed every cycle."""
+
+    def __init__(self, body: Body) -> None:
+        self.body = body
+        self.actuated = isinstance(body, Actuated)
+        self.layout = getattr(body, "layout", None)  # a body with declared sensors
+        self.positional = getattr(body, "positional", True)
+
+    def __call__(self, cycle: int, sensor: Sequence[float] | None = None) -> Percept:
+        """The percept at ``cycle``; ``sensor`` replaces ``body.sense()`` (a restored loop's
+        saved sensor vector)."""
+        body = self.body
         values = tuple(body.sense() if sensor is None else sensor)
         pose = body.pose
         channels = {"sensor": values, "heading": (pose[2],)}
-        if isinstance(body, Actuated):
-            channels["actuated"] = tuple(body.actuated)
+        if self.actuated:
+            channels["actuated"] = tuple(body.actuated)  # type: ignore[attr-defined]
         seen: Sequence[float] | None = pose
-        layout = getattr(body, "layout", None)
-        if layout is not None:  # a body with declared sensors (cogarch.sensors.suite)
-            channels.update(_sensor_channels(body, layout, values))
-            seen = pose if getattr(body, "positional", True) else None
+        if self.layout is not None:  # (cogarch.sensors.suite)
+            channels.update(_sensor_channels(body, self.layout, values))
+            seen = pose if self.positional else None
         if math.isfinite(sum(values) + sum(channels.get("actuated", ())) + pose[2]):
             return Percept(values, channels, seen)  # (a NaN or infinity anywhere makes it one)
         for name, channel in channels.items():

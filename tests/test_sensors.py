@@ -111,6 +111,28 @@ def test_beacons_read_each_look_in_its_bin_as_nearness() -> None:
                                  0.0, 0.0, 0.9, 0.0])
 
 
+def test_linear_beacons_share_each_thing_between_the_two_bins_that_flank_its_bearing() -> None:
+    sensor = BeaconsSensor(BeaconsParams(bins=4, max_range=10.0, spread="linear"), world=_world())
+    # the things of the test above, from (0, 1) facing +y: in the robot's frame blue (-3, -4)
+    # lies at atan2(3, -5) = 149.04 deg, between the bins at 90 and 180; red (-8, 0) at
+    # atan2(8, -1) = 97.13 deg; blue (0, 6) and home, straight ahead and behind, on centres
+    blue, red = math.degrees(math.atan2(3, -5)), math.degrees(math.atan2(8, -1))
+    near_blue, near_red = 1 - math.hypot(3, 5) / 10, 1 - math.hypot(8, 1) / 10
+    up_blue, up_red = (blue - 90) / 90, (red - 90) / 90
+    got = sensor.read(_at(0.0, 1.0, math.pi / 2))
+    assert got == pytest.approx([0.5, near_blue * (1 - up_blue), near_blue * up_blue, 0.0,
+                                 0.0, near_red * (1 - up_red), near_red * up_red, 0.0,
+                                 0.0, 0.0, 0.9, 0.0])
+    # turning by less than a bin moves the readings by little: smooth, where sectors jump
+    sector = BeaconsSensor(BeaconsParams(bins=4, max_range=10.0), world=_world())
+    turn = math.radians(2.0)
+    for spread, sensor_of in (("linear", sensor), ("sector", sector)):
+        a = sensor_of.read(_at(0.0, 1.0, math.pi / 4 + turn / 2))
+        b = sensor_of.read(_at(0.0, 1.0, math.pi / 4 - turn / 2))
+        step = math.dist(a, b)
+        assert (step < 0.05) if spread == "linear" else (step > 0.4), (spread, step)
+
+
 def test_beacons_see_the_looks_they_name_in_that_order_and_obstacles_may_hide_them() -> None:
     world = _world()
     only = BeaconsSensor(BeaconsParams(bins=1, looks=("red", "blue")), world=world)

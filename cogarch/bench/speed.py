@@ -1,10 +1,12 @@
 """Simulation speed: control cycles per second of each body alone and under the agent.
 
 Each body first runs the thesis agent once while its commands are recorded; then, in
-interleaved rounds, four things are timed: the body alone replaying the recorded
-commands, and the full agent loop (a fresh agent each round, so every round repeats
-the same deterministic run). Medians over rounds are reported with their spread,
-because shared machines vary by up to 2x between runs but much less within one.
+interleaved rounds, five things are timed: the body alone replaying the recorded
+commands, the full agent loop (a fresh agent each round, so every round repeats
+the same deterministic run), and the DART agent loop whose body also reads 16 range
+rays and 16 beacon bins per look (what the senses cost). Medians over rounds are reported
+with their spread, because shared machines vary by up to 2x between runs but much less
+within one.
 """
 
 from __future__ import annotations
@@ -26,10 +28,28 @@ __all__ = ["speed_benchmark", "text_report", "THESIS_STEPS_PER_S"]
 THESIS_STEPS_PER_S = 16_000
 """Control steps per second of the thesis's Simbad simulator with its agent."""
 
-TARGETS = {"dart_ratio": 0.7, "kinematic_agent_cps": 16_000, "viewer_ratio": 0.5}
-"""What the figures should reach: agent overhead on DART, and the thesis simulator's speed."""
+TARGETS = {"dart_ratio": 0.7, "senses_ratio": 0.7, "kinematic_agent_cps": 16_000,
+           "viewer_ratio": 0.5}
+"""What the figures should reach: agent overhead on DART, what the senses may cost it, and the
+thesis simulator's speed."""
 
-_KEYS = ("dart_physics_cps", "dart_agent_cps", "kinematic_physics_cps", "kinematic_agent_cps")
+_KEYS = ("dart_physics_cps", "dart_agent_cps", "dart_senses_agent_cps", "kinematic_physics_cps",
+         "kinematic_agent_cps")
+
+SENSES = (
+    'body.sensors=[{kind = "position"}, {kind = "range", rays = 16, max_range = 5.0}, '
+    '{kind = "beacons", bins = 16, max_range = 20.0}]',
+    "world.bounded=true",
+    'world.home_look="white"',
+    "world.targets=["
+    '{at = [6.0, 6.0], value = -1.0, look = "red"}, '
+    '{at = [-6.0, 6.0], value = 1.0, look = "blue"}, '
+    '{at = [-6.0, -6.0], value = 1.0, look = "blue"}, '
+    '{at = [6.0, -6.0], value = -1.0, look = "red"}, '
+    '{at = [0.0, 8.0], value = 1.0, look = "blue"}]',
+)
+"""The thesis agent's position, 16 range rays and 16 beacon bins for each of three looks, in
+the thesis arena walled and with looks (examples/world-looks.toml)."""
 
 
 class _CommandRecorder(Observer):
@@ -47,13 +67,14 @@ class _CommandRecorder(Observer):
         self.commands.append(tuple(runner.motor))
 
 
-def _config(kind: str, cycles: int, seed: int) -> AgentConfig:
-    overrides = [f'body.kind="{kind}"', f"run.max_cycles={cycles}", f"run.seed={seed}"]
+def _config(kind: str, cycles: int, seed: int, senses: tuple[str, ...] = ()) -> AgentConfig:
+    overrides = [f'body.kind="{kind}"', f"run.max_cycles={cycles}", f"run.seed={seed}", *senses]
     return load_config(None, overrides)
 
 
-def _agent_timer(config: AgentConfig, body: Any) -> Callable[[], float]:
-    """Cycles per second of one full agent run of ``config`` on ``body``."""
+def _agent_timer(config: AgentConfig, body: Any | None) -> Callable[[], float]:
+    """Cycles per second of one full agent run of ``config`` on ``body`` (None: the body
+    ``config`` declares, with its sensors, built afresh)."""
 
     def measure() -> float:
         runner = build_runner(config, body=body)
@@ -91,6 +112,8 @@ def speed_benchmark(cycles: int = 10_000, repeats: int = 5, seed: int = 0) -> di
         if kind == "dart":
             p = body.params  # type: ignore[attr-defined]  # the DART body's parameters
             setup = {"substeps": p.substeps, "time_step": p.time_step, "detector": p.detector}
+            sensed = _config(kind, cycles, seed, SENSES)
+            timers["dart_senses_agent_cps"] = _agent_timer(sensed, None)  # a sensed body each
     rounds: dict[str, list[float]] = {key: [] for key in _KEYS}
     for r in range(repeats):
         order = _KEYS if r % 2 == 0 else _KEYS[::-1]
@@ -102,6 +125,7 @@ def speed_benchmark(cycles: int = 10_000, repeats: int = 5, seed: int = 0) -> di
     }
     report: dict[str, Any] = {key: round(medians[key]) for key in _KEYS}
     report["dart_ratio"] = round(medians["dart_agent_cps"] / medians["dart_physics_cps"], 3)
+    report["senses_ratio"] = round(medians["dart_senses_agent_cps"] / medians["dart_agent_cps"], 3)
     report["kinematic_ratio"] = round(
         medians["kinematic_agent_cps"] / medians["kinematic_physics_cps"], 3
     )
@@ -130,6 +154,9 @@ def text_report(report: dict[str, Any]) -> str:
         f"DART {d['substeps']} x {d['time_step']} s per cycle, {d['detector']} detector",
         f"DART:      physics {report['dart_physics_cps']:>8,} cycles/s, "
         f"agent {report['dart_agent_cps']:>8,} cycles/s, ratio {report['dart_ratio']}",
+        f"DART with 16 range rays and 16 beacon bins per look: agent "
+        f"{report['dart_senses_agent_cps']:>8,} cycles/s, ratio {report['senses_ratio']} to the "
+        "agent without them",
         f"kinematic: physics {report['kinematic_physics_cps']:>8,} cycles/s, "
         f"agent {report['kinematic_agent_cps']:>8,} cycles/s, ratio {report['kinematic_ratio']}",
         f"DART agent runs {report['sim_s_per_wall_s']} simulated s per wall s; "

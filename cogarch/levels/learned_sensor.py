@@ -2,8 +2,8 @@
 
 What it senses is the body's sensor vector (the planar position on the thesis bodies;
 whatever the declared sensors read on a body that declares them: range rays, beacons, no
-position needed) followed by the heading as ``heading_weight * (cos, sin)``. Per context of the level
-above it keeps one PrototypeMap (thesis 3.3.4, model-spec section 6): the firing prototype
+position needed) followed by the heading as ``heading_weight * (cos, sin)``. Per context of the
+level above it keeps one PrototypeMap (thesis 3.3.4, model-spec section 6): the firing prototype
 is the 1-NN of the ``activation`` component, over the whole map or over the active
 prototype and its successors (``scope``); a new prototype is made at the input when the
 expected and the factual evaluation differ by more than ``threshold`` (``factual`` names

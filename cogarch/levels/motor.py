@@ -212,6 +212,7 @@ class MotorLevel:
         self.map = PrototypeMap(self.params.dim, settings.edges, name=name)
         self.specialisation = specialisation or settings.make_specialisation()
         self.generalisation = generalisation or settings.make_generalisation()
+        self._releasing = isinstance(self.generalisation, Releasing)  # declared, read once
         self.smoother = GradientSmoother(settings.gradient)
         zero = [0.0] * self.params.dim
         self.active = self.map.add_node(zero)
@@ -239,8 +240,9 @@ class MotorLevel:
 
     def release(self) -> None:
         """Hand over to another level: a generalisation rule with ``release`` may fold the map."""
-        if isinstance(self.generalisation, Releasing):
-            decision = self.generalisation.release(self.map, self.active, self.clock)
+        if self._releasing:
+            rule: Releasing = self.generalisation  # type: ignore[assignment]
+            decision = rule.release(self.map, self.active, self.clock)
             self.active = apply_release(self.map, self.active, decision, rule=self.generalisation)
 
     def settle(self, change: float) -> None:

@@ -7,10 +7,9 @@ up the slope, which depends on the heading and speed only.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, TypeVar
 
 from cogarch.errors import ValidationError
 from cogarch.levels.signal import Signal
@@ -18,6 +17,8 @@ from cogarch.params import param
 
 __all__ = ["SLOPE_READINGS", "reading_param", "rises", "slope_min_param", "slope_unit",
            "slope_wiring"]
+
+_T = TypeVar("_T")
 
 SLOPE_READINGS = ("change", "slope")
 """Progress counted as change of evaluation, or as distance up the evaluation's slope."""
@@ -36,9 +37,22 @@ def slope_min_param(doc: str) -> Any:
 def rises(signal: Signal, gradient: Callable[[], Sequence[float]]) -> None:
     """Give ``signal`` the evaluation's ``gradient`` and its ``slope``, each computed at most
     once a cycle, however many levels read them."""
-    cached = functools.cache(gradient)
+    cached = _once(gradient)
     signal.gradient = cached
-    signal.slope = functools.cache(lambda: math.hypot(*cached()))
+    signal.slope = _once(lambda: math.hypot(*cached()))
+
+
+def _once(compute: Callable[[], _T]) -> Callable[[], _T]:
+    """``compute`` called at most once, its value kept (cheaper than functools.cache, made
+    anew every cycle)."""
+    kept: list[_T] = []
+
+    def value() -> _T:
+        if not kept:
+            kept.append(compute())
+        return kept[0]
+
+    return value
 
 
 def slope_wiring(reading: str) -> tuple[str, ...]:

@@ -5,7 +5,9 @@ centred straight ahead, counter-clockwise; each reads ``1 - distance / max_range
 the nearest thing of its look within the sector and ``max_range``, else 0. It sees
 looks, never values (docs/sensors.md). Things are points: targets with a ``look`` and
 home with ``world.home_look``. With ``occlusion``, an obstacle between the robot and a
-thing hides it.
+thing hides it. With ``spread = "linear"`` a thing counts in the two bins whose centres
+flank its bearing, each in proportion to how near the bearing is to its centre, so the
+readings change smoothly as the robot turns instead of jumping from bin to bin.
 """
 
 from __future__ import annotations
@@ -44,6 +46,11 @@ class BeaconsParams(SensorParams):
     )
     occlusion: bool = param(
         False, doc="obstacles hide what lies behind them (false: seen through them)",
+    )
+    spread: str = param(
+        "sector", choices=("sector", "linear"),
+        doc="sector: a thing counts in the bin its bearing falls in; linear: in the two "
+        "nearest bins, weighted by closeness to their centres (smooth as the robot turns)",
     )
 
 
@@ -91,13 +98,26 @@ class BeaconsSensor:
         x, y, h = body.pose
         rel = self._points - (x, y)
         dist = np.hypot(rel[:, 0], rel[:, 1])
-        bearing = np.arctan2(rel[:, 1], rel[:, 0]) - h + self._width / 2.0
-        sector = np.floor(np.mod(bearing, 2.0 * math.pi) / self._width).astype(int) % p.bins
+        bearing = np.arctan2(rel[:, 1], rel[:, 0]) - h
         near = 1.0 - dist / p.max_range
         seen = near > 0.0
         if self._polygons is not None and len(self._polygons.normals):
             seen &= ~segments_hit_polygons(np.broadcast_to((x, y), rel.shape), self._points,
                                            self._polygons)
-        out = np.zeros(len(self.looks) * p.bins)
-        np.maximum.at(out, (self._slot + sector)[seen], near[seen])
-        return out.tolist()
+        out = [0.0] * (len(self.looks) * p.bins)
+        if p.spread == "sector":
+            sector = np.floor(np.mod(bearing + self._width / 2.0, 2.0 * math.pi)
+                              / self._width).astype(int) % p.bins
+            shares = [(sector, near)]
+        else:  # between the centres below and above the bearing, in proportion
+            at = np.mod(bearing, 2.0 * math.pi) / self._width
+            floor = np.floor(at)
+            up = at - floor  # the share of the centre above
+            below = floor.astype(int) % p.bins
+            shares = [(below, near * (1.0 - up)), ((below + 1) % p.bins, near * up)]
+        for sector, value in shares:
+            for slot, v in zip((self._slot + sector)[seen].tolist(), value[seen].tolist(),
+                               strict=True):
+                if v > out[slot]:  # a world has few things: a loop beats np.maximum.at
+                    out[slot] = v
+        return out
