@@ -73,3 +73,55 @@ def test_a_stack_that_needs_the_position_is_refused_in_the_egocentric_file(
     with pytest.raises(CogarchError) as info:
         load_config(EGOCENTRIC, [*KINEMATIC, setting])
     assert str(info.value) == message
+
+
+WALLS = [(0.0, 10.25, 21.0, 0.5), (0.0, -10.25, 21.0, 0.5), (10.25, 0.0, 0.5, 21.0),
+         (-10.25, 0.0, 0.5, 21.0)]
+"""Four boxes around the thesis arena: walls that move with the world, as bounded ones do not."""
+
+TARGETS = [(6.0, 6.0, -1.0, "red"), (-6.0, 6.0, 1.0, "blue"), (-6.0, -6.0, 1.0, "blue"),
+           (6.0, -6.0, -1.0, "red"), (0.0, 8.0, 1.0, "blue")]
+
+
+def _moved_world(dx: float, dy: float) -> list[str]:
+    """The thesis arena with looks, walled by boxes, every coordinate moved by (dx, dy)."""
+    targets = ", ".join(f'{{at = [{x + dx}, {y + dy}], value = {v}, look = "{look}"}}'
+                        for x, y, v, look in TARGETS)
+    walls = ", ".join(f"{{at = [{x + dx}, {y + dy}], size = [{w}, {h}]}}" for x, y, w, h in WALLS)
+    return [f"world.home=[{dx}, {dy}]", "world.bounded=false", f"world.targets=[{targets}]",
+            f"world.obstacles=[{walls}]"]
+
+
+def _stream(agent: Path, moved: tuple[float, float], cycles: int) -> list[tuple[float, ...]]:
+    """The sensor vector of each cycle of a run of ``agent`` in the moved world."""
+    config = load_config(agent, ["body.kind=kinematic", f"run.max_cycles={cycles}",
+                                 *_moved_world(*moved)])
+    runner = build_runner(config)
+    seen: list[tuple[float, ...]] = []
+    step = runner.controller.step
+
+    def watched(percept: Percept, feedback: Feedback) -> object:
+        seen.append(percept.sensor)
+        return step(percept, feedback)
+
+    runner.controller.step = watched
+    runner.run(1)
+    return seen
+
+
+def test_moving_the_whole_world_leaves_what_the_egocentric_agent_senses_and_does_unchanged(
+        ) -> None:
+    # The same seed in the world moved by (37.5, -12.25): every reading is a difference of
+    # coordinates, so the two runs sense (and so do) the same, up to the rounding of the
+    # larger coordinates (1e-11 near home at the start). The run is chaotic: that rounding
+    # grows about a thousandfold in 50 cycles (past 1e-6 after about 150 cycles for moves of
+    # (37.5, -12.25), (-64, 128) and (3, 5)), so 100 cycles are compared. A reading that
+    # leaked the position would differ by the move from the first cycle on, as the
+    # positional agent's does.
+    here, there = (_stream(EGOCENTRIC, moved, 100) for moved in ((0.0, 0.0), (37.5, -12.25)))
+    assert len(here) == len(there) == 100
+    assert max(abs(a - b) for u, v in zip(here, there, strict=True)
+               for a, b in zip(u, v, strict=True)) < 1e-6
+    positional = [_stream(EXAMPLES / "learned.toml", moved, 1)[0]
+                  for moved in ((0.0, 0.0), (37.5, -12.25))]
+    assert positional == [(0.0, 0.0), (37.5, -12.25)]

@@ -83,6 +83,25 @@ def test_range_rays_read_the_box_face_the_walls_and_their_cap() -> None:
     assert sensor.read(_at(5.0, -6.0, math.pi / 2)) == pytest.approx([5.0, 8.0, 4.0, 5.0])
 
 
+def test_in_the_compass_frame_rays_and_beacons_read_the_same_whichever_way_the_robot_faces(
+        ) -> None:
+    world = _world()
+    rays = RangeSensor(RangeParams(rays=4, max_range=8.0, frame="compass"), world=world)
+    beacons = BeaconsSensor(BeaconsParams(bins=4, max_range=10.0, frame="compass"),
+                            world=world)
+    for heading in (0.0, 1.0, math.pi / 2, -2.5):
+        # at (1, 0.5): east the box's face x = 4 at 3, north and west and south capped at 8
+        assert rays.read(_at(1.0, 0.5, heading)) == pytest.approx([3.0, 8.0, 8.0, 8.0])
+        # from (0, 1): blue (0, 6) north at 5; blue (-3, -4) at atan2(-5, -3) = -121 deg, in
+        # the south bin (centred at -90, from -135 to -45); red (-8, 0) west at hypot(8, 1);
+        # home (0, 0) south at 1
+        assert beacons.read(_at(0.0, 1.0, heading)) == pytest.approx(
+            [0.0, 0.5, 0.0, 1 - math.hypot(3, 5) / 10,
+             0.0, 0.0, 1 - math.hypot(8, 1) / 10, 0.0,
+             0.0, 0.0, 0.0, 0.9])
+    assert rays.space.names == ("ray+0", "ray+90", "ray+180", "ray-90")  # from +x, not ahead
+
+
 def test_range_rays_meet_a_turned_box_at_its_corner() -> None:
     world = _world(obstacles=[{"at": [5.0, 0.0], "size": [2.0, 2.0], "angle": 45.0}])
     sensor = RangeSensor(RangeParams(rays=1), world=world)

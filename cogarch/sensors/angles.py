@@ -2,9 +2,30 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-__all__ = ["around", "label"]
+from cogarch.params import param
+
+__all__ = ["FRAMES", "around", "facing", "frame_param", "label"]
+
+FRAMES = ("robot", "compass")
+"""Where a sensor's directions are counted from: straight ahead, or the world's +x axis."""
+
+
+def frame_param() -> Any:
+    """A sensor's choice of :data:`FRAMES` (default ``"robot"``)."""
+    return param(
+        "robot", choices=FRAMES,
+        doc="robot: directions counted from straight ahead, turning with the robot; compass: "
+        "from the world's +x axis, fixed as a compass fixes them (the heading is not position)",
+    )
+
+
+def facing(frame: str, heading: float) -> float:
+    """The direction, in world radians, that a sensor's direction 0 points to."""
+    return heading if frame == "robot" else 0.0
 
 
 def around(count: int, fov: float = 360.0) -> np.ndarray:

@@ -20,7 +20,7 @@ import numpy as np
 
 from cogarch.errors import ConfigError
 from cogarch.params import LENGTH_LIMIT, param
-from cogarch.sensors.angles import around, label
+from cogarch.sensors.angles import around, facing, frame_param, label
 from cogarch.sensors.base import SensorParams, Space
 from cogarch.worlds.geometry import grown, segments_hit_polygons
 from cogarch.worlds.looks import things_of
@@ -52,6 +52,7 @@ class BeaconsParams(SensorParams):
         doc="sector: a thing counts in the bin its bearing falls in; linear: in the two "
         "nearest bins, weighted by closeness to their centres (smooth as the robot turns)",
     )
+    frame: str = frame_param()
 
 
 class BeaconsSensor:
@@ -98,7 +99,7 @@ class BeaconsSensor:
         x, y, h = body.pose
         rel = self._points - (x, y)
         dist = np.hypot(rel[:, 0], rel[:, 1])
-        bearing = np.arctan2(rel[:, 1], rel[:, 0]) - h
+        bearing = np.arctan2(rel[:, 1], rel[:, 0]) - facing(p.frame, h)
         near = 1.0 - dist / p.max_range
         seen = near > 0.0
         if self._polygons is not None and len(self._polygons.normals):

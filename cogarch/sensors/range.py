@@ -13,7 +13,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from cogarch.params import LENGTH_LIMIT, param
-from cogarch.sensors.angles import around, label
+from cogarch.sensors.angles import around, facing, frame_param, label
 from cogarch.sensors.base import SensorParams, Space
 from cogarch.worlds.obstacles import scene_of
 
@@ -37,6 +37,7 @@ class RangeParams(SensorParams):
         doc="field of view (degrees): 360, rays evenly round from straight ahead; less, rays "
         "from -fov/2 to +fov/2",
     )
+    frame: str = frame_param()
 
 
 class RangeSensor:
@@ -57,5 +58,5 @@ class RangeSensor:
 
     def read(self, body: Any) -> list[float]:
         x, y, h = body.pose
-        dist = self.scene.ray((x, y), h + self._radians)
+        dist = self.scene.ray((x, y), facing(self.params.frame, h) + self._radians)
         return np.minimum(dist, self.params.max_range).tolist()
