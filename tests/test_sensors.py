@@ -83,6 +83,25 @@ def test_range_rays_read_the_box_face_the_walls_and_their_cap() -> None:
     assert sensor.read(_at(5.0, -6.0, math.pi / 2)) == pytest.approx([5.0, 8.0, 4.0, 5.0])
 
 
+def test_in_the_compass_frame_rays_and_beacons_read_the_same_whichever_way_the_robot_faces(
+        ) -> None:
+    world = _world()
+    rays = RangeSensor(RangeParams(rays=4, max_range=8.0, frame="compass"), world=world)
+    beacons = BeaconsSensor(BeaconsParams(bins=4, max_range=10.0, frame="compass"),
+                            world=world)
+    for heading in (0.0, 1.0, math.pi / 2, -2.5):
+        # at (1, 0.5): east the box's face x = 4 at 3, north and west and south capped at 8
+        assert rays.read(_at(1.0, 0.5, heading)) == pytest.approx([3.0, 8.0, 8.0, 8.0])
+        # from (0, 1): blue (0, 6) north at 5; blue (-3, -4) at atan2(-5, -3) = -121 deg, in
+        # the south bin (centred at -90, from -135 to -45); red (-8, 0) west at hypot(8, 1);
+        # home (0, 0) south at 1
+        assert beacons.read(_at(0.0, 1.0, heading)) == pytest.approx(
+            [0.0, 0.5, 0.0, 1 - math.hypot(3, 5) / 10,
+             0.0, 0.0, 1 - math.hypot(8, 1) / 10, 0.0,
+             0.0, 0.0, 0.0, 0.9])
+    assert rays.space.names == ("ray+0", "ray+90", "ray+180", "ray-90")  # from +x, not ahead
+
+
 def test_range_rays_meet_a_turned_box_at_its_corner() -> None:
     world = _world(obstacles=[{"at": [5.0, 0.0], "size": [2.0, 2.0], "angle": 45.0}])
     sensor = RangeSensor(RangeParams(rays=1), world=world)
@@ -109,6 +128,28 @@ def test_beacons_read_each_look_in_its_bin_as_nearness() -> None:
     assert got == pytest.approx([0.5, 0.0, 1 - math.hypot(3, 5) / 10, 0.0,
                                  0.0, 1 - math.hypot(8, 1) / 10, 0.0, 0.0,
                                  0.0, 0.0, 0.9, 0.0])
+
+
+def test_linear_beacons_share_each_thing_between_the_two_bins_that_flank_its_bearing() -> None:
+    sensor = BeaconsSensor(BeaconsParams(bins=4, max_range=10.0, spread="linear"), world=_world())
+    # the things of the test above, from (0, 1) facing +y: in the robot's frame blue (-3, -4)
+    # lies at atan2(3, -5) = 149.04 deg, between the bins at 90 and 180; red (-8, 0) at
+    # atan2(8, -1) = 97.13 deg; blue (0, 6) and home, straight ahead and behind, on centres
+    blue, red = math.degrees(math.atan2(3, -5)), math.degrees(math.atan2(8, -1))
+    near_blue, near_red = 1 - math.hypot(3, 5) / 10, 1 - math.hypot(8, 1) / 10
+    up_blue, up_red = (blue - 90) / 90, (red - 90) / 90
+    got = sensor.read(_at(0.0, 1.0, math.pi / 2))
+    assert got == pytest.approx([0.5, near_blue * (1 - up_blue), near_blue * up_blue, 0.0,
+                                 0.0, near_red * (1 - up_red), near_red * up_red, 0.0,
+                                 0.0, 0.0, 0.9, 0.0])
+    # turning by less than a bin moves the readings by little: smooth, where sectors jump
+    sector = BeaconsSensor(BeaconsParams(bins=4, max_range=10.0), world=_world())
+    turn = math.radians(2.0)
+    for spread, sensor_of in (("linear", sensor), ("sector", sector)):
+        a = sensor_of.read(_at(0.0, 1.0, math.pi / 4 + turn / 2))
+        b = sensor_of.read(_at(0.0, 1.0, math.pi / 4 - turn / 2))
+        step = math.dist(a, b)
+        assert (step < 0.05) if spread == "linear" else (step > 0.4), (spread, step)
 
 
 def test_beacons_see_the_looks_they_name_in_that_order_and_obstacles_may_hide_them() -> None:
