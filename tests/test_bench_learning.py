@@ -15,7 +15,7 @@ from cogarch import plugins
 from cogarch.bench.baselines import OracleController, misfit
 from cogarch.bodies.base import drive_of
 from cogarch.cli import cli
-from cogarch.errors import PluginError
+from cogarch.errors import ConfigError, PluginError
 
 ARGS = ["bench", "learning", "--body", "kinematic", "--seeds", "2", "--iterations", "3",
         "--max-cycles", "20000"]
@@ -175,3 +175,25 @@ def test_an_observer_that_writes_into_a_run_folder_is_refused_before_any_run(tmp
     assert result.output.strip().splitlines() == [
         "Error: observers[0]: the replay is written into the run folder: give --out DIR "
         "(bench learning writes no run folder; use cogarch run --out DIR)"]
+
+
+@pytest.mark.parametrize(
+    ("setting", "message"),
+    [
+        ("run.iterations=5", "run.iterations: --iterations and --set 'run.iterations=5' disagree "
+                             "(got 3 and 5); give it once"),
+        ("run.seed=3", "run.seed: the benchmark runs seeds 0..N-1 (--seeds), so --set "
+                       "run.seed=3 would be ignored; leave it out"),
+        ("run={seed = 3}", "run.seed: the benchmark runs seeds 0..N-1 (--seeds), so --set "
+                           "run={seed = 3} would be ignored; leave it out"),
+    ],
+)
+def test_a_set_the_benchmark_would_override_is_refused_not_ignored(setting: str,
+                                                                    message: str) -> None:
+    # the benchmark's --iterations and seeds 0..N-1 used to replace these silently
+    from cogarch.bench.learning import learning_benchmark
+
+    with pytest.raises(ConfigError) as info:
+        learning_benchmark(None, body="kinematic", seeds=1, iterations=3, baselines=(),
+                           overrides=[setting])
+    assert str(info.value) == message

@@ -14,7 +14,7 @@ from cogarch import metrics
 from cogarch.bench.baselines import OracleController, RandomController, misfit
 from cogarch.bench.level_watch import LevelWatch, purity
 from cogarch.build import build_agent, build_body, build_sensed_body
-from cogarch.config import AgentConfig
+from cogarch.config import AgentConfig, parse_override
 from cogarch.errors import ConfigError, ValidationError
 from cogarch.metrics import THESIS_TABLE3
 from cogarch.observer_config import build_observers
@@ -130,6 +130,17 @@ def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
     }
 
 
+def _refuse_seed(overrides: Sequence[str]) -> None:
+    """A ``--set`` of ``run.seed``, which the benchmark's seeds 0..N-1 would silently replace."""
+    for assignment in overrides:
+        key, value = parse_override(assignment)
+        if key == "run.seed" or (key == "run" and isinstance(value, dict) and "seed" in value):
+            raise ConfigError(
+                f"run.seed: the benchmark runs seeds 0..N-1 (--seeds), so --set "
+                f"{assignment} would be ignored; leave it out"
+            )
+
+
 def learning_benchmark(
     agent_file: str | Path | None = None,
     *,
@@ -154,8 +165,10 @@ def learning_benchmark(
     says why. With ``progress``, one line per controller and seed goes to stderr as
     each finishes.
     """
+    _refuse_seed(overrides)
     config = prepare_config(
-        agent_file, body=body, overrides=overrides, world=world, max_cycles=max_cycles
+        agent_file, body=body, overrides=overrides, world=world, max_cycles=max_cycles,
+        iterations=iterations,  # a --set run.iterations that disagrees is refused
     )
     for kind in baselines:
         if kind not in BASELINES:
