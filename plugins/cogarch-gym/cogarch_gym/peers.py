@@ -4,6 +4,8 @@ Every controller gets the same world, body, seeds and budget of cycles (one step
 :class:`~cogarch_gym.arena_env.ArenaEnv` is one cycle of ``cogarch run``). An RL learner's
 iterations are those its stream completes while it learns (its learning curve, no separate
 evaluation); cogarch's controllers run through ``cogarch.bench.learning.run_controller``.
+With the egocentric observation the learners sense through the sensors an agent file
+declares, and that agent runs beside them.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from cogarch.build import build_body
 from cogarch.config import AgentConfig
 from cogarch.errors import CogarchError, ValidationError
 from cogarch.session import prepare_config
-from cogarch_gym.arena_env import ArenaEnv
+from cogarch_gym.arena_env import OBSERVATIONS, ArenaEnv
 
 __all__ = ["ALGOS", "LEARNED", "Iteration", "figures", "peers_benchmark", "text_report"]
 
@@ -36,6 +38,10 @@ ALGOS = ("ppo", "sac")
 
 LEARNED = Path(__file__).resolve().parents[3] / "examples" / "learned.toml"
 """The learned agent's file in a source checkout; it runs beside the default when it exists."""
+
+EGOCENTRIC = LEARNED.with_name("egocentric.toml")
+"""The agent file whose sensors the egocentric observation reads when no ``--agent`` is given
+(in a source checkout, where it exists)."""
 
 EXTRA = "pip install cogarch-gym[peers]"
 
@@ -148,9 +154,20 @@ def peers_benchmark(
     reward: str = "sparse",
     body: str = "kinematic",
     world: str | Path | None = None,
+    observation: str = "position",
+    agent: str | Path | None = None,
     progress: bool = False,
 ) -> dict[str, Any]:
-    """Every controller on seeds ``0..seeds-1`` for ``steps`` cycles each; one report dict."""
+    """Every controller on seeds ``0..seeds-1`` for ``steps`` cycles each; one report dict.
+
+    ``agent``, an agent file, runs beside as the row ``agent``; with ``observation =
+    "egocentric"`` the learners sense through its ``[[body.sensors]]`` (without ``agent``:
+    :data:`EGOCENTRIC`), in its world unless ``world`` is given.
+    """
+    if observation not in OBSERVATIONS:
+        raise ValidationError(
+            f"--observation: must be one of {', '.join(OBSERVATIONS)} (got {observation!r})"
+        )
     algos = list(dict.fromkeys(algos))  # a learner named twice runs once
     for algo in algos:
         if algo not in ALGOS:
@@ -158,7 +175,15 @@ def peers_benchmark(
     if algos:
         sb3()
     config = prepare_config(None, body=body, world=world, max_cycles=steps)
-    env_kwargs = {"world": world, "body": body, "reward": reward}
+    if agent is None and observation == "egocentric":
+        if not EGOCENTRIC.exists():
+            raise ValidationError(
+                "--observation egocentric: the learners sense through an agent file's "
+                "[[body.sensors]]; give --agent FILE"
+            )
+        agent = EGOCENTRIC
+    own = prepare_config(agent, body=body, world=world, max_cycles=steps) if agent else None
+    env_kwargs = _env_kwargs(observation, own, agent, world, body, reward)
     runs: dict[str, Callable[[int], list[Iteration]]] = {
         algo: functools.partial(run_learner, algo, steps=steps, env_kwargs=env_kwargs)
         for algo in algos
@@ -170,6 +195,11 @@ def peers_benchmark(
         runs["learned"] = lambda seed: run_cogarch(learned, "agent", seed, steps)
     else:
         skipped["learned"] = f"skipped: {LEARNED.name} does not exist yet"
+    if own is not None:
+        if (why := _refusal(own)) is None:
+            runs["agent"] = functools.partial(run_cogarch, own, "agent", steps=steps)
+        else:
+            skipped["agent"] = f"skipped: {why}"
     probe = build_body(config.body, config.body_params, config.sensor_offset)
     for kind, cls in (("oracle", OracleController), ("random", RandomController)):
         if (why := misfit(cls, probe)) is None:
@@ -200,18 +230,48 @@ def peers_benchmark(
         "body": config.body,
         "world": str(world) if world is not None else "the default agent's",
         "reward": reward,
+        "observation": observation,
+        "agent": str(agent) if agent is not None else None,
         "rows": rows,
         "skipped": skipped,
         "wall_s": round(time.perf_counter() - started, 1),
     }
 
 
+def _env_kwargs(observation: str, own: AgentConfig | None, agent: str | Path | None,
+                world: str | Path | None, body: str, reward: str) -> dict[str, Any]:
+    """The learners' ArenaEnv arguments; the egocentric ones sense as the agent ``own`` does."""
+    kwargs: dict[str, Any] = {"world": world, "body": body, "reward": reward,
+                              "observation": observation}
+    if observation != "egocentric":
+        return kwargs
+    assert own is not None  # the caller gives the egocentric observation an agent file
+    if not own.sensors:
+        raise ValidationError(
+            f"--agent: {agent} declares no [[body.sensors]], which the egocentric "
+            "observation reads"
+        )
+    kwargs["sensors"] = [s.to_dict() for s in own.sensors]
+    if world is None and "world" in own.raw:  # the agent's own world
+        kwargs["world"] = own.raw["world"]
+    return kwargs
+
+
+def _refusal(config: AgentConfig) -> str | None:
+    """Why the agent of ``config`` cannot run (what its first cycle refuses), or None."""
+    try:
+        run_controller("agent", config, 0, iterations=1, max_cycles=1)
+    except ValidationError as exc:
+        return str(exc)
+    return None
+
+
 def text_report(report: dict[str, Any]) -> str:
     """One line per controller: the medians over seeds, then the skipped ones."""
     lines = [
         f"body {report['body']}, world {report['world']}, {report['seeds']} seeds x "
-        f"{report['steps']:,} cycles, RL reward {report['reward']} ({report['wall_s']} s); "
-        "medians over seeds",
+        f"{report['steps']:,} cycles, RL reward {report['reward']}, observation "
+        f"{report['observation']} ({report['wall_s']} s); medians over seeds",
         f"{'':10s}" + "".join(f"{k:>24s}" for k in MEDIAN_KEYS),
     ]
     for name, row in report["rows"].items():
