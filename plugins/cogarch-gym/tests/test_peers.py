@@ -169,3 +169,56 @@ def test_smoke_run_numbers_are_consistent(smoke: tuple[dict[str, Any], Path]) ->
         assert row["median"]["iterations"] == median_of(
             "iterations", [s["iterations"] for s in row["seeds"]]
         )
+
+
+WORLD_LOOKS = Path(__file__).resolve().parents[3] / "examples" / "world-looks.toml"
+
+
+def test_the_egocentric_observation_needs_an_agent_files_sensors(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import cogarch_gym.peers
+
+    monkeypatch.setattr(cogarch_gym.peers, "EGOCENTRIC", Path("/nonexistent/egocentric.toml"))
+    res = CliRunner().invoke(cli, ["bench", "peers", "--algos", "", "--steps", "100",
+                                   "--observation", "egocentric"])
+    assert res.exit_code == 1
+    assert res.output == ("Error: --observation egocentric: the learners sense through an agent "
+                          "file's [[body.sensors]]; give --agent FILE\n")
+    thesis = str(LEARNED.with_name("thesis.toml"))
+    res = CliRunner().invoke(cli, ["bench", "peers", "--algos", "", "--steps", "100",
+                                   "--observation", "egocentric", "--agent", thesis])
+    assert res.exit_code == 1
+    assert res.output == (f"Error: --agent: {thesis} declares no [[body.sensors]], which the "
+                          "egocentric observation reads\n")
+
+
+def test_an_unknown_observation_is_refused() -> None:
+    from cogarch_gym.peers import peers_benchmark
+
+    with pytest.raises(ValueError, match=r"^--observation: must be one of position, egocentric "
+                       r"\(got 'lidar'\)$"):
+        peers_benchmark(algos=[], steps=100, seeds=1, observation="lidar")
+    res = CliRunner().invoke(cli, ["bench", "peers", "--observation", "lidar"])
+    assert res.exit_code == 2 and "Invalid value for '--observation'" in res.output
+
+
+@pytest.mark.skipif(not LEARNED.exists(), reason="needs examples/learned.toml (a source checkout)")
+def test_ppo_on_the_agents_senses_smoke_run(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3", reason="needs the extra: pip install "
+                        "cogarch-gym[peers]")
+    agent = tmp_path / "senses.toml"
+    agent.write_text(f'extends = "{LEARNED}"\n[[body.sensors]]\nkind = "range"\nrays = 8\n'
+                     '[[body.sensors]]\nkind = "beacons"\nbins = 8\n')
+    res = subprocess.run(
+        [COGARCH, "bench", "peers", "--algos", "ppo", "--steps", "2048", "--seeds", "1",
+         "--observation", "egocentric", "--agent", str(agent), "--world", str(WORLD_LOOKS),
+         "--reward", "shaped", "--json"],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert res.returncode == 0, res.stderr
+    report = json.loads(res.stdout)
+    assert (report["observation"], report["agent"]) == ("egocentric", str(agent))
+    assert {"ppo", "cogarch", "oracle", "random"} <= set(report["rows"])
+    assert "agent" in set(report["rows"]) | set(report["skipped"])  # run, or why not
+    assert report["rows"]["ppo"]["seeds"][0]["cycles"] == 2048
