@@ -108,7 +108,7 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             )
         self.reward_mode, self.episodes, self.max_steps = reward, episodes, max_steps
         self.observation = observation
-        config = _config(world, body, body_params or {})
+        config = _config(world, body, body_params or {}, observation)
         self.world = config.world
         inner = build_sensed_body(config, RandomStream(0), sensors=False)  # among obstacles
         self._sensed = _sensed(inner, sensors, config) if sensors else None
@@ -238,13 +238,15 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
 
 
 def _config(world: str | Path | Mapping[str, Any] | None, body: str,
-            body_params: Mapping[str, Any]) -> AgentConfig:
+            body_params: Mapping[str, Any], observation: str) -> AgentConfig:
     """The default agent file with the world and body ``cogarch run --body BODY --world WORLD``
     gives it (``world`` also as a ``[world]`` table).
 
     The default agent file supplies the body's parameters (``[body.<kind>]``),
     ``body_params`` overrides them, and a bounded world walls in a body that takes a
-    ``bound``.
+    ``bound``. A world that hides the position (``position_visible = false``) takes the
+    egocentric observation only; the default agent's levels, which need the position, are
+    not checked against it (the env runs none of them).
     """
     default = load_config(None)
     raw = copy.deepcopy(default.raw)
@@ -252,6 +254,13 @@ def _config(world: str | Path | Mapping[str, Any] | None, body: str,
         raw["world"] = copy.deepcopy(dict(world))
     elif world is not None:
         raw["world"] = load_world(world)
+    if raw["world"].get("position_visible", True) is False:
+        if observation != "egocentric":
+            raise ValidationError(
+                f"ArenaEnv.observation: world.position_visible = false hides the position, "
+                f"which observation {observation!r} gives; use observation 'egocentric'"
+            )
+        del raw["world"]["position_visible"]
     tables = raw.setdefault("body", {})
     tables["kind"] = body
     tables[body] = {**tables.get(body, {}), **body_params}

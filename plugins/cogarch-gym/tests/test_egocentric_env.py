@@ -179,3 +179,14 @@ def test_bad_observations_are_named(kwargs: dict[str, Any], error: type[Exceptio
 def test_a_beacon_sensor_in_a_world_without_looks_is_refused() -> None:
     with pytest.raises(ConfigError, match=r"^ArenaEnv\.sensors\[0\]: the world has no looks"):
         ArenaEnv(observation="egocentric", sensors=[{"kind": "beacons"}])
+
+
+def test_a_world_that_hides_the_position_takes_the_egocentric_observation_only() -> None:
+    hidden = {**world(), "position_visible": False}
+    env = ArenaEnv(world=hidden, observation="egocentric", sensors=SENSORS)
+    assert env.observation_space.shape == (20,)
+    assert hidden["position_visible"] is False  # the caller's table is left as it was
+    with pytest.raises(ValidationError, match=r"^ArenaEnv\.observation: world\.position_visible "
+                       r"= false hides the position, which observation 'position' gives; use "
+                       r"observation 'egocentric'$"):
+        ArenaEnv(world=hidden)
