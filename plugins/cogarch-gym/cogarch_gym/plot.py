@@ -30,8 +30,8 @@ def plot_peers(report: Mapping[str, Any], path: Path) -> None:
     ax.set_xlim(0, steps)
     ax.set_xlabel("cycles spent (env steps)")
     ax.set_ylabel("iterations completed")
-    ax.set_title(f"body {report['body']}, RL reward {report['reward']}: "
-                 f"{report['seeds']} seeds per controller")
+    ax.set_title(f"body {report['body']}, RL reward {report['reward']}, observation "
+                 f"{report['observation']}: {report['seeds']} seeds per controller")
     ax.grid(True, alpha=0.25)
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
