@@ -251,7 +251,7 @@ class Registry:
         ctx = dict(context or {})
         if spec.params is None:
             return self._make(spec, obj, where=where, **ctx)
-        arg = param_argument(obj, spec.params)
+        arg = param_argument(obj, spec.params)  # type: ignore[arg-type]  # a class hashes
         if arg is None:
             return self._make(spec, obj, value, where=where, **ctx)
         return self._make(spec, obj, where=where, **{arg: value}, **ctx)

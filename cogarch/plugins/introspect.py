@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import inspect
 import typing
 from collections.abc import Mapping
@@ -35,6 +36,7 @@ def params_of(obj: Any) -> type[Any] | None:
     return None
 
 
+@functools.cache  # read once per factory: a learned level builds a motor map per prototype
 def param_argument(obj: Any, cls: type) -> str | None:
     """The argument annotated with ``cls``, when the factory does not take it first.
 
