@@ -82,6 +82,22 @@ def test_a_range_ray_is_drawn_from_the_robot_to_the_wall_it_reads() -> None:
     assert east == pytest.approx((6.0, 1.0), abs=1e-3)
 
 
+def test_a_compass_ray_keeps_its_world_direction_whatever_the_heading() -> None:
+    world = _world()
+    pose = (1.0, 1.0, math.pi / 2)  # facing north; compass ray 0 points east, ray 1 north
+    body = SimpleNamespace(pose=pose, max_step=0.1, sense=lambda: pose[:2])
+    sensor = RangeSensor(RangeParams(rays=4, max_range=5.0, frame="compass"), world=world)
+    sensed = SensedBody(body, [("range", sensor)], RandomStream(0))  # type: ignore[arg-type]
+    readings = sensed.sense()
+    assert readings == pytest.approx((5.0, 3.0, 5.0, 5.0))
+    (drawn,) = drawn_sensors(sensed)
+    assert ray_ends(pose, drawn.angles, readings, drawn.frame)[1] == pytest.approx((1.0, 4.0))
+    places, _ = Scene(world, sensors=(drawn,)).state(Frame(1, pose, senses=tuple(readings)))
+    north = _far_end(places, "world/robot/senses/range/1")
+    assert north == pytest.approx((1.0, 4.0), abs=1e-3)
+    assert _far_end(places, "world/robot/senses/range/0") == pytest.approx((6.0, 1.0), abs=1e-3)
+
+
 def test_a_beacon_bin_is_as_long_as_its_reading_and_points_at_its_sector() -> None:
     world = _world()
     pose = (0.0, 0.0, 0.0)  # facing east: the red target 3 ahead, the blue one 8 to the left
@@ -163,20 +179,22 @@ def test_where_prototypes_fired_and_what_the_senses_read_go_through_a_checkpoint
 
 
 class _Readings:
-    """An agent with one map of readings (space ``world``) whose firing node the test sets."""
+    """An agent with one map of readings whose firing node the test sets."""
 
-    def __init__(self) -> None:
-        self.firing = 3
+    def __init__(self, space: str) -> None:
+        self.firing, self.space = 3, space
 
     def snapshot(self, detail: Detail = "all") -> AgentView:
         nodes = ((3, (0.9, 0.1)), (4, (0.5, 0.5))) if wanted(detail, True) else None
-        view = MapView("blue.sensor", "world", 2, self.firing, nodes, () if nodes else None)
+        view = MapView("blue.sensor", self.space, 2, self.firing, nodes, () if nodes else None)
         return AgentView((LevelView("sensor", "learned-sensor", (view,), "blue.sensor"),))
 
 
-def test_the_scene_tracks_where_each_prototype_fires_only_without_the_position_first() -> None:
+@pytest.mark.parametrize("space", ["world", "abstract"])
+def test_the_scene_tracks_where_each_prototype_fires_only_without_the_position_first(
+        space: str) -> None:
     world = _world()
-    runner = SimpleNamespace(cycle=0, arena=world, sensor=(), controller=_Readings(),
+    runner = SimpleNamespace(cycle=0, arena=world, sensor=(), controller=_Readings(space),
                              body=_sensed(world, (1.0, 2.0, 0.0)))
     scene = scene_of(runner, 8)
     assert not scene.position_first and len(scene.sensors) == 2

@@ -11,6 +11,7 @@ from cogarch.observers import Observer
 from cogarch.viz.frame import PINNED
 from cogarch.viz.paths import IterationPath, IterationPaths
 from cogarch.viz.replay import ReplayRecorder
+from cogarch.viz.scene import READINGS
 from cogarch.viz.senses import position_first
 from cogarch.worlds.obstacles import obstacles_of
 
@@ -29,8 +30,8 @@ class RunPictures(Observer):
     nodes a level above parts into contexts: each context in its own colour), then every
     map in space ``motor`` or ``abstract`` (bearing cells, space ``body``, are left out).
     While the body's sensor vector does not start with its position, a map in space
-    ``world`` holds readings: its prototypes are drawn where ``replay``'s scene saw them
-    fire on average (without a replay, they are left out).
+    ``world`` or ``abstract`` holds readings: it joins the maps of places, its prototypes
+    where ``replay``'s scene saw them fire on average (without a replay, it is left out).
     """
 
     def __init__(self, out: Path, paths: IterationPaths | None = None,
@@ -53,12 +54,15 @@ class RunPictures(Observer):
             return
         view = snapshot("all")
         every = [m for level in view.levels for m in level.maps if m.nodes]
-        maps = [m for m in every if m.space not in PINNED]
         parts = [p for level in view.levels for p in level.parts]
-        worldly = [m for m in every if m.space == "world"]
-        if not position_first(runner.body):  # maps of readings: drawn where they fired
+        if position_first(runner.body):
+            maps = [m for m in every if m.space not in PINNED]
+            worldly = [m for m in every if m.space == "world"]
+        else:  # maps of readings: drawn where they fired
+            maps = [m for m in every if m.space not in (*PINNED, *READINGS)]
             scene = self.replay.scene if self.replay is not None else None
-            worldly = [scene.places.placed_view(m) for m in worldly] if scene is not None else []
+            worldly = [] if scene is None else [
+                scene.places.placed_view(m) for m in every if m.space in READINGS]
         places = [c for m in worldly for c in by_context(m, parts)]
         if maps or places:
             plot_maps(maps, self.out / "map.png", places, obstacles_of(runner.arena))

@@ -18,9 +18,9 @@ unbounded plane moves to keep the robot in view; the labels and the insets stay 
 
 The robot's range rays and beacon bins (:mod:`cogarch.viz.senses`) are drawn in its
 frame from the readings the agent was given. While the body's sensor vector does not
-start with its position, a map in space ``world`` holds readings, not places: each of
-its prototypes is drawn at the mean position where it fired (:meth:`Scene.track`
-samples it; the agent never gets it).
+start with its position, a map in space ``world`` or ``abstract`` holds readings, not
+places: it is drawn as a map of places, each prototype at the mean position where it fired
+(:meth:`Scene.track` samples it; the agent never gets it).
 """
 
 from __future__ import annotations
@@ -45,7 +45,11 @@ from cogarch.worlds.facts import facts_of
 if TYPE_CHECKING:
     from cogarch.runner import Runner
 
-__all__ = ["COLORS", "ROOT", "Scene", "scene_of"]
+__all__ = ["COLORS", "READINGS", "ROOT", "Scene", "scene_of"]
+
+READINGS = ("world", "abstract")
+"""Spaces of the maps drawn where their prototypes fired while the sensor vector does not
+start with the position (a learned sensor level's, a learned context level's)."""
 
 
 class Scene(SceneGeometry, SceneState):
@@ -110,7 +114,8 @@ class Scene(SceneGeometry, SceneState):
                        for v in runner.sensor[s.start:s.stop])
         maps = frame.maps
         if not self.position_first:
-            maps = tuple(self.places.placed(m) if m.space == "world" else m for m in maps)
+            maps = tuple(self.places.placed(dataclasses.replace(m, space="world"))
+                         if m.space in READINGS else m for m in maps)
         return dataclasses.replace(frame, maps=maps, senses=senses)
 
     def track(self, runner: Runner) -> None:
@@ -123,7 +128,7 @@ class Scene(SceneGeometry, SceneState):
         view: AgentView = snapshot("none")
         for level in view.levels:
             for m in level.maps:
-                if m.space == "world" and m.firing is not None:
+                if m.space in READINGS and m.firing is not None:
                     self.places.add(m.name, m.firing, float(x), float(y))
 
     def _field(self, view: AgentView | None) -> tuple[str, int] | None:

@@ -44,7 +44,7 @@ class SceneState:
             places["world"] = place(-cx, -cy, 0.0)
         places["world/robot"] = place(x, y, 0.0, h)
         if self.sensors:
-            places.update(senses_state(self.sensors, frame.senses))
+            places.update(senses_state(self.sensors, frame.senses, h))
         if frame.links is not None:
             for name, p in frame.links.items():
                 places[f"world/links/{safe(name)}"] = p

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.sensors.angles import around
+from cogarch.sensors.angles import around, facing
 from cogarch.sensors.beacons import BeaconsSensor
 from cogarch.sensors.range import RangeSensor
 
@@ -23,7 +23,8 @@ __all__ = ["DrawnSensor", "drawn_sensors", "position_first", "ray_ends"]
 @dataclass(frozen=True)
 class DrawnSensor:
     """One sensor the scene draws: its readings ``[start, stop)`` of the sensor vector, the
-    direction of each (radians, robot frame; a beacons sensor's bins repeat for each look)."""
+    direction of each (radians from its ``frame``'s direction 0, straight ahead or the world's
+    +x axis; a beacons sensor's bins repeat for each look)."""
 
     name: str
     kind: str  # "range" or "beacons"
@@ -32,6 +33,7 @@ class DrawnSensor:
     angles: tuple[float, ...]
     max_range: float
     looks: tuple[str, ...] = ()
+    frame: str = "robot"
 
 
 def drawn_sensors(body: Any) -> tuple[DrawnSensor, ...]:
@@ -45,11 +47,13 @@ def drawn_sensors(body: Any) -> tuple[DrawnSensor, ...]:
     for (name, start, stop), (_, sensor) in zip(layout, sensors, strict=True):
         if isinstance(sensor, RangeSensor):
             angles = tuple(math.radians(a) for a in sensor.angles)
-            out.append(DrawnSensor(name, "range", start, stop, angles, sensor.params.max_range))
+            out.append(DrawnSensor(name, "range", start, stop, angles, sensor.params.max_range,
+                                   frame=getattr(sensor.params, "frame", "robot")))
         elif isinstance(sensor, BeaconsSensor):
             bins = tuple(math.radians(a) for a in around(sensor.params.bins))
             out.append(DrawnSensor(name, "beacons", start, stop, bins * len(sensor.looks),
-                                   sensor.params.max_range, tuple(sensor.looks)))
+                                   sensor.params.max_range, tuple(sensor.looks),
+                                   getattr(sensor.params, "frame", "robot")))
     return tuple(out)
 
 
@@ -63,9 +67,10 @@ def position_first(body: Any) -> bool:
     return cut is not None and cut[0] == 0
 
 
-def ray_ends(pose: Sequence[float], angles: Sequence[float], readings: Sequence[float]
-             ) -> list[tuple[float, float]]:
+def ray_ends(pose: Sequence[float], angles: Sequence[float], readings: Sequence[float],
+             frame: str = "robot") -> list[tuple[float, float]]:
     """Where each ray ends in the world: ``reading`` along its direction from the robot."""
     x, y, h = pose
-    return [(x + d * math.cos(h + a), y + d * math.sin(h + a))
+    zero = facing(frame, h)
+    return [(x + d * math.cos(zero + a), y + d * math.sin(zero + a))
             for a, d in zip(angles, readings, strict=True)]

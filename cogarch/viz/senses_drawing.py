@@ -1,5 +1,6 @@
 """The senses in the scene: each range ray a rod from the robot to where it reads, each beacon
-bin a mark beside the robot as long as its reading, both in the robot's frame."""
+bin a mark beside the robot as long as its reading, both under the robot's node (a compass
+sensor's turned back by the heading, so that they keep their world directions)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from collections.abc import Sequence
 import meshcat
 import meshcat.geometry as g
 
+from cogarch.sensors.angles import facing
 from cogarch.viz.drawing import COLORS, lambert, place, safe
 from cogarch.viz.frame import Placement
 from cogarch.viz.senses import DrawnSensor
@@ -47,10 +49,11 @@ def build_senses(robot: meshcat.Visualizer, sensors: Sequence[DrawnSensor]) -> N
                 group[f"{safe(look)}/{b}"].set_object(g.Box([1.0, 0.09, 0.09]), material)
 
 
-def senses_state(sensors: Sequence[DrawnSensor], readings: Sequence[float]
+def senses_state(sensors: Sequence[DrawnSensor], readings: Sequence[float], heading: float
                  ) -> dict[str, Placement]:
     """Each rod's placement in the robot's frame for ``readings`` (the drawn sensors' readings
-    one after the other; none, before the first cycle, draws every rod at length 0)."""
+    one after the other; none, before the first cycle, draws every rod at length 0) with the
+    robot at ``heading``."""
     places: dict[str, Placement] = {}
     at = 0
     for s in sensors:
@@ -58,15 +61,16 @@ def senses_state(sensors: Sequence[DrawnSensor], readings: Sequence[float]
         values = readings[at:at + n] if len(readings) >= at + n else (0.0,) * n
         at += n
         prefix = f"world/robot/senses/{safe(s.name)}"
+        turn = facing(s.frame, heading) - heading  # direction 0 in the robot's frame
         if s.kind == "range":
             for i, (a, d) in enumerate(zip(s.angles, values, strict=True)):
-                places[f"{prefix}/{i}"] = _rod(a, 0.0, d, RAY_Z)
+                places[f"{prefix}/{i}"] = _rod(turn + a, 0.0, d, RAY_Z)
             continue
         bins = n // len(s.looks)
         for i, (a, r) in enumerate(zip(s.angles, values, strict=True)):
             k, b = divmod(i, bins)
             places[f"{prefix}/{safe(s.looks[k])}/{b}"] = _rod(
-                a, BIN_RING, BIN_RING + r * BIN_LENGTH, _BIN_Z + k * _BIN_STEP)
+                turn + a, BIN_RING, BIN_RING + r * BIN_LENGTH, _BIN_Z + k * _BIN_STEP)
     return places
 
 
