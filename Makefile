@@ -28,7 +28,7 @@ chromium:
 		chromium chromium-driver) >$(APT_LOG) 2>&1; } || echo "no chromium: browser tests skip"
 
 # the whole suite, as CI runs it, on two workers (pytest-xdist): on two cores its 1,300 tests
-# took 5 min 52 s so against 11 min 13 s in one process (docs/performance.md)
+# took 5 min 52 s against 11 min 13 s in one process (docs/performance.md)
 test: $(VENV)/.installed chromium
 	$(VENV)/bin/ruff check cogarch tests plugins
 	$(VENV)/bin/mypy

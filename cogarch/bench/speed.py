@@ -1,12 +1,12 @@
 """Simulation speed: control cycles per second of each body alone and under the agent.
 
 Each body first runs the thesis agent once while its commands are recorded; then, in
-interleaved rounds, five things are timed: the body alone replaying the recorded
+interleaved rounds, six things are timed: the body alone replaying the recorded
 commands, the full agent loop (a fresh agent each round, so every round repeats
-the same deterministic run), and the DART agent loop whose body also reads 16 range
-rays and 16 beacon bins per look (what the senses cost). Medians over rounds are reported
-with their spread, because shared machines vary by up to 2x between runs but much less
-within one.
+the same deterministic run), and the DART agent loop in the thesis arena walled and with
+looks, without and with a body that also reads 16 range rays and 16 beacon bins per look
+(what the walls and the senses cost). Medians over rounds are reported with their
+spread, because shared machines vary by up to 2x between runs but much less within one.
 """
 
 from __future__ import annotations
@@ -33,12 +33,10 @@ TARGETS = {"dart_ratio": 0.7, "senses_ratio": 0.7, "kinematic_agent_cps": 16_000
 """What the figures should reach: agent overhead on DART, what the senses may cost it, and the
 thesis simulator's speed."""
 
-_KEYS = ("dart_physics_cps", "dart_agent_cps", "dart_senses_agent_cps", "kinematic_physics_cps",
-         "kinematic_agent_cps")
+_KEYS = ("dart_physics_cps", "dart_agent_cps", "dart_walled_agent_cps", "dart_senses_agent_cps",
+         "kinematic_physics_cps", "kinematic_agent_cps")
 
-SENSES = (
-    'body.sensors=[{kind = "position"}, {kind = "range", rays = 16, max_range = 5.0}, '
-    '{kind = "beacons", bins = 16, max_range = 20.0}]',
+WALLED = (
     "world.bounded=true",
     'world.home_look="white"',
     "world.targets=["
@@ -48,8 +46,15 @@ SENSES = (
     '{at = [6.0, -6.0], value = -1.0, look = "red"}, '
     '{at = [0.0, 8.0], value = 1.0, look = "blue"}]',
 )
+"""The thesis arena walled and with looks (examples/world-looks.toml)."""
+
+SENSES = (
+    'body.sensors=[{kind = "position"}, {kind = "range", rays = 16, max_range = 5.0}, '
+    '{kind = "beacons", bins = 16, max_range = 20.0}]',
+    *WALLED,
+)
 """The thesis agent's position, 16 range rays and 16 beacon bins for each of three looks, in
-the thesis arena walled and with looks (examples/world-looks.toml)."""
+the walled arena with looks."""
 
 
 class _CommandRecorder(Observer):
@@ -112,8 +117,9 @@ def speed_benchmark(cycles: int = 10_000, repeats: int = 5, seed: int = 0) -> di
         if kind == "dart":
             p = body.params  # type: ignore[attr-defined]  # the DART body's parameters
             setup = {"substeps": p.substeps, "time_step": p.time_step, "detector": p.detector}
-            sensed = _config(kind, cycles, seed, SENSES)
-            timers["dart_senses_agent_cps"] = _agent_timer(sensed, None)  # a sensed body each
+            for key, extra in (("dart_walled_agent_cps", WALLED),
+                               ("dart_senses_agent_cps", SENSES)):
+                timers[key] = _agent_timer(_config(kind, cycles, seed, extra), None)
     rounds: dict[str, list[float]] = {key: [] for key in _KEYS}
     for r in range(repeats):
         order = _KEYS if r % 2 == 0 else _KEYS[::-1]
@@ -126,6 +132,7 @@ def speed_benchmark(cycles: int = 10_000, repeats: int = 5, seed: int = 0) -> di
     report: dict[str, Any] = {key: round(medians[key]) for key in _KEYS}
     report["dart_ratio"] = round(medians["dart_agent_cps"] / medians["dart_physics_cps"], 3)
     report["senses_ratio"] = round(medians["dart_senses_agent_cps"] / medians["dart_agent_cps"], 3)
+    report["walls_ratio"] = round(medians["dart_walled_agent_cps"] / medians["dart_agent_cps"], 3)
     report["kinematic_ratio"] = round(
         medians["kinematic_agent_cps"] / medians["kinematic_physics_cps"], 3
     )
@@ -154,9 +161,10 @@ def text_report(report: dict[str, Any]) -> str:
         f"DART {d['substeps']} x {d['time_step']} s per cycle, {d['detector']} detector",
         f"DART:      physics {report['dart_physics_cps']:>8,} cycles/s, "
         f"agent {report['dart_agent_cps']:>8,} cycles/s, ratio {report['dart_ratio']}",
-        f"DART with 16 range rays and 16 beacon bins per look: agent "
-        f"{report['dart_senses_agent_cps']:>8,} cycles/s, ratio {report['senses_ratio']} to the "
-        "agent without them",
+        f"DART in the walled arena with looks: agent {report['dart_walled_agent_cps']:>8,} "
+        f"cycles/s, ratio {report['walls_ratio']}; with 16 range rays and 16 beacon bins per "
+        f"look too: {report['dart_senses_agent_cps']:>8,} cycles/s, ratio "
+        f"{report['senses_ratio']} (both to the agent above)",
         f"kinematic: physics {report['kinematic_physics_cps']:>8,} cycles/s, "
         f"agent {report['kinematic_agent_cps']:>8,} cycles/s, ratio {report['kinematic_ratio']}",
         f"DART agent runs {report['sim_s_per_wall_s']} simulated s per wall s; "
