@@ -349,15 +349,16 @@ def test_a_checkpoint_file_that_is_a_named_pipe_is_refused_without_blocking(run:
     path = run / "checkpoint" / name
     path.unlink()
     os.mkfifo(path)  # no writer: open() for reading would wait for one
-    _refused_apart(run, f"{path}: cannot read: not a regular file: a named pipe")
+    line = _refused_apart(run)
+    assert f"{path}: cannot read: not a regular file: a named pipe" in line, line
 
 
 def test_a_checkpoint_file_linked_to_a_device_is_refused_unread(run: Path):
     path = run / "checkpoint" / "maps.json"
     path.unlink()
     path.symlink_to("/dev/zero")  # read_bytes() would never end
-    _refused_apart(run, f"{path}: cannot read: not a regular file: a character device "
-                        "(/dev/zero)")
+    line = _refused_apart(run)
+    assert f"{path}: cannot read: not a regular file: a character device (/dev/zero)" in line, line
 
 
 def test_a_checkpoint_file_beyond_its_limit_is_refused_from_its_size(run: Path):

@@ -29,12 +29,12 @@ def _cogarch(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
                           preexec_fn=limit)
 
 
-def _refused(proc: subprocess.CompletedProcess[str], *words: str) -> None:
+def _error_line(proc: subprocess.CompletedProcess[str]) -> str:
+    """The one line of a refusal: exit status 1, ``Error: ...`` alone on stderr."""
     assert proc.returncode == 1, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("Error: "), proc.stderr
-    for word in words:
-        assert word in lines[0], lines[0]
+    return lines[0]
 
 
 K = ["--body", "kinematic", "--iterations", "1", "--quiet", "--set", "run.max_cycles=3000"]
@@ -54,13 +54,15 @@ K = ["--body", "kinematic", "--iterations", "1", "--quiet", "--set", "run.max_cy
 )
 def test_a_named_pipe_as_input_is_refused_without_blocking(tmp_path: Path, args, what):
     os.mkfifo(tmp_path / "in.toml")  # no writer: open() for reading would wait for one
-    _refused(_cogarch(*args, cwd=tmp_path), what, "not a regular file: a named pipe")
+    line = _error_line(_cogarch(*args, cwd=tmp_path))
+    assert what in line and "not a regular file: a named pipe" in line, line
 
 
 def test_a_link_to_a_device_as_agent_file_is_refused_unread(tmp_path: Path):
     (tmp_path / "in.toml").symlink_to("/dev/zero")  # read_bytes() would never end
-    _refused(_cogarch("run", "in.toml", *K, cwd=tmp_path),
-             "in.toml: cannot read agent file", "a character device (/dev/zero)")
+    line = _error_line(_cogarch("run", "in.toml", *K, cwd=tmp_path))
+    assert "in.toml: cannot read agent file" in line, line
+    assert "a character device (/dev/zero)" in line, line
 
 
 def test_an_agent_file_beyond_its_limit_is_refused_from_its_size(tmp_path: Path):
