@@ -18,9 +18,15 @@ from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.base import Wiring
 from cogarch.levels.components import Choice, choose
-from cogarch.levels.handover import PROGRESS_DOC, SLOPE_MIN_DOC, handover_credit
+from cogarch.levels.handover import (
+    handover_credit,
+    horizon_param,
+    progress_param,
+    progress_rate_param,
+    progress_slope_min_param,
+)
 from cogarch.levels.signal import Signal
-from cogarch.levels.slope import reading_param, slope_min_param, slope_wiring
+from cogarch.levels.slope import slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
 from cogarch.maps import PrototypeMap
 from cogarch.params import LENGTH_LIMIT, Params, param
@@ -63,12 +69,10 @@ class SensorReadings(Params):
         doc="what a motor map earns when another sensor prototype takes over: nothing "
         "(thesis), or horizon x the change in the prototypes' mean progress",
     )
-    horizon: float = param(10.0, lo=0.0, hi=1e4,
-                           doc="progress mode: cycles of progress a handover is worth")
-    progress_rate: float = param(0.01, lo=0.0, lo_open=True, hi=1.0,
-                                 doc="progress mode: weight of each cycle in a prototype's mean")
-    progress: str = reading_param(PROGRESS_DOC)
-    slope_min: float = slope_min_param(SLOPE_MIN_DOC)
+    horizon: float = horizon_param()
+    progress_rate: float = progress_rate_param()
+    progress: str = progress_param()
+    slope_min: float = progress_slope_min_param()
 
     def conflict(self) -> tuple[str, str] | None:
         """In bearing mode a hysteresis of 2 or more would never let the first sector go."""

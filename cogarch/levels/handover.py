@@ -12,17 +12,37 @@ from collections.abc import MutableMapping
 from typing import Any, Protocol
 
 from cogarch.levels.signal import Signal
-from cogarch.levels.slope import slope_unit
+from cogarch.levels.slope import reading_param, slope_min_param, slope_unit
+from cogarch.params import param
 
-__all__ = ["PROGRESS_DOC", "SLOPE_MIN_DOC", "Means", "NodeMeans", "ProgressReadings",
-           "handover_credit", "progress_handover"]
+__all__ = ["Means", "NodeMeans", "ProgressReadings", "handover_credit", "horizon_param",
+           "progress_handover", "progress_param", "progress_rate_param",
+           "progress_slope_min_param"]
 
-PROGRESS_DOC = ("progress mode: a prototype's progress is its mean change of evaluation per "
-                "cycle (change), or its mean distance gained up the evaluation's slope per cycle "
-                "(slope)")
-SLOPE_MIN_DOC = ("slope reading: a cycle where the evaluation's slope is below this neither "
-                 "counts towards progress nor pays a handover (no way up to measure along)")
-"""The docs of the two sensor levels' ``progress`` and ``slope_min``."""
+
+def horizon_param() -> Any:
+    """A sensor level's ``horizon``: cycles of progress a handover is worth (default 10)."""
+    return param(10.0, lo=0.0, hi=1e4, doc="progress mode: cycles of progress a handover is worth")
+
+
+def progress_rate_param() -> Any:
+    """A sensor level's ``progress_rate``: the weight of a cycle in a prototype's mean."""
+    return param(0.01, lo=0.0, lo_open=True, hi=1.0,
+                 doc="progress mode: weight of each cycle in a prototype's mean")
+
+
+def progress_param() -> Any:
+    """A sensor level's ``progress``: how a prototype's progress is read."""
+    return reading_param(
+        "progress mode: a prototype's progress is its mean change of evaluation per cycle "
+        "(change), or its mean distance gained up the evaluation's slope per cycle (slope)")
+
+
+def progress_slope_min_param() -> Any:
+    """A sensor level's ``slope_min``: the least slope progress is measured up."""
+    return slope_min_param(
+        "slope reading: a cycle where the evaluation's slope is below this neither counts "
+        "towards progress nor pays a handover (no way up to measure along)")
 
 
 class Means(Protocol):

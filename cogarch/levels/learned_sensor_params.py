@@ -7,8 +7,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from cogarch.levels.components import Choice, choose
-from cogarch.levels.handover import PROGRESS_DOC, SLOPE_MIN_DOC
-from cogarch.levels.slope import reading_param, slope_min_param
+from cogarch.levels.handover import (
+    horizon_param,
+    progress_param,
+    progress_rate_param,
+    progress_slope_min_param,
+)
 from cogarch.params import LENGTH_LIMIT, Params, param
 
 __all__ = ["LearnedSensorParams", "LearnedSensorReadings"]
@@ -63,12 +67,10 @@ class LearnedSensorReadings(Params):
         doc="what a motor map earns when another prototype takes over: nothing (thesis), "
         "or horizon x the change in the prototypes' mean progress",
     )
-    horizon: float = param(10.0, lo=0.0, hi=1e4,
-                           doc="progress mode: cycles of progress a handover is worth")
-    progress_rate: float = param(0.01, lo=0.0, lo_open=True, hi=1.0,
-                                 doc="progress mode: weight of each cycle in a prototype's mean")
-    progress: str = reading_param(PROGRESS_DOC)
-    slope_min: float = slope_min_param(SLOPE_MIN_DOC)
+    horizon: float = horizon_param()
+    progress_rate: float = progress_rate_param()
+    progress: str = progress_param()
+    slope_min: float = progress_slope_min_param()
     maps: str = param(
         "per-context",
         choices=("per-context", "one"),
