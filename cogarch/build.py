@@ -63,9 +63,10 @@ def build_levels(config: AgentConfig) -> list[Level]:
     levels: list[Level] = []
     owners: tuple[str, ...] = ()
     senses = sensed_space(config.sensors, config.world)
+    sensors = tuple(build_sensors(config.sensors, config.world))
     for spec in config.levels:
         handed = handed_to(registry().load("level", spec.kind, where=f"{spec.where}.kind"),
-                           spec, owners, levels, senses)
+                           spec, owners, levels, senses, sensors)
         level: Level = registry().build(
             "level", spec.kind, spec.params, where=spec.where,
             context={"name": spec.name, "world": config.world, **handed},
@@ -76,12 +77,14 @@ def build_levels(config: AgentConfig) -> list[Level]:
 
 
 def handed_to(kind: Any, spec: Any, owners: Sequence[str], built: Sequence[object],
-              senses: Space | None = None) -> dict[str, Any]:
+              senses: Space | None = None,
+              sensors: Sequence[tuple[str, Any]] = ()) -> dict[str, Any]:
     """The keywords a level class of ``kind`` takes for what the level above names:
     ``owners`` (the names, as data); a class written for the older ``above`` (the levels
     themselves) still gets them, with a warning naming the new form. A class that takes
     ``senses`` also gets the space of the percept's sensor vector (None: the body declares
-    no sensors)."""
+    no sensors); one that takes ``sensors``, the declared sensors as ``(name, sensor)``
+    pairs (built for the world, apart from the body's: for their geometry, not to read)."""
     try:
         taken = set(inspect.signature(kind).parameters)
     except (TypeError, ValueError):  # a factory whose signature cannot be read
@@ -94,6 +97,8 @@ def handed_to(kind: Any, spec: Any, owners: Sequence[str], built: Sequence[objec
         handed = {"owners": tuple(owners)}
     if "senses" in taken:
         handed["senses"] = senses
+    if "sensors" in taken:
+        handed["sensors"] = tuple(sensors)
     return handed
 
 

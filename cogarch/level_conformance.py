@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from cogarch.agent import Agent
-from cogarch.build import build_body, handed_to
+from cogarch.build import build_sensed_body, handed_to
 from cogarch.checkpoint.fields import Fields
 from cogarch.config import AgentConfig, load_config
 from cogarch.levels.base import Owning, wiring_of
@@ -23,7 +23,7 @@ from cogarch.levels.snapshot import SPACES, LevelView
 from cogarch.plugins import registry
 from cogarch.rng import RandomStream
 from cogarch.runner import Runner
-from cogarch.sensor_config import sensed_space
+from cogarch.sensor_config import build_sensors, sensed_space
 
 __all__ = ["check_level"]
 
@@ -76,16 +76,19 @@ def _stack(level: type, params: Any, settings: Sequence[str] = ()
     mine = None
     owners: tuple[str, ...] = ()
     senses = sensed_space(config.sensors, config.world)
+    sensors = build_sensors(config.sensors, config.world)
     for spec in config.levels:
         context = {"name": spec.name, "world": config.world}
         if spec.name == level.role:  # type: ignore[attr-defined]
-            mine = level(params, **context, **handed_to(level, spec, owners, built, senses))
+            mine = level(params, **context, **handed_to(level, spec, owners, built, senses,
+                                                        sensors))
             built.append(mine)
         else:
             kind = registry().load("level", spec.kind, where=spec.where)
             built.append(registry().build("level", spec.kind, spec.params, where=spec.where,
                                           context={**context, **handed_to(kind, spec, owners,
-                                                                          built, senses)}))
+                                                                          built, senses,
+                                                                          sensors)}))
         owners = tuple(built[-1].owners()) if isinstance(built[-1], Owning) else ()
     return config, mine, built
 
@@ -105,7 +108,7 @@ def _drive(level: type, params: Any, cycles: int, seed: int, name: str,
 
     mine.step = checked
     rng = RandomStream(seed)
-    body = build_body("kinematic", config.body_params)
+    body = build_sensed_body(config, rng)
     runner = Runner(Agent(built, rng), body, config.world, rng, max_cycles=cycles)
     result = runner.run(config.run.iterations)
     motors = [result.cycles, [r.cycles for r in result.iterations], list(runner.motor)]

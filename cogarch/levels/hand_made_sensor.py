@@ -148,13 +148,11 @@ class HandMadeSensor:
 
     @classmethod
     def uses_position(cls, params: HandMadeSensorParams | None) -> str | None:
-        """Points are the world's, and a bearing is the gradient read as a direction in the
-        plane; one prototype a context senses nothing."""
+        """Points are the world's; a bearing reads the gradient the level above gives (which
+        needs the position only where that level does); one prototype a context senses
+        nothing."""
         mode = (params or HandMadeSensorParams()).readings.prototypes
-        return {
-            "points": "its prototypes are the world's points",
-            "bearing": "it reads the evaluation's gradient as a bearing in the plane",
-        }.get(mode)
+        return "its prototypes are the world's points" if mode == "points" else None
 
     @classmethod
     def wiring(cls, params: HandMadeSensorParams | None) -> Wiring:
@@ -256,7 +254,14 @@ class HandMadeSensor:
                 f"levels.{self.name}: prototypes = 'bearing' needs the body's heading, and the "
                 "percept has no heading channel"
             )
-        gx, gy = signal.gradient() if signal.gradient is not None else (0.0, 0.0)
+        gradient = signal.gradient() if signal.gradient is not None else (0.0, 0.0)
+        if len(gradient) != 2:
+            raise ValidationError(
+                f"levels.{self.name}: prototypes = 'bearing' reads the evaluation's gradient as "
+                f"a direction in the plane, and the level above gives one of {len(gradient)} "
+                "values: choose 'context', or a context level that evaluates in the plane"
+            )
+        gx, gy = gradient
         if gx == 0.0 and gy == 0.0:
             return (1.0, 0.0)
         angle = math.atan2(gy, gx) - heading[0]

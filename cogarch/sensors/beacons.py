@@ -8,11 +8,13 @@ home with ``world.home_look``. With ``occlusion``, an obstacle between the robot
 thing hides it. With ``spread = "linear"`` a thing counts in the two bins whose centres
 flank its bearing, each in proportion to how near the bearing is to its centre, so the
 readings change smoothly as the robot turns instead of jumping from bin to bin.
+The sensor can also say where the things it reads are (:meth:`BeaconsSensor.locate`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -22,6 +24,7 @@ from cogarch.errors import ConfigError
 from cogarch.params import LENGTH_LIMIT, param
 from cogarch.sensors.angles import around, facing, frame_param, label
 from cogarch.sensors.base import SensorParams, Space
+from cogarch.sensors.seen import Seen
 from cogarch.worlds.geometry import grown, segments_hit_polygons
 from cogarch.worlds.looks import things_of
 from cogarch.worlds.obstacles import obstacles_of
@@ -122,3 +125,51 @@ class BeaconsSensor:
                 if v > out[slot]:  # a world has few things: a loop beats np.maximum.at
                     out[slot] = v
         return out
+
+    def locate(self, readings: Sequence[float], heading: float) -> list[Seen]:
+        """The things ``readings`` show, each at ``max_range * (1 - nearness)`` in its bin's
+        direction; with ``spread = "linear"`` two neighbouring bins make one thing, at the
+        bearing their shares give (exact for things more than a bin apart)."""
+        p = self.params
+        turn = facing(p.frame, heading)
+        out: list[Seen] = []
+        for i, look in enumerate(self.looks):
+            row = [float(v) for v in readings[i * p.bins:(i + 1) * p.bins]]
+            for near, at in (_pairs(row) if p.spread == "linear" else _single(row)):
+                d = p.max_range * max(0.0, 1.0 - near)
+                angle = turn + at * self._width
+                out.append(Seen(look, d * math.cos(angle), d * math.sin(angle)))
+        return out
+
+
+def _single(row: list[float]) -> list[tuple[float, float]]:
+    """Each lit bin a thing at its centre: (nearness, bin)."""
+    return [(v, float(k)) for k, v in enumerate(row) if v > 0.0]
+
+
+def _pairs(row: list[float]) -> list[tuple[float, float]]:
+    """Runs of lit bins read as things two bins each (a lone bin: a thing on its centre):
+    (nearness, bearing in bins)."""
+    n = len(row)
+    lit = [v > 0.0 for v in row]
+    if not any(lit):
+        return []
+    start = lit.index(False) if not all(lit) else 0
+    runs: list[list[int]] = []
+    for j in range(start, start + n):
+        k = j % n
+        if not lit[k]:
+            continue
+        if runs and (runs[-1][-1] + 1) % n == k and len(runs[-1]) < n:
+            runs[-1].append(k)
+        else:
+            runs.append([k])
+    out = []
+    for run in runs:
+        for a in range(0, len(run), 2):
+            if a + 1 < len(run):
+                lo, hi = row[run[a]], row[run[a + 1]]
+                out.append((lo + hi, run[a] + hi / (lo + hi)))
+            else:
+                out.append((row[run[a]], float(run[a])))
+    return out
