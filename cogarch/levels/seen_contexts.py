@@ -17,7 +17,7 @@ is first used when feedback first comes at its look. While a context knows no lo
 positive value it searches (beyond the thesis): a look it has not learned is worth
 ``curiosity``, less ``novelty`` for each cycle the robot spends within ``near`` of a thing
 of that look, so that looks it has sat by without feedback lose their pull and the others
-draw it on.
+draw it on; once every unlearned look has lost it, the search starts again.
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ class SeenReadings(Params):
         "(sanity limit: 1, a target's value, per cycle)",
     )
     near: float = param(
-        2.0, lo=0.0, hi=LENGTH_LIMIT,
+        1.0, lo=0.0, hi=LENGTH_LIMIT,
         doc="how near a thing (world units) the robot spends the cycles that lower its "
         "look's value",
     )
@@ -163,7 +163,7 @@ class SeenContexts:
         self.contexts = {ctx: _Context(looks, self.readings.curiosity)
                          for ctx in (START, *(f"after-{look}" for look in looks))}
         self._active = START
-        self._prev_eval: float | None = None
+        self._last: list[Seen] | None = None  # what was seen last cycle
 
     def owners(self) -> list[str]:
         """The contexts, by name: what a level below keeps apart."""
@@ -188,13 +188,20 @@ class SeenContexts:
                                        _ORIGIN)
         signal.context = self._active
         signal.evaluation = evaluation
-        signal.delta = (evaluation - self._prev_eval
-                        if same and self._prev_eval is not None else 0.0)
+        signal.delta = evaluation - self._before(context) if same else 0.0
         gradient = self._gradient
         rises(signal, lambda: finite_gradient(gradient(_ORIGIN, points, values), where, kind,
                                               _ORIGIN))
-        self._prev_eval = evaluation
+        self._last = seen
         return signal
+
+    def _before(self, context: _Context) -> float:
+        """What was seen last cycle, evaluated with the values of now: the change of
+        evaluation is the robot's doing, not the values' (they change as a context tires)."""
+        if self._last is None:
+            return 0.0
+        return float(self._evaluate(_ORIGIN, [(s.dx, s.dy) for s in self._last],
+                                    [context.value(s.look) for s in self._last]))
 
     def seen(self, percept: Percept) -> list[Seen]:
         """The things every locating sensor sees now, placed around the robot."""
@@ -221,18 +228,22 @@ class SeenContexts:
                 if s.look not in context.learned and math.hypot(s.dx, s.dy) <= r.near}
         for look in near:
             context.pull[look] = max(0.0, context.pull[look] - r.novelty)
+        unlearned = [look for look in context.pull if look not in context.learned]
+        if near and all(context.pull[look] == 0.0 for look in unlearned):
+            for look in unlearned:  # tired of everything: the search starts again
+                context.pull[look] = r.curiosity
 
     def snapshot(self, detail: Detail = "all") -> LevelView:
         """The active context (this level has no map: its points are the things seen)."""
         return LevelView(self.name, "seen-contexts", (), None, self._active)
 
     def state(self) -> dict[str, Any]:
-        """Each context's learned values and pulls, the active context, its last evaluation."""
+        """Each context's learned values and pulls, the active context, what it saw last."""
         return {
             "contexts": {name: {"learned": dict(c.learned), "pull": dict(c.pull)}
                          for name, c in self.contexts.items()},
             "active": self._active,
-            "prev_eval": self._prev_eval,
+            "last": None if self._last is None else [list(s) for s in self._last],
         }
 
     def restore(self, f: Fields) -> None:
@@ -257,4 +268,19 @@ class SeenContexts:
         if active not in self.contexts:
             raise CheckpointError(f"checkpoint {f.where}.active: no context {active!r}")
         self._active = active
-        self._prev_eval = f.number("prev_eval") if f.data.get("prev_eval") is not None else None
+        self._last = None if f.data.get("last") is None else self._seen_rows(f)
+
+    def _seen_rows(self, f: Fields) -> list[Seen]:
+        """The things seen last cycle, of a checkpoint: ``[look, dx, dy]`` rows."""
+        rows = f.data["last"]
+        if not isinstance(rows, list):
+            raise CheckpointError(f"checkpoint {f.where}.last: expected a list of things seen")
+        out = []
+        for i, row in enumerate(rows):
+            where = f"checkpoint {f.where}.last[{i}]"
+            if not (isinstance(row, list) and len(row) == 3 and row[0] in self.looks):
+                raise CheckpointError(f"{where}: expected [look, dx, dy] with a look of "
+                                      f"{self.looks} (got {row!r})")
+            dx, dy = Fields({"d": row[1:]}, where).numbers("d", 2)
+            out.append(Seen(row[0], dx, dy))
+        return out
