@@ -61,7 +61,7 @@ class SeenReadings(Params):
         "value (0: nothing draws the robot before the first feedback, the thesis)",
     )
     novelty: float = param(
-        0.002, lo=0.0, hi=1.0,
+        0.01, lo=0.0, hi=1.0,
         doc="fall of an unlearned look's value per cycle spent near a thing of that look "
         "(sanity limit: 1, a target's value, per cycle)",
     )
