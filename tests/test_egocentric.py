@@ -1,11 +1,13 @@
-"""The egocentric agent: all three levels learned from range rays and beacons, no position
-anywhere in its input; the learned levels sized by the declared sensors before the run."""
+"""The learned map on a robot's senses (examples/egocentric-learned-map.toml): all three
+levels learned from range rays and beacons, no position anywhere in its input; the learned
+levels sized by the declared sensors before the run."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
+from moved_world import moved_world
 
 from cogarch.build import build_runner
 from cogarch.config import load_config
@@ -16,7 +18,7 @@ from cogarch.levels.signal import HIDDEN, Feedback, Percept, Signal
 from cogarch.rng import RandomStream
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-EGOCENTRIC = EXAMPLES / "egocentric.toml"
+EGOCENTRIC = EXAMPLES / "egocentric-learned-map.toml"
 KINEMATIC = ["body.kind=kinematic", "run.max_cycles=30"]
 
 SENSED = 16 + 3 * 16
@@ -75,27 +77,10 @@ def test_a_stack_that_needs_the_position_is_refused_in_the_egocentric_file(
     assert str(info.value) == message
 
 
-WALLS = [(0.0, 10.25, 21.0, 0.5), (0.0, -10.25, 21.0, 0.5), (10.25, 0.0, 0.5, 21.0),
-         (-10.25, 0.0, 0.5, 21.0)]
-"""Four boxes around the thesis arena: walls that move with the world, as bounded ones do not."""
-
-TARGETS = [(6.0, 6.0, -1.0, "red"), (-6.0, 6.0, 1.0, "blue"), (-6.0, -6.0, 1.0, "blue"),
-           (6.0, -6.0, -1.0, "red"), (0.0, 8.0, 1.0, "blue")]
-
-
-def _moved_world(dx: float, dy: float) -> list[str]:
-    """The thesis arena with looks, walled by boxes, every coordinate moved by (dx, dy)."""
-    targets = ", ".join(f'{{at = [{x + dx}, {y + dy}], value = {v}, look = "{look}"}}'
-                        for x, y, v, look in TARGETS)
-    walls = ", ".join(f"{{at = [{x + dx}, {y + dy}], size = [{w}, {h}]}}" for x, y, w, h in WALLS)
-    return [f"world.home=[{dx}, {dy}]", "world.bounded=false", f"world.targets=[{targets}]",
-            f"world.obstacles=[{walls}]"]
-
-
 def _stream(agent: Path, moved: tuple[float, float], cycles: int) -> list[tuple[float, ...]]:
     """The sensor vector of each cycle of a run of ``agent`` in the moved world."""
     config = load_config(agent, ["body.kind=kinematic", f"run.max_cycles={cycles}",
-                                 *_moved_world(*moved)])
+                                 *moved_world(*moved)])
     runner = build_runner(config)
     seen: list[tuple[float, ...]] = []
     step = runner.controller.step

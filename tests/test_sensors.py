@@ -323,10 +323,10 @@ def test_a_declared_position_sensor_runs_the_default_agent_cycle_for_cycle() -> 
         (None, ["world.position_visible=false"],
          "levels.context: kind 'hand-made-contexts' needs the position (it evaluates the "
          "position among the world's points), and world.position_visible = false hides it"),
-        (None, ['levels.context.points="learned"', "world.position_visible=false"],
-         "levels.sensor: kind 'hand-made-sensor' needs the position (it reads the "
-         "evaluation's gradient as a bearing in the plane), and world.position_visible = false "
-         "hides it"),
+        (None, ['levels.context.points="learned"', 'levels.sensor.prototypes="points"',
+         "world.position_visible=false"],
+         "levels.sensor: kind 'hand-made-sensor' needs the position (its prototypes are the "
+         "world's points), and world.position_visible = false hides it"),
         (LEARNED, ["world.position_visible=false"],
          "body.sensors: none declared, so the body senses its position (the default), which "
          "world.position_visible = false hides: declare [[body.sensors]] without it"),

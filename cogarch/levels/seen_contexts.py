@@ -131,7 +131,7 @@ class SeenContexts:
     gives: ClassVar[tuple[str, ...]] = ("context", "evaluation", "delta", "gradient", "slope")
     select_with: ClassVar[tuple[str, ...]] = (
         "--set", "world.home_look=home", "--set", 'body.sensors=[{kind = "beacons", '
-        'max_range = 30.0, spread = "linear"}]', "--set", "world.task_visible=false",
+        'max_range = 30.0}]', "--set", "world.task_visible=false",
     )
 
     def __init__(
@@ -188,20 +188,19 @@ class SeenContexts:
                                        _ORIGIN)
         signal.context = self._active
         signal.evaluation = evaluation
-        signal.delta = evaluation - self._before(context) if same else 0.0
+        signal.delta = (evaluation - self._before(self._last, context)
+                        if same and self._last is not None else 0.0)
         gradient = self._gradient
         rises(signal, lambda: finite_gradient(gradient(_ORIGIN, points, values), where, kind,
                                               _ORIGIN))
         self._last = seen
         return signal
 
-    def _before(self, context: _Context) -> float:
+    def _before(self, last: Sequence[Seen], context: _Context) -> float:
         """What was seen last cycle, evaluated with the values of now: the change of
         evaluation is the robot's doing, not the values' (they change as a context tires)."""
-        if self._last is None:
-            return 0.0
-        return float(self._evaluate(_ORIGIN, [(s.dx, s.dy) for s in self._last],
-                                    [context.value(s.look) for s in self._last]))
+        return float(self._evaluate(_ORIGIN, [(s.dx, s.dy) for s in last],
+                                    [context.value(s.look) for s in last]))
 
     def seen(self, percept: Percept) -> list[Seen]:
         """The things every locating sensor sees now, placed around the robot."""
