@@ -16,8 +16,9 @@ __all__ = ["LevelWatch", "purity"]
 
 
 def _content(view: LevelView) -> tuple[Any, ...]:
-    """A level's maps as comparable data: names, node vectors and edges."""
-    return tuple((m.name, m.nodes, m.edges) for m in view.maps)
+    """A level's maps as comparable data: names, node vectors and edges; what it learned
+    outside them."""
+    return (*((m.name, m.nodes, m.edges) for m in view.maps), view.learned)
 
 
 def purity(pairs: Counter[tuple[str | None, str]]) -> float | None:
@@ -85,7 +86,8 @@ class LevelWatch(Observer):
             if roles.get(lv.name) == "sensor":
                 self.sensor_nodes += nodes
             elif roles.get(lv.name) == "context":
-                self.contexts += nodes if lv.maps else len(lv.fields)
+                self.contexts += (nodes if lv.maps else
+                                  len(lv.fields) or len({c for c, _, _ in lv.learned}))
 
 
 def _view(runner: Runner) -> AgentView | None:

@@ -233,8 +233,11 @@ class SeenContexts:
                 context.pull[look] = r.curiosity
 
     def snapshot(self, detail: Detail = "all") -> LevelView:
-        """The active context (this level has no map: its points are the things seen)."""
-        return LevelView(self.name, "seen-contexts", (), None, self._active)
+        """The active context and what each context learned (no map: its points are the
+        things seen)."""
+        learned = tuple((name, look, value) for name, c in self.contexts.items()
+                        for look, value in c.learned.items())
+        return LevelView(self.name, "seen-contexts", (), None, self._active, learned=learned)
 
     def state(self) -> dict[str, Any]:
         """Each context's learned values and pulls, the active context, what it saw last."""

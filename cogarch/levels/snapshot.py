@@ -69,6 +69,9 @@ class LevelView:
     fields: tuple[FieldView, ...] = ()
     parts: tuple[tuple[str, str, tuple[int, ...]], ...] = ()
     """Contexts that are parts of a map of a level below: ``(map name, context, its nodes)``."""
+    learned: tuple[tuple[str, str, float], ...] = ()
+    """What a level learned outside maps and fields: ``(context, name, value)`` (a context's
+    value of a look)."""
 
 
 @dataclass(frozen=True)
