@@ -318,3 +318,38 @@ def test_the_cost_benchmark_keeps_each_map_at_its_size():
     assert [len(part) for part in context.parts] == [50]
     with pytest.raises(ValidationError, match="prototypes must be sizes >= 1"):
         level_cost((0,))
+
+
+def _rising(signal: Signal, gx: float, gy: float) -> Signal:
+    signal.gradient = lambda: [gx, gy]
+    return signal
+
+
+def test_placed_by_bearing_it_senses_where_the_evaluation_rises_in_the_body_frame():
+    # The evaluation rises towards world angle 120 degrees; the body heads 30 degrees, so
+    # the bearing is 90 degrees to the left: bearing_weight x (cos 90, sin 90) = (0, 3),
+    # then the recalled position at recall_weight 1 (where the agent started: (2, -1)).
+    lv = level(place="bearing", bearing_weight=3.0, recall_weight=1.0)
+    assert lv.dim == 2 + 2
+    signal = Signal(percept((2.0, -1.0), math.radians(30.0)), Feedback("explore"))
+    signal.context, signal.evaluation, signal.delta = "explore", 0.0, 0.0
+    _rising(signal, math.cos(math.radians(120.0)), math.sin(math.radians(120.0)))
+    lv._remember(signal)
+    assert lv.sensed(signal) == pytest.approx([0.0, 3.0, 2.0, -1.0])
+    assert lv.space == "body"
+    # No gradient to read (a flat evaluation): straight ahead.
+    assert lv._bearing(_rising(signal, 0.0, 0.0), (0.0,)) == [3.0, 0.0]
+
+
+def test_placed_by_bearing_it_needs_the_gradient_and_refuses_a_gradient_off_the_plane():
+    wiring = LearnedSensor.wiring(LearnedSensorParams(LearnedSensorReadings(place="bearing")))
+    assert "gradient" in wiring.needs
+    assert "gradient" not in LearnedSensor.wiring(LearnedSensorParams()).needs
+    lv = level(place="bearing")
+    signal = _rising(Signal(percept((0.0, 0.0), 0.0), Feedback("explore")), 1.0, 2.0)
+    signal.gradient = lambda: [1.0, 2.0, 3.0]
+    with pytest.raises(ValidationError) as info:
+        lv.sensed(signal)
+    assert str(info.value) == (
+        "levels.sensor: place = 'bearing' reads the evaluation's gradient as a direction in "
+        "the plane, and the level above gives one of 3 values")

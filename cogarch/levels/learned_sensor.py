@@ -2,7 +2,9 @@
 
 What it senses is the body's sensor vector (the planar position on the thesis bodies;
 whatever the declared sensors read on a body that declares them: range rays, beacons, no
-position needed) followed by the heading as ``heading_weight * (cos, sin)``. Per context of the
+position needed) followed by the heading as ``heading_weight * (cos, sin)``; or, with
+``place = "bearing"``, the bearing of the rising evaluation in the body's frame, as the
+hand-made bearing level reads it (the recall and trace follow either). Per context of the
 level above it keeps one PrototypeMap (thesis 3.3.4, model-spec section 6): the firing prototype
 is the 1-NN of the ``activation`` component, over the whole map or over the active
 prototype and its successors (``scope``); a new prototype is made at the input when the
@@ -58,7 +60,8 @@ class LearnedSensor:
         """Its fields; progress up the slope needs the slope; one map reports its fragments."""
         r = (params or LearnedSensorParams()).with_defaults().readings
         slope = slope_wiring(r.progress) if r.handover == "progress" else ()
-        return Wiring((*cls.needs, *slope), cls.gives,
+        bearing = ("gradient",) if r.place == "bearing" else ()
+        return Wiring((*cls.needs, *slope, *bearing), cls.gives,
                       reports=("fragments",) if r.maps == "one" else ())
 
     def __init__(
@@ -82,7 +85,8 @@ class LearnedSensor:
         self.sized = SensedWidth.of(world, senses)
         self.sensor_dim = self.sized.width
         # prototypes lead with the position only where the body's own sense() is read
-        self.space = "world" if senses is None else "abstract"
+        self.space = ("body" if self.readings.place == "bearing" else
+                      "world" if senses is None else "abstract")
         self.cells: dict[str, ContextCells] = {}
         self.one = self.readings.maps == "one"
         for ctx in [ONE] if self.one else list(owners) or list(evaluated):
@@ -99,7 +103,8 @@ class LearnedSensor:
         """Dimensions of what the level senses: the sensor vector, the heading's two, then the
         feedback trace and the recalled sensor vector where they are weighted."""
         r = self.readings
-        return (self.sensor_dim + 2 + (1 if r.trace_weight else 0)
+        placed = 2 if r.place == "bearing" else self.sensor_dim + 2
+        return (placed + (1 if r.trace_weight else 0)
                 + (self.sensor_dim if r.recall_weight else 0))
 
     def _key(self, ctx: str) -> str:
@@ -141,13 +146,15 @@ class LearnedSensor:
         return x
 
     def _sensed(self, signal: Signal) -> list[float]:
-        """The sensor vector, then ``heading_weight * (cos, sin)``."""
+        """The sensor vector, then ``heading_weight * (cos, sin)``; or the bearing."""
         sensor = list(signal.percept.sensor)
         misfit = self.sized.misfit(len(sensor))
         if misfit is not None:
             raise ValidationError(f"levels.{self.name}: {misfit}")
-        w = self.readings.heading_weight
         heading = signal.percept.channel("heading")
+        if self.readings.place == "bearing":
+            return self._bearing(signal, heading)
+        w = self.readings.heading_weight
         if heading is None:
             if w:
                 raise ValidationError(
@@ -156,6 +163,26 @@ class LearnedSensor:
                 )
             return [*sensor, 0.0, 0.0]
         return [*sensor, w * math.cos(heading[0]), w * math.sin(heading[0])]
+
+    def _bearing(self, signal: Signal, heading: tuple[float, ...] | None) -> list[float]:
+        """``bearing_weight * (cos, sin)`` of where the evaluation rises, from the heading."""
+        if heading is None:
+            raise ValidationError(
+                f"levels.{self.name}: place = 'bearing' needs the body's heading, and the "
+                "percept has no heading channel"
+            )
+        gradient = signal.gradient() if signal.gradient is not None else (0.0, 0.0)
+        if len(gradient) != 2:
+            raise ValidationError(
+                f"levels.{self.name}: place = 'bearing' reads the evaluation's gradient as a "
+                f"direction in the plane, and the level above gives one of {len(gradient)} "
+                "values"
+            )
+        w = self.readings.bearing_weight
+        if gradient[0] == 0.0 and gradient[1] == 0.0:
+            return [w, 0.0]
+        angle = math.atan2(gradient[1], gradient[0]) - heading[0]
+        return [w * math.cos(angle), w * math.sin(angle)]
 
     def step(self, signal: Signal, rng: RandomStream) -> Signal:
         """Fire a prototype (growing one when surprised or forced), learn the transition."""

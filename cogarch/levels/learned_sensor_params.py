@@ -24,6 +24,16 @@ class LearnedSensorReadings(Params):
 
     prefix = "sensor"
 
+    place: str = param(
+        "sensor", choices=("sensor", "bearing"),
+        doc="what places a prototype: the sensor vector and the heading, or the bearing of the "
+        "rising evaluation in the body's frame, bearing_weight x (cos, sin) (the recall and "
+        "the trace, where weighted, follow either)",
+    )
+    bearing_weight: float = param(
+        1.0, lo=0.0, lo_open=True, hi=100.0,
+        doc="place = 'bearing': the radius of the bearing's circle, in the units of reach",
+    )
     heading_weight: float = param(
         1.0, lo=0.0, hi=100.0,
         doc="weight of the heading's (cos, sin) beside the sensor vector (0: position only; "
