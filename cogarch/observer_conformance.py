@@ -16,26 +16,39 @@ from typing import Any
 from cogarch.checkpoint.resume import resume_session
 from cogarch.level_conformance import _plain
 from cogarch.observers import Observer, RunSetup
-from cogarch.session import run_session
+from cogarch.older_observers import takes_runner
+from cogarch.runner import Runner
+from cogarch.session import Plan, execute, prepare_config
 
-__all__ = ["CALLBACKS", "check_observer"]
+__all__ = ["CALLBACKS", "OLDER_CALLBACKS", "check_observer"]
 
-CALLBACKS = {
+CALLBACKS: dict[str, tuple[str, ...]] = {
     "setup": ("run",),
+    "on_start": ("start",),
+    "on_cycle": ("cycle",),
+    "on_phase": ("end",),
+    "on_iteration": ("record",),
+    "on_end": ("end",),
+}
+"""Each callback and the arguments the runner (``setup``: the session) passes it."""
+
+OLDER_CALLBACKS: dict[str, tuple[str, ...]] = {
+    **CALLBACKS,
     "on_start": ("runner",),
     "on_cycle": ("runner",),
     "on_phase": ("runner", "end"),
     "on_iteration": ("runner", "record"),
     "on_end": ("runner", "result"),
 }
-"""Each callback and the arguments the runner (``setup``: the session) passes it."""
+"""The same for an observer of the older form (:mod:`cogarch.older_observers`)."""
 
 
 def check_observer(observer: Any, *, iterations: int = 3, seed: int = 0) -> None:
     """Check an observer (an instance, deep-copied for each run, or a class / factory making
     one with no arguments) through runs of the default agent on the kinematic body.
 
-    It must have every callback, each accepting the documented arguments; its ``setup``
+    It must have every callback, each accepting the documented arguments (an observer of
+    the older form, taking the runner, is checked as such and warned of); its ``setup``
     (optional) is called with the run folder, and a context-manager observer is entered
     for each run. No callback may raise, and the observer must not change the run (the
     curve equals a run without it). Two runs with seed ``seed`` must leave the same
@@ -74,10 +87,15 @@ def check_observer(observer: Any, *, iterations: int = 3, seed: int = 0) -> None
 
 
 def _check_signatures(observer: Any, name: str) -> None:
-    """Every callback is there and takes what the runner passes it."""
-    for method, args in CALLBACKS.items():
+    """Every callback is there and takes what the runner passes it (an observer of the older
+    form: each it has of its own, :class:`Observer`'s taking events)."""
+    callbacks = _callbacks(observer)
+    for method, args in callbacks.items():
         fn = getattr(observer, method, None)
         if fn is None and method == "setup":
+            continue
+        if callbacks is OLDER_CALLBACKS and getattr(type(observer), method, None) is getattr(
+                Observer, method, None):
             continue
         assert callable(fn), (
             f"{name} (observer): lacks {method}({', '.join(args)}); subclass "
@@ -92,15 +110,15 @@ def _check_signatures(observer: Any, name: str) -> None:
             ) from None
 
 
-class _Witness(Observer):
+def _callbacks(observer: Any) -> dict[str, tuple[str, ...]]:
+    """The callbacks of ``observer``'s form and their arguments."""
+    return OLDER_CALLBACKS if takes_runner(type(observer)) else CALLBACKS
+
+
+def _seen(runner: Runner) -> str:
     """What the run left at its end besides the curve: the random stream, the pose, the cycle."""
-
-    def __init__(self) -> None:
-        self.seen = ""
-
-    def on_end(self, runner: Any, result: Any) -> None:
-        self.seen = json.dumps(_plain({"rng": runner.rng.state(), "pose": list(runner.body.pose),
-                                       "cycle": runner.cycle}), sort_keys=True)
+    return json.dumps(_plain({"rng": runner.rng.state(), "pose": list(runner.body.pose),
+                              "cycle": runner.cycle}), sort_keys=True)
 
 
 class _Watched(Observer):
@@ -108,6 +126,7 @@ class _Watched(Observer):
 
     def __init__(self, inner: Any, name: str) -> None:
         self.inner, self.name = inner, name
+        self.args = _callbacks(inner)
 
     def _call(self, method: str, *args: Any) -> Any:
         try:
@@ -116,7 +135,7 @@ class _Watched(Observer):
             raise
         except Exception as exc:
             raise AssertionError(
-                f"{self.name} (observer): {method}({', '.join(CALLBACKS.get(method, ()))}) raised "
+                f"{self.name} (observer): {method}({', '.join(self.args.get(method, ()))}) raised "
                 f"{type(exc).__name__}: {exc}"
             ) from exc
 
@@ -133,47 +152,80 @@ class _Watched(Observer):
             return lambda fields: self._call("restore", fields)
         raise AttributeError(attr)
 
+    def on_start(self, start: Any) -> None:
+        self._call("on_start", start)
+
+    def on_cycle(self, cycle: Any) -> None:
+        self._call("on_cycle", cycle)
+
+    def on_phase(self, end: Any) -> None:
+        self._call("on_phase", end)
+
+    def on_iteration(self, record: Any) -> None:
+        self._call("on_iteration", record)
+
+    def on_end(self, end: Any) -> None:
+        self._call("on_end", end)
+
+
+class _WatchedOlder(_Watched):
+    """The same for an observer of the older form: told the runner, as it expects (in the
+    callbacks it has of its own; :class:`Observer`'s take events)."""
+
+    def _told(self, method: str, *args: Any) -> None:
+        if getattr(type(self.inner), method, None) is not getattr(Observer, method):
+            self._call(method, *args)
+
     def on_start(self, runner: Any) -> None:
-        self._call("on_start", runner)
+        self._told("on_start", runner)
 
     def on_cycle(self, runner: Any) -> None:
-        self._call("on_cycle", runner)
+        self._told("on_cycle", runner)
 
-    def on_phase(self, runner: Any, end: Any) -> None:
-        self._call("on_phase", runner, end)
+    def on_phase(self, runner: Any, end: Any) -> None:  # type: ignore[override]
+        self._told("on_phase", runner, end)
 
-    def on_iteration(self, runner: Any, record: Any) -> None:
-        self._call("on_iteration", runner, record)
+    def on_iteration(self, runner: Any, record: Any) -> None:  # type: ignore[override]
+        self._told("on_iteration", runner, record)
 
-    def on_end(self, runner: Any, result: Any) -> None:
-        self._call("on_end", runner, result)
+    def on_end(self, runner: Any, result: Any) -> None:  # type: ignore[override]
+        self._told("on_end", runner, result)
 
 
-def _outputs(observer: Any, name: str, iterations: int, stack: contextlib.ExitStack,
-             witness: _Witness) -> Callable[[Path], list[Observer]]:
-    """What ``run_session`` builds into the run folder: the observer (set up and entered, when
-    there is one), then the witness of the run."""
+def _watched(observer: Any, name: str) -> _Watched:
+    """``observer`` watched in its form; one of the older form under its own class name, so
+    that the runner's warning (and its checkpointed state) names it."""
+    if not takes_runner(type(observer)):
+        return _Watched(observer, name)
+    return type(type(observer).__name__, (_WatchedOlder,), {})(observer, name)
+
+
+def _outputs(observer: Any, name: str, iterations: int, stack: contextlib.ExitStack
+             ) -> Callable[[Path], list[Observer]]:
+    """What the session builds into the run folder: the observer (set up and entered, when
+    there is one)."""
 
     def outputs(folder: Path) -> list[Observer]:
         if observer is None:
-            return [witness]
-        watched = _Watched(observer, name)
+            return []
+        watched = _watched(observer, name)
         if callable(getattr(observer, "setup", None)):
             watched._call("setup", RunSetup(iterations, folder))
         if hasattr(observer, "__enter__") and hasattr(observer, "__exit__"):
             stack.enter_context(observer)
-        return [watched, witness]
+        return [watched]
 
     return outputs
 
 
 def _run(observer: Any, name: str, out: Path, iterations: int, seed: int) -> str:
-    """The run's curve and what its witness saw, with ``observer`` attached (None: without)."""
-    witness = _Witness()
+    """The run's curve and what it left at its end, with ``observer`` attached (None: without)."""
+    config = prepare_config(None, body="kinematic", iterations=iterations, seed=seed)
+    built: list[Runner] = []
     with contextlib.ExitStack() as stack:
-        run_session(None, body="kinematic", iterations=iterations, seed=seed, out=out,
-                    progress=False, outputs=_outputs(observer, name, iterations, stack, witness))
-    return (out / "curve.csv").read_text() + witness.seen
+        execute(lambda folder: Plan(config, prepare=built.append), out=out, progress=False,
+                outputs=_outputs(observer, name, iterations, stack))
+    return (out / "curve.csv").read_text() + _seen(built[0])
 
 
 def _straight(observer: Any, name: str, out: Path, iterations: int, seed: int
@@ -189,7 +241,7 @@ def _resumed(make: Callable[[], Any], name: str, out: Path, iterations: int, see
     later = make()
     with contextlib.ExitStack() as stack:
         resume_session(out, iterations=iterations, progress=False,
-                       outputs=_outputs(later, name, iterations, stack, _Witness()))
+                       outputs=_outputs(later, name, iterations, stack))
     return _state(later, name)
 
 

@@ -7,7 +7,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, ClassVar
 
 if TYPE_CHECKING:
-    from cogarch.runner import IterationRecord, Runner, RunResult
+    from cogarch.observer_events import Cycle, End, Start
+    from cogarch.runner import IterationRecord
     from cogarch.worlds.tasks import PhaseEnd
 
 __all__ = ["Observer", "Recorder", "RunSetup"]
@@ -35,11 +36,12 @@ class RunSetup:
 class Observer:
     """Base class: override what you need. ``on_cycle`` is only called when overridden.
 
-    An observer watches: it draws no random number from ``runner.rng`` and moves
-    nothing, so the run is the same without it. Within one cycle the runner calls
-    ``on_phase`` for a task that ended, then ``on_iteration`` if that ended an
-    iteration, then ``on_cycle``. ``cogarch.testing.check_observer`` checks all this;
-    docs/plugins.md lists what an observer may read of the runner.
+    Each callback is given one event (:mod:`cogarch.observer_events`) holding what an
+    observer reads of the run; an observer watches, so the run is the same without it.
+    Within one cycle the runner calls ``on_phase`` for a task that ended, then
+    ``on_iteration`` if that ended an iteration, then ``on_cycle``.
+    ``cogarch.testing.check_observer`` checks all this. An observer of the older form,
+    whose callbacks take the runner, still runs, with a warning (:mod:`cogarch.older_observers`).
     """
 
     watched: ClassVar[bool] = False
@@ -53,23 +55,23 @@ class Observer:
         given no ``--out``) raises a :class:`~cogarch.errors.ConfigError` saying why.
         """
 
-    def on_start(self, runner: Runner) -> None:
+    def on_start(self, start: Start) -> None:
         """The run begins; the body is at its start pose (a resumed run's: the checkpoint's)."""
 
-    def on_cycle(self, runner: Runner) -> None:
-        """A cycle ended: ``runner.cycle`` cycles are done, ``runner.sensor`` is what the body
-        sensed after ``runner.motor`` moved it, ``runner.body.pose`` where it is."""
+    def on_cycle(self, cycle: Cycle) -> None:
+        """A cycle ended: ``cycle.cycle`` cycles are done, ``cycle.sensor`` is what the body
+        sensed after ``cycle.motor`` moved it, ``cycle.pose`` where it is."""
 
-    def on_phase(self, runner: Runner, end: PhaseEnd) -> None:
+    def on_phase(self, end: PhaseEnd) -> None:
         """A task ended in this cycle: ``end.task`` (explore at target ``end.target``, or
         retreat at home, -1), what it earned (``end.value``), ``end.ends_iteration``."""
 
-    def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
+    def on_iteration(self, record: IterationRecord) -> None:
         """An iteration (explore + retreat) ended in this cycle: ``record`` holds its number,
         cycles, optimal cycles, target reached, its value and the motor prototypes."""
 
-    def on_end(self, runner: Runner, result: RunResult) -> None:
-        """The run ended (finished, capped or stopped by a signal; ``result.stopped`` says
+    def on_end(self, end: End) -> None:
+        """The run ended (finished, capped or stopped by a signal; ``end.result.stopped`` says
         why an unfinished one ended), after its last cycle and checkpoint."""
 
 
@@ -79,8 +81,8 @@ class Recorder(Observer):
     def __init__(self) -> None:
         self.rows: list[IterationRecord] = []
 
-    def on_start(self, runner: Runner) -> None:
+    def on_start(self, start: Start) -> None:
         self.rows = []
 
-    def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
+    def on_iteration(self, record: IterationRecord) -> None:
         self.rows.append(record)

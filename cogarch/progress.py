@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING, TextIO
 from cogarch.observers import Observer, RunSetup
 
 if TYPE_CHECKING:
-    from cogarch.runner import IterationRecord, Runner, RunResult
+    from cogarch.observer_events import End, Start
+    from cogarch.runner import IterationRecord
 
 __all__ = ["ProgressBar"]
 
@@ -28,29 +29,32 @@ class ProgressBar(Observer):
         self.stream = stream or sys.stderr
         self._t0 = 0.0
         self._c0 = 0
+        self._cycle = 0  # cycles done at the end of the last iteration
 
     def setup(self, run: RunSetup) -> None:
         self.iterations = run.iterations
 
-    def on_start(self, runner: Runner) -> None:
+    def on_start(self, start: Start) -> None:
         self._t0 = time.perf_counter()
-        self._c0 = runner.cycle  # a resumed run starts past 0
+        self._c0 = start.cycle  # a resumed run starts past 0
+        self._cycle = sum(r.cycles for r in start.iterations)
 
-    def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
+    def on_iteration(self, record: IterationRecord) -> None:
+        self._cycle += record.cycles  # the cycle this iteration ended at
         if not self.stream.isatty():
             return
         done = record.iteration
         total = self.iterations or done
         width = 30
         filled = int(width * done / total)
-        rate = (runner.cycle - self._c0) / max(time.perf_counter() - self._t0, 1e-9)
+        rate = (self._cycle - self._c0) / max(time.perf_counter() - self._t0, 1e-9)
         self.stream.write(
             f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} iterations, "
-            f"{runner.cycle} cycles, {rate:,.0f} cycles/s, {record.motor_nodes} motor nodes"
+            f"{self._cycle} cycles, {rate:,.0f} cycles/s, {record.motor_nodes} motor nodes"
         )
         self.stream.flush()
 
-    def on_end(self, runner: Runner, result: RunResult) -> None:
+    def on_end(self, end: End) -> None:
         if self.stream.isatty():
             self.stream.write("\n")
             self.stream.flush()

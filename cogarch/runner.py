@@ -12,7 +12,9 @@ from cogarch.bodies.base import Actuated, Body, Pose
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, NonFiniteError, ValidationError
 from cogarch.levels.signal import HIDDEN, Feedback, Percept
+from cogarch.observer_events import Cycle, End, Start
 from cogarch.observers import Observer
+from cogarch.older_observers import event_observers
 from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
 from cogarch.worlds.facts import facts_of
@@ -131,9 +133,16 @@ class Runner:
             heading = (self.rng.uniform() * 2.0 - 1.0) * math.pi
             self.body.reset(self.rng.seed, Pose(self.arena.home[0], self.arena.home[1], heading))
             self.tasks.reset()
-        watchers = [o for o in self.observers if type(o).on_cycle is not Observer.on_cycle]
-        for o in self.observers:
-            o.on_start(self)
+        hooks = event_observers(self.observers, self)
+        watchers = [h for o, h in zip(self.observers, hooks, strict=True)
+                    if getattr(type(o), "on_cycle", Observer.on_cycle) is not Observer.on_cycle]
+        snapshot = getattr(self.controller, "snapshot", None)
+        roles = {level.name: getattr(type(level), "role", "")
+                 for level in getattr(self.controller, "levels", ())}
+        begun = Start(self.cycle, self.body.pose, self.sensor, self.tasks.task, snapshot,
+                      self.arena, self.body, tuple(loop.iterations) if loop else (), roles)
+        for o in hooks:
+            o.on_start(begun)
         told = {task: task if self._visible else HIDDEN for task in self.tasks.names}
         feedback = {task: Feedback(told[task]) for task in self.tasks.names}
         body, tasks, controller = self.body, self.tasks, self.controller
@@ -162,13 +171,14 @@ class Runner:
             cycle += 1
             percept = sensed(cycle)
             self.cycle, self.sensor, self.motor = cycle, percept.sensor, motor
-            end = tasks.check(body.pose)  # tasks are judged at the chassis, not the sensor
+            pose = body.pose
+            end = tasks.check(pose)  # tasks are judged at the chassis, not the sensor
             if end is None:
                 fb = feedback[tasks.task]
             else:
                 fb = Feedback(told[tasks.task], end.value, told[end.task])
-                for o in self.observers:
-                    o.on_phase(self, end)
+                for o in hooks:
+                    o.on_phase(end)
                 if end.target >= 0:  # the iteration's target: the last one reached in it
                     phase = end
                 if end.ends_iteration:
@@ -181,12 +191,14 @@ class Runner:
                         motor_nodes=int(getattr(controller, "motor_nodes", 0)),
                     )
                     result.iterations.append(record)
-                    for o in self.observers:
-                        o.on_iteration(self, record)
+                    for o in hooks:
+                        o.on_iteration(record)
                     iteration_start, start, phase = cycle, body.pose[:2], None
                     done = len(result.iterations) == iterations
-            for o in watchers:
-                o.on_cycle(self)
+            if watchers:
+                now = Cycle(cycle, pose, percept.sensor, tasks.task, snapshot, motor)
+                for o in watchers:
+                    o.on_cycle(now)
             if cycle == mark:
                 self._park(
                     result, cycle, percept.sensor, fb, start, iteration_start, phase, earlier_s,
@@ -206,8 +218,9 @@ class Runner:
                 started,
             )
             self.checkpoint(self)
-        for o in self.observers:
-            o.on_end(self, result)
+        ended = End(self.cycle, body.pose, self.sensor, tasks.task, snapshot, result)
+        for o in hooks:
+            o.on_end(ended)
         return result
 
     def _park(

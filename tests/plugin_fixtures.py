@@ -156,12 +156,12 @@ MODULES = {
             def _count(self, name):
                 self.counts[name] += 1
 
-            def on_start(self, runner): self._count("on_start")
-            def on_cycle(self, runner): self._count("on_cycle")
-            def on_phase(self, runner, end): self._count("on_phase")
-            def on_iteration(self, runner, record): self._count("on_iteration")
+            def on_start(self, start): self._count("on_start")
+            def on_cycle(self, cycle): self._count("on_cycle")
+            def on_phase(self, end): self._count("on_phase")
+            def on_iteration(self, record): self._count("on_iteration")
 
-            def on_end(self, runner, result):
+            def on_end(self, end):
                 self._count("on_end")
                 if self.run is not None and self.run.observer_dir is not None:
                     text = json.dumps({**self.counts, "iterations": self.run.iterations})

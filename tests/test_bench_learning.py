@@ -153,8 +153,8 @@ def test_the_agent_files_observers_watch_each_run_of_the_agent_and_no_baseline(
 
     seen: list[dict[str, int]] = []
     monkeypatch.setattr(fixture_observe.Counter, "on_end",
-                        lambda self, runner, result: seen.append({**self.counts,
-                                                                  "cycles": result.cycles}))
+                        lambda self, end: seen.append({**self.counts,
+                                                       "cycles": end.result.cycles}))
     agent = tmp_path / "agent.toml"
     agent.write_text(f'observers = ["counter"]\n{default_text()}')
     report = learning_benchmark(agent, body="kinematic", seeds=2, iterations=2,

@@ -266,8 +266,8 @@ def test_the_viewer_gets_the_context_map_as_an_abstract_map_with_the_firing_cont
     holder = {}
 
     class Keep(Observer):
-        def on_end(self, runner, result):
-            holder["view"] = runner.controller.snapshot("all")
+        def on_end(self, end):
+            holder["view"] = end.snapshot("all")
 
     run_controller("agent", config, 0, 1, 400, [Keep()])
     view = holder["view"]

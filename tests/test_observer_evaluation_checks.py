@@ -79,22 +79,34 @@ def test_cogarchs_own_observers_conform() -> None:
 
 
 class _Draws(Observer):
+    """Of the older form, given the runner: draws from its random stream."""
+
     def on_cycle(self, runner: Any) -> None:
         runner.rng.uniform()
 
 
 class _NoEnd(Observer):
+    def on_phase(self) -> None:  # type: ignore[override]
+        pass
+
+
+class _NoEndOlder(Observer):
     def on_phase(self, runner: Any) -> None:  # type: ignore[override]
         pass
 
 
 class _NotAnObserver:
+    def on_start(self, start: Any) -> None:
+        pass
+
+
+class _NotAnObserverOlder:
     def on_start(self, runner: Any) -> None:
         pass
 
 
 class _Raises(Observer):
-    def on_iteration(self, runner: Any, record: Any) -> None:
+    def on_iteration(self, record: Any) -> None:
         raise KeyError("target")
 
 
@@ -120,7 +132,7 @@ class _Forgets(Observer):
     def __init__(self) -> None:
         self.cycles = 0
 
-    def on_cycle(self, runner: Any) -> None:
+    def on_cycle(self, cycle: Any) -> None:
         self.cycles += 1
 
     def state(self) -> dict[str, int]:
@@ -144,18 +156,21 @@ class _Scribbles(Observer):
     def setup(self, run: RunSetup) -> None:
         self.folder = run.observer_dir
 
-    def on_end(self, runner: Any, result: Any) -> None:
+    def on_end(self, end: Any) -> None:
         assert self.folder is not None
         self.folder.mkdir(exist_ok=True)
         (self.folder / "me.txt").write_text(str(next(_made)))
 
 
 @pytest.mark.parametrize(("observer", "message"), [
-    (_NoEnd, r"_NoEnd \(observer\): on_phase must accept \(runner, end\), as the runner calls "
-             r"it \(its signature is \(runner"),
-    (_NotAnObserver, r"lacks on_cycle\(runner\); subclass cogarch.observers.Observer"),
+    (_NoEnd, r"_NoEnd \(observer\): on_phase must accept \(end\), as the runner calls "
+             r"it \(its signature is \(\)"),
+    (_NoEndOlder, r"_NoEndOlder \(observer\): on_phase must accept \(runner, end\), as the "
+                  r"runner calls it \(its signature is \(runner"),
+    (_NotAnObserver, r"lacks on_cycle\(cycle\); subclass cogarch.observers.Observer"),
+    (_NotAnObserverOlder, r"lacks on_cycle\(runner\); subclass cogarch.observers.Observer"),
     (_Draws, r"the run differs with the observer attached"),
-    (_Raises, r"_Raises \(observer\): on_iteration\(runner, record\) raised KeyError: 'target'"),
+    (_Raises, r"_Raises \(observer\): on_iteration\(record\) raised KeyError: 'target'"),
     (_Numbered, r"two runs with seed 0 leave different states"),
     (_Scribbles, r"two runs with seed 0 leave different files in observer_dir"),
     (_NaN, r"state\(\) must give JSON data, numbers finite"),

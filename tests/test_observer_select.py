@@ -185,7 +185,7 @@ class _PageCheck(Observer):
     def __init__(self) -> None:
         self.served: list[bool] = []
 
-    def on_end(self, runner, result) -> None:
+    def on_end(self, end) -> None:
         sys.stdout.flush()  # click's runner: what the run printed so far
         printed = sys.stdout.buffer.getvalue().decode()
         url = re.search(r"(http://127\.0\.0\.1:\d+/static/)", printed)

@@ -67,14 +67,14 @@ def test_five_then_resumed_to_ten_equals_ten_straight(straight: Path, tmp_path: 
 
 
 class _StopAt(Observer):
-    """Stops the run at the end of cycle ``cycle``, as a SIGTERM does."""
+    """Stops the run at the end of cycle ``cycle`` with a SIGTERM."""
 
     def __init__(self, cycle: int) -> None:
         self.cycle = cycle
 
-    def on_cycle(self, runner) -> None:
-        if runner.cycle == self.cycle:
-            runner.stop_reason = "interrupted (SIGTERM)"
+    def on_cycle(self, cycle) -> None:
+        if cycle.cycle == self.cycle:
+            signal.raise_signal(signal.SIGTERM)
 
 
 def test_a_run_stopped_mid_iteration_resumes_to_the_straight_run(straight: Path, tmp_path: Path):
@@ -290,7 +290,7 @@ class Liner(Observer):
     def setup(self, run):
         self.path = run.observer_dir / "lines.txt"
 
-    def on_iteration(self, runner, record):
+    def on_iteration(self, record):
         self.path.parent.mkdir(exist_ok=True)
         with open(self.path, "a") as fh:
             fh.write(f"iteration {record.iteration}: {record.cycles} cycles\\n")

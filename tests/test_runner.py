@@ -68,20 +68,20 @@ class Log(Observer):
     def __init__(self):
         self.events: list[tuple] = []
 
-    def on_start(self, runner):
+    def on_start(self, start):
         self.events.append(("start",))
 
-    def on_cycle(self, runner):
-        self.events.append(("cycle", runner.cycle, runner.sensor))
+    def on_cycle(self, cycle):
+        self.events.append(("cycle", cycle.cycle, cycle.sensor))
 
-    def on_phase(self, runner, end):
+    def on_phase(self, end):
         self.events.append(("phase", end.task, end.target))
 
-    def on_iteration(self, runner, record):
+    def on_iteration(self, record):
         self.events.append(("iteration", record.iteration))
 
-    def on_end(self, runner, result):
-        self.events.append(("end", result.cycles))
+    def on_end(self, end):
+        self.events.append(("end", end.result.cycles))
 
 
 class NaNAfter(KinematicBody):
@@ -182,8 +182,8 @@ class Trajectory(Observer):
     def __init__(self):
         self.points = []
 
-    def on_cycle(self, runner):
-        self.points.append(runner.sensor)
+    def on_cycle(self, cycle):
+        self.points.append(cycle.sensor)
 
 
 def _run(seed: int, iterations: int = 2, max_cycles: int = 15_000, extra=()):
@@ -274,18 +274,19 @@ def test_run_session_writes_the_curve_of_the_run(tmp_path: Path):
 
 
 class _StopAt(Observer):
-    """Asks the runner to stop at a given cycle, as the signal handler does."""
+    """Asks ``runner`` to stop at a given cycle, as the signal handler does (which holds it)."""
 
     def __init__(self, cycle: int) -> None:
         self.cycle = cycle
         self.ended = None
+        self.runner: Runner | None = None
 
-    def on_cycle(self, runner):
-        if runner.cycle == self.cycle:
-            runner.stop_reason = "interrupted (SIGINT)"
+    def on_cycle(self, cycle):
+        if cycle.cycle == self.cycle:
+            self.runner.stop_reason = "interrupted (SIGINT)"
 
-    def on_end(self, runner, result):
-        self.ended = result
+    def on_end(self, end):
+        self.ended = end.result
 
 
 def test_a_stop_request_ends_the_run_at_that_cycle_with_what_exists():
@@ -293,7 +294,8 @@ def test_a_stop_request_ends_the_run_at_that_cycle_with_what_exists():
     stop_cycle = sum(r.cycles for r in rows[:2]) + 5  # 5 cycles into iteration 3
     config = load_config(overrides=[*KINEMATIC, "run.max_cycles=15000"])
     stopper, trail = _StopAt(stop_cycle), Trajectory()
-    result = build_runner(config, seed=1, observers=[stopper, trail]).run(3)
+    stopper.runner = build_runner(config, seed=1, observers=[stopper, trail])
+    result = stopper.runner.run(3)
     assert result.cycles == stop_cycle and stopper.ended is result
     assert result.iterations == rows[:2] and not result.completed
     assert result.stopped == "interrupted (SIGINT)"
@@ -316,7 +318,7 @@ def test_the_world_supplies_its_tasks_and_the_runner_only_counts():
     seen: list[tuple[str, int]] = []
 
     class Phases(Observer):
-        def on_phase(self, runner, end):
+        def on_phase(self, end):
             seen.append((end.task, end.target))
 
     result = build_runner(config, seed=0, observers=[Phases()]).run(2)
@@ -351,7 +353,7 @@ def test_a_hidden_task_tells_the_agent_only_that_a_phase_ended():
     ends: list = []
 
     class Phases(Observer):
-        def on_phase(self, runner, end):
+        def on_phase(self, end):
             ends.append(end)
 
     runner = Runner(controller, KinematicBody(), world, RandomStream(0), [Phases()],

@@ -42,8 +42,8 @@ class _SignalAt(Observer):
     def __init__(self, cycle: int) -> None:
         self.cycle = cycle
 
-    def on_cycle(self, runner) -> None:
-        if runner.cycle == self.cycle:
+    def on_cycle(self, cycle) -> None:
+        if cycle.cycle == self.cycle:
             signal.raise_signal(signal.SIGINT)
 
 

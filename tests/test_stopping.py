@@ -36,7 +36,7 @@ class _Cycles(Observer):
     def __init__(self) -> None:
         self.cycles = 0
 
-    def on_cycle(self, runner) -> None:
+    def on_cycle(self, cycle) -> None:
         self.cycles += 1
 
 
@@ -66,8 +66,8 @@ class _SignalAt(Observer):
     def __init__(self, signum: int, cycle: int) -> None:
         self.signum, self.cycle = signum, cycle
 
-    def on_cycle(self, runner) -> None:
-        if runner.cycle == self.cycle:
+    def on_cycle(self, cycle) -> None:
+        if cycle.cycle == self.cycle:
             signal.raise_signal(self.signum)
 
 

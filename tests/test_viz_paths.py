@@ -26,15 +26,17 @@ class Track(Observer):
     def __init__(self) -> None:
         self.at: list[tuple[float, float]] = []
         self.ends: list[int] = []
+        self._cycle = 0
 
-    def on_start(self, runner: Any) -> None:
-        self.at = [(runner.body.pose[0], runner.body.pose[1])]
+    def on_start(self, start: Any) -> None:
+        self.at = [(start.pose[0], start.pose[1])]
 
-    def on_iteration(self, runner: Any, record: Any) -> None:
-        self.ends.append(runner.cycle)
+    def on_iteration(self, record: Any) -> None:
+        self.ends.append(self._cycle + 1)  # it ends in the cycle under way
 
-    def on_cycle(self, runner: Any) -> None:
-        self.at.append((runner.body.pose[0], runner.body.pose[1]))
+    def on_cycle(self, cycle: Any) -> None:
+        self._cycle = cycle.cycle
+        self.at.append((cycle.pose[0], cycle.pose[1]))
 
 
 @pytest.fixture
@@ -94,15 +96,13 @@ def test_one_iteration_is_one_panel_and_an_unfinished_one_is_drawn_as_such(tmp_p
 
 def test_a_long_iteration_is_thinned_and_keeps_its_task_ends():
     recorder = IterationPaths(max_points=50)
-    runner = SimpleNamespace(cycle=0, body=SimpleNamespace(pose=(0.0, 0.0, 0.0)))
-    recorder.on_start(runner)
+    recorder.on_start(SimpleNamespace(cycle=0, pose=(0.0, 0.0, 0.0)))
     for cycle in range(1, 1001):
-        runner.cycle, runner.body.pose = cycle, (float(cycle), -float(cycle), 0.0)
         if cycle in (333, 1000):
-            recorder.on_phase(runner, SimpleNamespace())
+            recorder.on_phase(SimpleNamespace())
         if cycle == 1000:
-            recorder.on_iteration(runner, SimpleNamespace())
-        recorder.on_cycle(runner)
+            recorder.on_iteration(SimpleNamespace())
+        recorder.on_cycle(SimpleNamespace(cycle=cycle, pose=(float(cycle), -float(cycle), 0.0)))
     path = recorder.first
     assert path is not None and path is recorder.last and path.cycles == 1000
     assert len(path.points) <= 50 and path.stride == 32

@@ -223,37 +223,40 @@ class _GrowingAgent:
         return AgentView((LevelView("motor", "motor", views, self.running.name),))
 
 
-def _fake_runner(maps: list[_GrowingMap]) -> SimpleNamespace:
-    """Just what the recorder reads: pose, cycle, world and the controller's snapshot."""
-    return SimpleNamespace(
-        cycle=0, arena=load_config(None).world, body=SimpleNamespace(pose=(0.0, 0.0, 0.0)),
-        controller=_GrowingAgent(maps),
-    )
+def _moment(agent: _GrowingAgent, cycle: int) -> SimpleNamespace:
+    """Just what the recorder reads of an event: pose, cycle, sensor and the snapshot."""
+    return SimpleNamespace(cycle=cycle, pose=(0.0, 0.0, 0.0), sensor=(), snapshot=agent.snapshot)
+
+
+def _start(agent: Any, cycle: int = 0, pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+           ) -> SimpleNamespace:
+    """A run's start as the recorder reads it: the moment, the world and the body."""
+    return SimpleNamespace(cycle=cycle, pose=pose, sensor=(), snapshot=agent.snapshot,
+                           world=load_config(None).world, body=SimpleNamespace(pose=pose))
 
 
 def test_what_the_recorder_keeps_stays_bounded_however_long_the_run() -> None:
     params = ReplayParams(sample_every=1, map_every=1, frames=40, map_frames=8,
                           map_entries=4000, trail_frames=0)
     maps = [_GrowingMap(f"motor{k}") for k in range(3)]
-    runner = _fake_runner(maps)
+    agent = _GrowingAgent(maps)
     pages: list[str] = []
     recorder = ReplayRecorder(Path("replay.html"), params, write=lambda _, text: pages.append(text))
-    recorder.on_start(runner)
+    recorder.on_start(_start(agent))
     cycles = 60_000
     for cycle in range(1, cycles + 1):
-        runner.cycle = cycle
         for m in maps:
             m.n = 1 + cycle // 100  # 601 nodes and 600 edges at the end
-        runner.controller.running = maps[(cycle // 50) % 3]  # another map every 50
-        recorder.on_cycle(runner)
+        agent.running = maps[(cycle // 50) % 3]  # another map every 50
+        recorder.on_cycle(_moment(agent, cycle))
         if cycle % 5_000 == 0:
             assert len(recorder.samples) < 2 * params.frames
             assert not any(s.maps for s in recorder.samples)
             assert all(len(kept) < 2 * params.map_frames for kept in recorder.maps.values())
             held = sum(c.size for kept in recorder.maps.values() for _, c in kept)
             assert held <= params.map_entries, (cycle, held)
-    recorder.on_end(runner, None)
-    cycle, latest = recorder.maps[runner.controller.running.name][-1]
+    recorder.on_end(_moment(agent, cycles))
+    cycle, latest = recorder.maps[agent.running.name][-1]
     assert cycle == cycles and len(latest.nodes) == 601  # the end's map is kept
     assert all(len(kept) >= 2 for kept in recorder.maps.values())
     assert len(pages) == 1 and pages[0].startswith("<!DOCTYPE html>")
@@ -290,8 +293,6 @@ def test_a_recording_of_the_older_form_is_read_as_frames_of_the_thesis_levels() 
     sensor = MapView("explore.sensor", "body", 2, 5, ((5, (1.0, 0.0)),), ())
     controller = SimpleNamespace(snapshot=lambda detail="all": AgentView(
         (LevelView("sensor", "hand-made-sensor", (sensor,), "explore.sensor"),), "explore"))
-    runner = SimpleNamespace(cycle=40, arena=load_config(None).world,
-                             body=SimpleNamespace(pose=(0.5, 0.0, 0.1)), controller=controller)
-    recorder.on_start(runner)
+    recorder.on_start(_start(controller, 40, (0.5, 0.0, 0.1)))
     assert [(c, m.name) for c, m in recorder.maps["explore.sensor"]] == [(40, "explore.sensor")]
     assert set(recorder.maps) == {"explore.motor5", "explore.sensor"}

@@ -115,13 +115,13 @@ class _PluginAgent:
 
 
 def drawn(controller: object, heading: float = 0.0) -> tuple[Scene, dict, dict]:
-    """The state of the scene of a runner at (1, 2) with ``controller``, after one frame."""
-    runner = SimpleNamespace(cycle=5, body=SimpleNamespace(pose=(1.0, 2.0, heading)),
-                             controller=controller)
+    """The state of the scene of a run at (1, 2) with ``controller``, after one frame."""
+    now = SimpleNamespace(cycle=5, pose=(1.0, 2.0, heading), sensor=(),
+                          snapshot=getattr(controller, "snapshot", None))
     scene = Scene(arena(bounded=True))
     vis = meshcat.Visualizer(window=OfflineWindow())
     scene.build(vis)
-    frame = scene.frame(runner, "all")
+    frame = scene.frame(now, "all")
     scene.require(vis, frame)
     places, visible = scene.state(frame)
     return scene, places, visible

@@ -194,20 +194,22 @@ class _Readings:
 def test_the_scene_tracks_where_each_prototype_fires_only_without_the_position_first(
         space: str) -> None:
     world = _world()
-    runner = SimpleNamespace(cycle=0, arena=world, sensor=(), controller=_Readings(space),
-                             body=_sensed(world, (1.0, 2.0, 0.0)))
-    scene = scene_of(runner, 8)
+    agent = _Readings(space)
+    body = _sensed(world, (1.0, 2.0, 0.0))
+    now = SimpleNamespace(cycle=0, world=world, sensor=(), snapshot=agent.snapshot,
+                          body=body, pose=body.pose)
+    scene = scene_of(now, 8)
     assert not scene.position_first and len(scene.sensors) == 2
-    scene.track(runner)
-    runner.body = _sensed(world, (3.0, 6.0, 0.0))
-    scene.track(runner)
-    runner.controller.firing = 4
-    runner.body = _sensed(world, (-5.0, -5.0, 0.0))
-    scene.track(runner)
+    scene.track(now)
+    now.pose = (3.0, 6.0, 0.0)
+    scene.track(now)
+    agent.firing = 4
+    now.pose = (-5.0, -5.0, 0.0)
+    scene.track(now)
     window = OfflineWindow()
     vis = meshcat.Visualizer(window=window)
     scene.build(vis)
-    frame = scene.frame(runner, "all")
+    frame = scene.frame(now, "all")
     (content,) = frame.maps
     assert content.nodes == ((3, 2.0, 4.0), (4, -5.0, -5.0))
     scene.require(vis, frame)
@@ -216,9 +218,9 @@ def test_the_scene_tracks_where_each_prototype_fires_only_without_the_position_f
     assert pins == [(-5.0, -5.0), (2.0, 4.0)]
 
     positional = Scene(world, position_first=True)  # a map of places: drawn at its vectors
-    positional.track(runner)
+    positional.track(now)
     assert positional.places.sums == {}
-    assert positional.frame(runner, "all").maps[0].nodes == ((3, 0.9, 0.1), (4, 0.5, 0.5))
+    assert positional.frame(now, "all").maps[0].nodes == ((3, 0.9, 0.1), (4, 0.5, 0.5))
 
 
 def test_a_body_senses_its_position_first_only_with_the_position_sensor_first() -> None:

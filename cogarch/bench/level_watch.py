@@ -10,7 +10,8 @@ from cogarch.levels.snapshot import AgentView, LevelView
 from cogarch.observers import Observer
 
 if TYPE_CHECKING:
-    from cogarch.runner import IterationRecord, Runner, RunResult
+    from cogarch.observer_events import Cycle, End, Moment, Start
+    from cogarch.runner import IterationRecord
 
 __all__ = ["LevelWatch", "purity"]
 
@@ -52,29 +53,30 @@ class LevelWatch(Observer):
         self._start: dict[str, tuple[Any, ...]] = {}
         self._done = 0
         self._task = ""
+        self._roles: dict[str, str] = {}
 
-    def on_start(self, runner: Runner) -> None:
-        view = _view(runner)
+    def on_start(self, start: Start) -> None:
+        view = _view(start)
         self._start = {lv.name: _content(lv) for lv in view.levels} if view else {}
         self._done = 0
-        self._task = runner.tasks.task
+        self._task = start.task
+        self._roles = dict(start.roles)
 
-    def on_cycle(self, runner: Runner) -> None:
-        phase, self._task = self._task, runner.tasks.task  # the task the cycle acted in
+    def on_cycle(self, cycle: Cycle) -> None:
+        phase, self._task = self._task, cycle.task  # the task the cycle acted in
         if self.window[0] <= self._done + 1 <= self.window[1]:
-            snapshot = getattr(runner.controller, "snapshot", None)
+            snapshot = cycle.snapshot
             context = snapshot("none").context if snapshot is not None else None
             self.pairs[(context, phase)] += 1
 
-    def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
+    def on_iteration(self, record: IterationRecord) -> None:
         self._done = record.iteration
 
-    def on_end(self, runner: Runner, result: RunResult) -> None:
-        view = _view(runner)
+    def on_end(self, end: End) -> None:
+        view = _view(end)
         if view is None:
             return
-        levels = getattr(runner.controller, "levels", ())
-        roles = {level.name: getattr(type(level), "role", "") for level in levels}
+        roles = self._roles
         self.supplied = any(f.supplied for lv in view.levels for f in lv.fields)
         self.levels = [
             {"name": lv.name, "kind": lv.kind, "learns": _content(lv) != self._start.get(lv.name)}
@@ -88,6 +90,5 @@ class LevelWatch(Observer):
                 self.contexts += nodes if lv.maps else len(lv.fields)
 
 
-def _view(runner: Runner) -> AgentView | None:
-    snapshot = getattr(runner.controller, "snapshot", None)
-    return snapshot("all") if snapshot is not None else None
+def _view(now: Moment) -> AgentView | None:
+    return now.snapshot("all") if now.snapshot is not None else None

@@ -14,13 +14,16 @@ import resource
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from cogarch.build import build_runner
 from cogarch.config import load_config
 from cogarch.observers import Observer
 from cogarch.session import summarise, write_outputs
 from cogarch.viz.outputs import run_outputs
+
+if TYPE_CHECKING:
+    from cogarch.observer_events import Cycle, End
 
 __all__ = ["memory_benchmark", "text_report", "TARGETS"]
 
@@ -52,13 +55,13 @@ class _RssSampler(Observer):
         self.rows: list[dict[str, float]] = []
         self.ended_at = 0.0
 
-    def on_cycle(self, runner: Any) -> None:
-        if runner.cycle % self.every == 0:
-            self._sample(runner.cycle)
+    def on_cycle(self, cycle: Cycle) -> None:
+        if cycle.cycle % self.every == 0:
+            self._sample(cycle.cycle)
 
-    def on_end(self, runner: Any, result: Any) -> None:
-        if not self.rows or self.rows[-1]["cycle"] != runner.cycle:
-            self._sample(runner.cycle)
+    def on_end(self, end: End) -> None:
+        if not self.rows or self.rows[-1]["cycle"] != end.cycle:
+            self._sample(end.cycle)
         self.ended_at = time.perf_counter()
 
     def _sample(self, cycle: int) -> None:

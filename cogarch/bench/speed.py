@@ -15,13 +15,15 @@ import resource
 import statistics
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from cogarch.bodies.base import CYCLE_SECONDS, Pose
 from cogarch.build import build_body, build_runner
 from cogarch.config import AgentConfig, load_config
 from cogarch.observers import Observer
-from cogarch.runner import Runner
+
+if TYPE_CHECKING:
+    from cogarch.observer_events import Cycle, Start
 
 __all__ = ["speed_benchmark", "text_report", "THESIS_STEPS_PER_S"]
 
@@ -64,12 +66,12 @@ class _CommandRecorder(Observer):
         self.start = Pose(0.0, 0.0, 0.0)
         self.commands: list[tuple[float, ...]] = []
 
-    def on_start(self, runner: Runner) -> None:
-        self.start = runner.body.pose
+    def on_start(self, start: Start) -> None:
+        self.start = start.pose
         self.commands = []
 
-    def on_cycle(self, runner: Runner) -> None:
-        self.commands.append(tuple(runner.motor))
+    def on_cycle(self, cycle: Cycle) -> None:
+        self.commands.append(tuple(cycle.motor))
 
 
 def _config(kind: str, cycles: int, seed: int, senses: tuple[str, ...] = ()) -> AgentConfig:

@@ -2,7 +2,7 @@
 
 The observer looks at the run every ``check_every`` cycles and publishes at most once
 per ``period`` seconds, sending only the transforms and visibilities that changed; it
-reads the agent only through ``controller.snapshot`` (the running maps' content at most
+reads the agent only through the events' ``snapshot`` (the running maps' content at most
 once per ``map_period``). The server process is :mod:`cogarch.viz.server`'s.
 """
 
@@ -29,7 +29,7 @@ from cogarch.viz.server import LOOPBACK, MeshcatServer
 from cogarch.viz.signals import exit_on_signals
 
 if TYPE_CHECKING:
-    from cogarch.runner import Runner, RunResult
+    from cogarch.observer_events import Cycle, End, Moment, Start
 
 __all__ = ["ViewerParams", "MeshcatViewer", "live_viewer", "viewer_params"]
 
@@ -96,64 +96,64 @@ class MeshcatViewer(Observer):
         self._t0 = 0.0
         self._c0 = 0
 
-    def on_start(self, runner: Runner) -> None:
-        self.scene = scene_of(runner, self.params.field_cells)
+    def on_start(self, start: Start) -> None:
+        self.scene = scene_of(start, self.params.field_cells)
         self._sent_places, self._sent_visible = {}, {}
         self._pieces.clear()
         self._piece_points = 0
-        x, y, _ = runner.body.pose
+        x, y, _ = start.pose
         self._trail = [(float(x), float(y))]
         self._left = self.params.check_every
-        self._t0, self._c0 = time.perf_counter(), runner.cycle
+        self._t0, self._c0 = time.perf_counter(), start.cycle
         self._next = self._next_map = 0.0
-        self._guard(self._build, runner)
+        self._guard(self._build, start)
 
-    def _build(self, runner: Runner) -> None:
+    def _build(self, start: Start) -> None:
         """The static scene, then what the whole agent holds at the start (every map)."""
         assert self.scene is not None
         self.scene.build(self.vis)
-        self.scene.require(self.vis, self.scene.frame(runner, "all"))
+        self.scene.require(self.vis, self.scene.frame(start, "all"))
 
-    def on_cycle(self, runner: Runner) -> None:
+    def on_cycle(self, cycle: Cycle) -> None:
         self._left -= 1
         if self._left:
             return
         p = self.params
         self._left = p.check_every
-        x, y, _ = runner.body.pose
+        x, y, _ = cycle.pose
         self._trail.append((x, y))
         if self.scene is not None:
-            self.scene.track(runner)
+            self.scene.track(cycle)
         now = time.perf_counter()
         if p.max_cps:
-            ahead = (runner.cycle - self._c0) / p.max_cps - (now - self._t0)
+            ahead = (cycle.cycle - self._c0) / p.max_cps - (now - self._t0)
             if ahead > 0:
                 time.sleep(ahead)
                 now = time.perf_counter()
         if now >= self._next:
             self._next = now + p.period
-            self.publish(runner)
+            self.publish(cycle)
 
-    def on_end(self, runner: Runner, result: RunResult) -> None:
+    def on_end(self, end: End) -> None:
         self._next_map = 0.0
-        self.publish(runner)
+        self.publish(end)
         if self.enabled:
             self._guard(self.vis.window.drain)
 
-    def publish(self, runner: Runner) -> None:
-        """Send what changed since the last publish."""
+    def publish(self, now: Moment) -> None:
+        """Send what changed since the last publish (the run as it is ``now``)."""
         if self.enabled and self.scene is not None:
-            self._guard(self._publish, runner)
+            self._guard(self._publish, now)
 
-    def _publish(self, runner: Runner) -> None:
+    def _publish(self, now: Moment) -> None:
         scene, root = self.scene, self.vis[ROOT]
         assert scene is not None
         self.vis.window.drain(wait=False)
-        now = time.perf_counter()
-        with_maps = now >= self._next_map
+        clock = time.perf_counter()
+        with_maps = clock >= self._next_map
         if with_maps:
-            self._next_map = now + self.params.map_period
-        frame = scene.frame(runner, "active" if with_maps else "none")
+            self._next_map = clock + self.params.map_period
+        frame = scene.frame(now, "active" if with_maps else "none")
         scene.require(self.vis, frame)
         places, visible = scene.state(frame)
         for path, place in places.items():

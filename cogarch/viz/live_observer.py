@@ -8,14 +8,16 @@ its table and serves its page on 127.0.0.1 while the run lasts.
 from __future__ import annotations
 
 import contextlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from cogarch.errors import CogarchError
 from cogarch.observers import Observer
 from cogarch.viz.live import MeshcatViewer, ViewerParams, live_viewer
 
 if TYPE_CHECKING:
-    from cogarch.runner import Runner, RunResult
+    from cogarch.observer_events import Cycle, End, Start
+    from cogarch.runner import IterationRecord
+    from cogarch.worlds.tasks import PhaseEnd
 
 __all__ = ["LiveViewer"]
 
@@ -47,17 +49,17 @@ class LiveViewer(Observer):
             raise CogarchError("observer meshcat: its server is not running (enter it first)")
         return self.viewer
 
-    def on_start(self, runner: Runner) -> None:
-        self._live().on_start(runner)
+    def on_start(self, start: Start) -> None:
+        self._live().on_start(start)
 
-    def on_cycle(self, runner: Runner) -> None:
-        self._live().on_cycle(runner)
+    def on_cycle(self, cycle: Cycle) -> None:
+        self._live().on_cycle(cycle)
 
-    def on_phase(self, runner: Runner, end: Any) -> None:
-        self._live().on_phase(runner, end)
+    def on_phase(self, end: PhaseEnd) -> None:
+        self._live().on_phase(end)
 
-    def on_iteration(self, runner: Runner, record: Any) -> None:
-        self._live().on_iteration(runner, record)
+    def on_iteration(self, record: IterationRecord) -> None:
+        self._live().on_iteration(record)
 
-    def on_end(self, runner: Runner, result: RunResult) -> None:
-        self._live().on_end(runner, result)
+    def on_end(self, end: End) -> None:
+        self._live().on_end(end)

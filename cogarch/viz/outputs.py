@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from cogarch.levels.snapshot import MapView
 from cogarch.observers import Observer
@@ -16,7 +16,8 @@ from cogarch.viz.senses import position_first
 from cogarch.worlds.obstacles import obstacles_of
 
 if TYPE_CHECKING:
-    from cogarch.runner import IterationRecord, Runner, RunResult
+    from cogarch.observer_events import End, Start
+    from cogarch.runner import IterationRecord
 
 __all__ = ["RunPictures", "by_context", "run_outputs", "shown_paths"]
 
@@ -39,23 +40,29 @@ class RunPictures(Observer):
         self.out = Path(out)
         self.paths = paths
         self.replay = replay
+        self._world: Any = None
+        self._body: Any = None
 
-    def on_end(self, runner: Runner, result: RunResult) -> None:
+    def on_start(self, start: Start) -> None:
+        self._world, self._body = start.world, start.body
+
+    def on_end(self, end: End) -> None:
         from cogarch.viz.plots import plot_curve, plot_maps, plot_paths
 
+        result = end.result
         cycles = [r.cycles for r in result.iterations]
         plot_curve([(result.seed, cycles)], self.out / "curve.png",
                    f"seed {result.seed}: {len(cycles)} iterations, {result.cycles:,} cycles")
         if self.paths is not None:
-            plot_paths(runner.arena, shown_paths(self.paths, result.iterations),
+            plot_paths(self._world, shown_paths(self.paths, result.iterations),
                        self.out / "paths.png")
-        snapshot = getattr(runner.controller, "snapshot", None)  # baselines have none
+        snapshot = end.snapshot  # baselines have none
         if snapshot is None:
             return
         view = snapshot("all")
         every = [m for level in view.levels for m in level.maps if m.nodes]
         parts = [p for level in view.levels for p in level.parts]
-        if position_first(runner.body):
+        if position_first(self._body):
             maps = [m for m in every if m.space not in PINNED]
             worldly = [m for m in every if m.space == "world"]
         else:  # maps of readings: drawn where they fired
@@ -65,7 +72,7 @@ class RunPictures(Observer):
                 scene.places.placed_view(m) for m in every if m.space in READINGS]
         places = [c for m in worldly for c in by_context(m, parts)]
         if maps or places:
-            plot_maps(maps, self.out / "map.png", places, obstacles_of(runner.arena))
+            plot_maps(maps, self.out / "map.png", places, obstacles_of(self._world))
 
 
 def by_context(view: MapView, parts: Sequence[tuple[str, str, tuple[int, ...]]]

@@ -18,7 +18,8 @@ from cogarch.errors import CheckpointError
 from cogarch.observers import Observer
 
 if TYPE_CHECKING:
-    from cogarch.runner import IterationRecord, Runner
+    from cogarch.observer_events import Cycle, Moment, Start
+    from cogarch.runner import IterationRecord
     from cogarch.worlds.tasks import PhaseEnd
 
 __all__ = ["MAX_POINTS", "IterationPath", "IterationPaths"]
@@ -72,25 +73,25 @@ class IterationPaths(Observer):
         self.current = IterationPath(1)
         self._reached = self._ended = False
 
-    def on_start(self, runner: Runner) -> None:
+    def on_start(self, start: Start) -> None:
         if not self.current.points:  # a fresh run (a resumed one has its path so far)
-            self.current.points.append(_xy(runner))
+            self.current.points.append(_xy(start))
             self.current.at.append(0)
 
-    def on_phase(self, runner: Runner, end: PhaseEnd) -> None:
+    def on_phase(self, end: PhaseEnd) -> None:
         self._reached = True
 
-    def on_iteration(self, runner: Runner, record: IterationRecord) -> None:
+    def on_iteration(self, record: IterationRecord) -> None:
         self._ended = True
 
-    def on_cycle(self, runner: Runner) -> None:
+    def on_cycle(self, cycle: Cycle) -> None:
         """Keep this cycle's position if it is due or ends a task; close an ended iteration."""
         path = self.current
         path.cycles += 1
         if self._reached:
             path.reached.append(path.cycles)
         if self._reached or path.cycles % path.stride == 0:
-            path.points.append(_xy(runner))
+            path.points.append(_xy(cycle))
             path.at.append(path.cycles)
             if len(path.points) > self.max_points:
                 _thin(path)
@@ -126,7 +127,7 @@ def _thin(path: IterationPath) -> None:
     path.at = [path.at[k] for k in kept]
 
 
-def _xy(runner: Runner) -> tuple[float, float]:
+def _xy(now: Moment) -> tuple[float, float]:
     """Where the chassis is."""
-    pose = runner.body.pose
+    pose = now.pose
     return (float(pose[0]), float(pose[1]))

@@ -38,7 +38,7 @@ from cogarch.viz.replay_server import check_replay_folder, serve_replay
 from cogarch.viz.scene import Scene, scene_of
 
 if TYPE_CHECKING:
-    from cogarch.runner import Runner, RunResult
+    from cogarch.observer_events import Cycle, End, Moment, Start
 
 __all__ = ["ReplayParams", "ReplayRecorder", "replay_html", "serve_replay", "check_replay_folder"]
 
@@ -97,48 +97,48 @@ class ReplayRecorder(Observer):
             raise ConfigError("the replay is written into the run folder: give --out DIR")
         self.path = run.folder / "replay.html"
 
-    def on_start(self, runner: Runner) -> None:
-        self.scene = scene_of(runner, self.params.field_cells)
+    def on_start(self, start: Start) -> None:
+        self.scene = scene_of(start, self.params.field_cells)
         if self._restored is not None:  # a resumed run goes on with what was recorded
             self.scene.fields, self._restored = self._restored, None
             if self._restored_places is not None:
                 self.scene.places, self._restored_places = self._restored_places, None
             if self._backfill:
-                start = self.scene.frame(runner, "all")
-                for content in start.maps:
+                first = self.scene.frame(start, "all")
+                for content in first.maps:
                     if content.name not in self.maps:
-                        self._keep_map(start.cycle, content)
+                        self._keep_map(first.cycle, content)
             return
         self.samples, self.maps = [], {}
         self.every, self._entries = self.params.sample_every, {}
         self._left, self._next_map, self._copied = 1, 0, ()
-        start = self.scene.frame(runner, "all")  # every map as it starts
-        for content in start.maps:
-            self._keep_map(start.cycle, content)
-        self._sample(runner)
+        first = self.scene.frame(start, "all")  # every map as it starts
+        for content in first.maps:
+            self._keep_map(first.cycle, content)
+        self._sample(start)
 
-    def on_cycle(self, runner: Runner) -> None:
+    def on_cycle(self, cycle: Cycle) -> None:
         self._left -= 1
         if not self._left:
             self._left = self.every
-            self._sample(runner)
+            self._sample(cycle)
 
-    def on_end(self, runner: Runner, result: RunResult) -> None:
+    def on_end(self, end: End) -> None:
         self._next_map = 0
-        self._sample(runner)
+        self._sample(end)
         if self.path is not None:
             self.write(self.path, self.html())
 
-    def _sample(self, runner: Runner) -> None:
+    def _sample(self, now: Moment) -> None:
         """Keep a frame without map content; copy the running maps when due or when they change."""
         scene = self.scene
         assert scene is not None
-        scene.track(runner)
-        frame = scene.frame(runner, "none")
-        if frame.active and (frame.active != self._copied or runner.cycle >= self._next_map):
-            for content in scene.frame(runner, "active").maps:
+        scene.track(now)
+        frame = scene.frame(now, "none")
+        if frame.active and (frame.active != self._copied or now.cycle >= self._next_map):
+            for content in scene.frame(now, "active").maps:
                 self._keep_map(frame.cycle, content)
-            self._copied, self._next_map = frame.active, runner.cycle + self.params.map_every
+            self._copied, self._next_map = frame.active, now.cycle + self.params.map_every
         self.samples.append(frame)  # without content: the copies alone hold maps
         if len(self.samples) >= 2 * self.params.frames:
             self.samples = self.samples[::2]

@@ -43,7 +43,7 @@ from cogarch.viz.slots import Inset, Slots
 from cogarch.worlds.facts import facts_of
 
 if TYPE_CHECKING:
-    from cogarch.runner import Runner
+    from cogarch.observer_events import Moment, Start
 
 __all__ = ["COLORS", "READINGS", "ROOT", "Scene", "scene_of"]
 
@@ -57,14 +57,17 @@ class Scene(SceneGeometry, SceneState):
 
     ``world`` is read through ``cogarch.worlds.facts`` (its size and walls may be
     absent); ``shapes`` are a DART body's ``visual_shapes()`` (its obstacle links left
-    out: the scene draws the world's obstacles itself); ``sensors`` the body's drawn
-    sensors; ``position_first`` whether its sensor vector starts with its position.
+    out: the scene draws the world's obstacles itself) and ``transforms`` its
+    ``transforms()``, where its links are now; ``sensors`` the body's drawn sensors;
+    ``position_first`` whether its sensor vector starts with its position.
     """
 
     def __init__(self, world: Any, shapes: Mapping[str, Any] | None = None,
                  field_cells: int = 48, *, sensors: Sequence[DrawnSensor] = (),
-                 position_first: bool = True) -> None:
+                 position_first: bool = True,
+                 transforms: Callable[[], Mapping[str, Any]] | None = None) -> None:
         self.world = world
+        self.transforms = transforms
         facts = facts_of(world)
         self.size = facts.size
         self.bounded = facts.bounded
@@ -93,38 +96,37 @@ class Scene(SceneGeometry, SceneState):
         self._inset_cache: dict[str, tuple[MapFrame, dict[str, Placement], dict[str, bool]]] = {}
 
     # -- frames -------------------------------------------------------------------
-    def frame(self, runner: Runner, detail: Detail) -> Frame:
-        """What ``runner`` shows now, its maps' content as ``detail`` asks of the snapshot.
+    def frame(self, now: Moment, detail: Detail) -> Frame:
+        """What the run shows ``now``, its maps' content as ``detail`` asks of the snapshot.
 
         A controller without ``snapshot`` (a benchmark's baseline) shows the world and body.
         The frame carries the drawn sensors' readings as the agent was given them, and a
         map of readings with its nodes where they fired (see :meth:`track`).
         """
-        x, y, h = runner.body.pose
+        x, y, h = now.pose
         links = None
-        transforms = getattr(runner.body, "transforms", None)
-        if self.shapes and transforms is not None:
-            links = {name: placement_of_matrix(m) for name, m in transforms().items()
+        if self.shapes and self.transforms is not None:
+            links = {name: placement_of_matrix(m) for name, m in self.transforms().items()
                      if not name.startswith(OBSTACLE_LINK)}
-        snapshot = getattr(runner.controller, "snapshot", None)
+        snapshot = now.snapshot
         view: AgentView | None = snapshot(detail) if snapshot is not None else None
-        frame = frame_of(int(runner.cycle), (float(x), float(y), float(h)), links, view,
+        frame = frame_of(int(now.cycle), (float(x), float(y), float(h)), links, view,
                          self._field(view))
         senses = tuple(round(float(v), 3) for s in self.sensors
-                       for v in runner.sensor[s.start:s.stop])
+                       for v in now.sensor[s.start:s.stop])
         maps = frame.maps
         if not self.position_first:
             maps = tuple(self.places.placed(dataclasses.replace(m, space="world"))
                          if m.space in READINGS else m for m in maps)
         return dataclasses.replace(frame, maps=maps, senses=senses)
 
-    def track(self, runner: Runner) -> None:
-        """Note where the firing prototype of each map of readings fires now (only while the
+    def track(self, now: Moment) -> None:
+        """Note where the firing prototype of each map of readings fires ``now`` (only while the
         sensor vector does not start with the position: otherwise the maps hold places)."""
-        snapshot = getattr(runner.controller, "snapshot", None)
+        snapshot = now.snapshot
         if self.position_first or snapshot is None:
             return
-        x, y, _ = runner.body.pose
+        x, y, _ = now.pose
         view: AgentView = snapshot("none")
         for level in view.levels:
             for m in level.maps:
@@ -159,9 +161,10 @@ class Scene(SceneGeometry, SceneState):
                          for y in xs])
 
 
-def scene_of(runner: Runner, field_cells: int) -> Scene:
-    """The scene of ``runner``'s world and body: its DART links, its drawn sensors."""
-    body = runner.body
+def scene_of(start: Start, field_cells: int) -> Scene:
+    """The scene of the world and body a run starts with: its DART links, its drawn sensors."""
+    body = start.body
     shapes_of = getattr(body, "visual_shapes", None)
-    return Scene(runner.arena, shapes_of() if shapes_of is not None else None, field_cells,
-                 sensors=drawn_sensors(body), position_first=position_first(body))
+    return Scene(start.world, shapes_of() if shapes_of is not None else None, field_cells,
+                 sensors=drawn_sensors(body), position_first=position_first(body),
+                 transforms=getattr(body, "transforms", None))
