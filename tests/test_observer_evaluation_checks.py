@@ -9,6 +9,7 @@ from typing import Any
 
 import pytest
 
+from cogarch.deprecation import CogarchDeprecationWarning
 from cogarch.evaluation import extrapolated_evaluation
 from cogarch.observers import Observer, Recorder, RunSetup
 from cogarch.testing import check_evaluation, check_observer
@@ -76,6 +77,32 @@ def test_broken_evaluations_are_caught(evaluation: Any, message: str) -> None:
 def test_cogarchs_own_observers_conform() -> None:
     check_observer(Recorder, iterations=2)
     check_observer(IterationPaths, iterations=2)  # with a state: checkpointed and resumed
+
+
+class _OlderCounter(Observer):
+    """Of the older form: keeps the runner's cycle and the iterations it was told of."""
+
+    def __init__(self) -> None:
+        self.cycle = self.iterations = 0
+
+    def on_cycle(self, runner: Any) -> None:
+        self.cycle = runner.cycle
+
+    def on_iteration(self, runner: Any, record: Any) -> None:
+        self.iterations = record.iteration
+
+    def state(self) -> dict[str, int]:
+        return {"cycle": self.cycle, "iterations": self.iterations}
+
+    def restore(self, fields: Any) -> None:
+        self.cycle, self.iterations = fields.integer("cycle"), fields.integer("iterations")
+
+
+def test_an_observer_of_the_older_form_conforms_with_a_warning_naming_it() -> None:
+    with pytest.warns(CogarchDeprecationWarning,
+                      match=r"observer _OlderCounter: callbacks taking the runner are the older "
+                            r"form; write on_start\(start\), on_cycle\(cycle\)"):
+        check_observer(_OlderCounter, iterations=2)
 
 
 class _Draws(Observer):
