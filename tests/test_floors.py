@@ -16,7 +16,7 @@ FLOORS: tuple[tuple[str, ...], ...] = (
     ("maps", "rules", "plugins"),
     ("worlds", "sensors"),
     ("levels", "agent"),
-    ("runner", "observers", "progress", "metrics"),
+    ("runner", "observers", "observer_events", "older_observers", "progress", "metrics"),
     ("stack", "sensor_config", "config", "extends", "resolved", "observer_config", "build",
      "rundir",
      "stopping", "session", "checkpoint", "bench", "experiments", "viz"),

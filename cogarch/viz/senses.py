@@ -3,7 +3,7 @@
 Read from a body's declared sensors (:class:`~cogarch.sensors.suite.SensedBody`): where a
 sensor's readings lie in the sensor vector, the direction of each reading in the robot's
 frame and how far the sensor reaches. The scene draws the readings the agent was given
-(``runner.sensor``, noise included); nothing here reads the world again.
+(an event's ``sensor``, noise included); nothing here reads the world again.
 """
 
 from __future__ import annotations
