@@ -82,7 +82,8 @@ class _Loop:
 
 
 class Runner:
-    """Drive ``controller`` in ``arena`` with ``body``, telling ``observers`` what happens.
+    """Drive ``controller`` in ``arena`` with ``body``, telling ``observers`` what happens
+    (each callback given an event of :mod:`cogarch.observer_events`).
 
     Every random draw of the run (start heading, noise, baselines) comes from ``rng``.
     Setting ``stop_reason`` (a signal handler does) ends the run at the next cycle boundary.
