@@ -4,19 +4,19 @@ learned from the feedback that came with it, XI over the things seen (docs/model
 from __future__ import annotations
 
 import math
-import statistics
 from types import SimpleNamespace
+from typing import Any
 
 import pytest
 from moved_world import moved_world
 
-from cogarch import metrics
 from cogarch.build import build_runner
 from cogarch.checkpoint.fields import Fields
 from cogarch.config import load_config
 from cogarch.errors import ConfigError
 from cogarch.levels.seen_contexts import SeenContexts, SeenContextsParams, SeenReadings
 from cogarch.levels.signal import HIDDEN, Feedback, Percept, Signal
+from cogarch.observers import Observer
 from cogarch.rng import RandomStream
 from cogarch.sensors.beacons import BeaconsParams, BeaconsSensor
 from cogarch.sensors.seen import Locating, Seen
@@ -203,23 +203,42 @@ def test_the_egocentric_file_senses_no_position_and_runs() -> None:
     assert config.world.position_visible is False and config.world.task_visible is False
 
 
-def _median_efficiency(moved: tuple[float, float], seeds: int = 5) -> float:
-    """The egocentric agent's 5-seed median path efficiency of iterations 41-50, kinematic,
-    in the box-walled arena moved by ``moved``."""
-    config = load_config("examples/egocentric.toml",
-                         ["body.kind=kinematic", "run.max_cycles=200000", *moved_world(*moved)])
-    found = []
-    for seed in range(seeds):
-        result = build_runner(config, seed=seed).run(50)
-        assert len(result.iterations) == 50, f"seed {seed}: {len(result.iterations)} iterations"
-        found.append(metrics.path_efficiency(result.iterations, metrics.last10(50)))
-    return statistics.median(found)
+class _Motors(Observer):
+    """Every cycle's motor command and every phase end of a run."""
+
+    def __init__(self) -> None:
+        self.motors: list[tuple[float, ...]] = []
+        self.phases = 0
+
+    def on_cycle(self, cycle: Any) -> None:
+        self.motors.append(tuple(cycle.motor))
+
+    def on_phase(self, end: Any) -> None:
+        self.phases += 1
 
 
-@pytest.mark.slow
-def test_moving_the_whole_world_leaves_the_egocentric_agents_efficiency_within_noise() -> None:
-    # Every reading is a difference of coordinates: in the world moved by (37.5, -12.25) the
-    # agent senses and does the same up to the rounding of the larger coordinates, which the
-    # run's chaos grows (tests/test_egocentric.py), so the figures agree within noise.
-    here, there = _median_efficiency((0.0, 0.0)), _median_efficiency((37.5, -12.25))
-    assert here > 0.4 and abs(here - there) <= 0.05, (here, there)
+def _motors(moved: tuple[float, float], seed: int, cycles: int) -> _Motors:
+    config = load_config("examples/egocentric.toml", ["body.kind=kinematic",
+                                                      f"run.max_cycles={cycles}",
+                                                      *moved_world(*moved)])
+    seen = _Motors()
+    build_runner(config, seed=seed, observers=[seen]).run(50)
+    return seen
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_moving_the_whole_world_leaves_what_the_egocentric_agent_does_unchanged(seed: int
+                                                                               ) -> None:
+    # Every reading is a difference of coordinates: in the box-walled arena moved by
+    # (37.5, -12.25) or (-64, 128) the agent drives the same, phase ends and learning
+    # included, up to the rounding of the larger coordinates. The run is chaotic: that
+    # rounding passes 1e-6 in the motor commands after 522-1,171 cycles on seeds 0-2, and
+    # from there the runs are as different as two seeds (docs/results.md), so 500 cycles
+    # are compared. A position leaking into any level would differ from the first cycles.
+    here = _motors((0.0, 0.0), seed, 500)
+    assert here.phases >= 1 and len(here.motors) == 500
+    for moved in ((37.5, -12.25), (-64.0, 128.0)):
+        there = _motors(moved, seed, 500)
+        assert there.phases == here.phases
+        assert max(abs(a - b) for u, v in zip(here.motors, there.motors, strict=True)
+                   for a, b in zip(u, v, strict=True)) < 1e-6
