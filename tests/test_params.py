@@ -24,6 +24,7 @@ from cogarch.levels.hand_made_sensor import SensorReadings
 from cogarch.levels.lag import LagParams
 from cogarch.levels.learned_sensor import LearnedSensorReadings
 from cogarch.levels.motor import MotorParams
+from cogarch.levels.seen_contexts import SeenReadings
 from cogarch.maps import EdgeParams
 from cogarch.params import Params, describe_params
 from cogarch.rules.fold import FoldParams
@@ -199,6 +200,11 @@ def test_every_parameter_declares_bounds_or_choices(cls: type[Params]):
 
 
 # (class, field, --set overrides, the whole one-line message), by hand from each bound's meaning
+def _seen(setting: str) -> str:
+    """``levels.context`` as seen contexts with one ``key=value``."""
+    return f'levels.context={{kind = "seen-contexts", {setting}}}'
+
+
 def _learned(key: str) -> str:
     """An override selecting the learned sensor level with one key set."""
     return f'levels.sensor={{kind="learned-sensor", {key}}}'
@@ -364,6 +370,16 @@ _BOUNDS = [
      "levels.sensor.slope_min: must be > 0.0 (got -1.0)"),
     (LearnedSensorReadings, "slope_min", [_learned("slope_min=2e6")],
      "levels.sensor.slope_min: must be <= 1000000.0 (got 2000000.0)"),
+    (LearnedSensorReadings, "bearing_weight", [_learned("bearing_weight=0")],
+     "levels.sensor.bearing_weight: must be > 0.0 (got 0.0)"),
+    (SeenReadings, "curiosity", [_seen("curiosity=-0.5")],
+     "levels.context.curiosity: must be >= 0.0 (got -0.5)"),
+    (SeenReadings, "novelty", [_seen("novelty=2")],
+     "levels.context.novelty: must be <= 1.0 (got 2.0)"),
+    (SeenReadings, "near", [_seen("near=-1")],
+     "levels.context.near: must be >= 0.0 (got -1.0)"),
+    (SeenReadings, "learn_tolerance", [_seen("learn_tolerance=2e6")],
+     "levels.context.learn_tolerance: must be <= 1000000.0 (got 2000000.0)"),
     (LearnedSensorReadings, "trace_weight", [_learned("trace_weight=101")],
      "levels.sensor.trace_weight: must be <= 100.0 (got 101.0)"),
     (LearnedSensorReadings, "trace_decay", [_learned("trace_decay=-0.5")],
