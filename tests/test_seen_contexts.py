@@ -4,6 +4,7 @@ learned from the feedback that came with it, XI over the things seen (docs/model
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
@@ -242,3 +243,22 @@ def test_moving_the_whole_world_leaves_what_the_egocentric_agent_does_unchanged(
         assert there.phases == here.phases
         assert max(abs(a - b) for u, v in zip(here.motors, there.motors, strict=True)
                    for a, b in zip(u, v, strict=True)) < 1e-6
+
+
+@pytest.mark.slow
+def test_the_egocentric_agent_resumes_bit_identically(tmp_path: Path) -> None:
+    from test_resume import _differing, _resume, _summary
+
+    from cogarch.session import run_session
+    from cogarch.viz.outputs import run_outputs
+
+    def run(out: Path, iterations: int) -> None:
+        run_session(Path("examples/egocentric.toml"), body="kinematic", iterations=iterations,
+                    seed=1, out=out, progress=False, outputs=run_outputs)
+
+    straight, part = tmp_path / "straight", tmp_path / "part"
+    run(straight, 4)
+    run(part, 2)
+    _resume(part, iterations=4)
+    assert _differing(part, straight) == []
+    assert _summary(part) == _summary(straight)
