@@ -188,3 +188,17 @@ def test_select_args_keep_the_default_agent_table_only_for_its_own_component(
 
 def test_the_world_a_table_without_kind_selects_is_the_one_the_agent_file_builds() -> None:
     assert plugins.KINDS["world"].default == DEFAULT_WORLD
+
+
+def test_a_component_is_selected_where_its_kind_stands_in_the_agent() -> None:
+    from cogarch.plugins.selection import placed
+
+    agent = {"levels": {"top": {"kind": "x"}, "middle": {"kind": "y", "activation": {}},
+                        "bottom": {"kind": "z", "activation": {"kind": "nearest"},
+                                   "lag": {"kind": "thesis"}}}}
+    # the first level, top first, whose table holds one of that kind's tables
+    assert placed("levels.*.activation", agent) == "levels.middle.activation"
+    assert placed("levels.*.lag", agent) == "levels.bottom.lag"
+    assert placed("levels.*.gain", agent) is None  # no level has one
+    assert placed("levels.motor.gain", agent) == "levels.motor.gain"  # a key path as it is
+    assert placed("levels.*.activation", {"levels": {"top": {"activation": "nearest"}}}) is None

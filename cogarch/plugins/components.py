@@ -15,7 +15,7 @@ from cogarch.params import Params
 from cogarch.plugins.introspect import param_argument, params_of
 from cogarch.plugins.kinds import KINDS, Kind
 from cogarch.plugins.prefer import PREFER_ENV, normalised, parse_prefer, settle
-from cogarch.plugins.selection import default_agent, select_args, table_at
+from cogarch.plugins.selection import default_agent, placed, select_args, table_at
 from cogarch.plugins.spec import ComponentSpec, NoParams
 
 __all__ = ["Registry", "suggest"]
@@ -197,6 +197,11 @@ class Registry:
                 what = "has no role" if role is None else f"has role {role!r}, which names no level"
                 return f"cannot be selected: {what} ({known})"
             template = template.format(role=role)
+        found = placed(template, agent)
+        if found is None:
+            return (f"cannot be selected: no level of the default agent has a "
+                    f"[levels.<name>.{kind.name}] table")
+        template = found
         also = getattr(obj, "select_with", ())
         if not isinstance(also, tuple) or not all(isinstance(a, str) for a in also):
             return f"cannot be selected: select_with must be a tuple of strings (got {shown(also)})"

@@ -20,7 +20,10 @@ class Kind:
     its key path instead (worlds validate their own tables). ``select`` says how the
     default agent takes a component of this kind (see :func:`select_args`): a
     ``cogarch run`` option given its id, or the key path of the agent-file table whose
-    ``kind`` names it (``{role}``: the level class's ``role``); empty for commands.
+    ``kind`` names it (``{role}``: the level class's ``role``; ``levels.*.<kind>``: the
+    table of that name in the first of the default agent's levels that has one, so a
+    component goes where its kind stands in the agent, not where a table says); empty for
+    commands.
     ``default`` is the id that such a table without ``kind`` selects. A key path ending in
     ``[]`` names a list of such tables (``body.sensors[]``).
     """
@@ -59,7 +62,7 @@ KINDS: dict[str, Kind] = {
             members=("successor",),
             family="rule",
             smoke=True,
-            select="levels.motor.specialisation",
+            select="levels.*.specialisation",
         ),
         Kind(
             "generalisation",
@@ -67,7 +70,7 @@ KINDS: dict[str, Kind] = {
             members=("prune", "touch"),
             family="rule",
             smoke=True,
-            select="levels.motor.generalisation",
+            select="levels.*.generalisation",
         ),
         Kind(
             "activation",
@@ -75,25 +78,25 @@ KINDS: dict[str, Kind] = {
             members=("fire",),
             family="rule",
             smoke=True,
-            select="levels.sensor.activation",
+            select="levels.*.activation",
         ),
         Kind(
             "evaluation",
             "function scoring a sensor vector from evaluated points",
             "function",
-            select="levels.context.evaluation",
+            select="levels.*.evaluation",
         ),
         Kind(
             "exploration",
             "function adding noise growing as evaluation falls",
             "function",
-            select="levels.motor.exploration",
+            select="levels.*.exploration",
         ),
         Kind(
             "optimiser",
             "function moving a stored prototype given the executed one",
             "function",
-            select="levels.motor.optimiser",
+            select="levels.*.optimiser",
         ),
         Kind(
             "lag",
@@ -101,7 +104,7 @@ KINDS: dict[str, Kind] = {
             "holds, searches",
             members=("toward", "settled", "holds", "searches"),
             smoke=True,
-            select="levels.motor.lag",
+            select="levels.*.lag",
             default="thesis",
         ),
         Kind(
@@ -110,7 +113,7 @@ KINDS: dict[str, Kind] = {
             "smoothed, fac)",
             members=("gain",),
             smoke=True,
-            select="levels.motor.gain",
+            select="levels.*.gain",
             default="thesis",
         ),
         Kind(

@@ -10,7 +10,11 @@ from collections.abc import Mapping
 from importlib import resources
 from typing import Any
 
-__all__ = ["default_agent", "select_args", "table_at"]
+__all__ = ["ANY_LEVEL", "default_agent", "placed", "select_args", "table_at"]
+
+ANY_LEVEL = "levels.*."
+"""The start of a ``select`` that the agent's levels place: ``levels.*.<kind>`` is the
+kind's table in the first level (in stack order) whose table holds one."""
 
 
 @functools.cache
@@ -26,6 +30,19 @@ def table_at(doc: Mapping[str, Any], path: str) -> Any:
     for part in path.split("."):
         node = node.get(part) if isinstance(node, Mapping) else None
     return node
+
+
+def placed(template: str, agent: Mapping[str, Any]) -> str | None:
+    """``template`` with a ``levels.*.<kind>`` resolved where ``agent`` holds that kind:
+    the first level table (top first) with a ``<kind>`` table; None when none has one."""
+    if not template.startswith(ANY_LEVEL):
+        return template
+    key = template[len(ANY_LEVEL):]
+    levels = table_at(agent, "levels")
+    for name, table in (levels.items() if isinstance(levels, Mapping) else ()):
+        if isinstance(table, Mapping) and isinstance(table.get(key), Mapping):
+            return f"levels.{name}.{key}"
+    return None
 
 
 def _toml_word(ident: str) -> str:
