@@ -14,7 +14,7 @@ from moved_world import moved_world
 from cogarch.build import build_runner
 from cogarch.checkpoint.fields import Fields
 from cogarch.config import load_config
-from cogarch.errors import ConfigError
+from cogarch.errors import ConfigError, ValidationError
 from cogarch.levels.seen_contexts import SeenContexts, SeenContextsParams, SeenReadings
 from cogarch.levels.signal import HIDDEN, Feedback, Percept, Signal
 from cogarch.observers import Observer
@@ -167,6 +167,17 @@ def test_the_change_of_evaluation_is_the_motion_of_the_robot() -> None:
     assert second.delta == pytest.approx(by_hand)
     assert second.delta == pytest.approx(second.evaluation - first.evaluation)
     assert first.delta == 0.0  # the first cycle has nothing to change from
+
+
+def test_a_percept_without_a_heading_is_refused_naming_the_level() -> None:
+    level, sensor = _level()
+    readings = tuple(sensor.read(_pose(1.0, 0.0, 0.0)))
+    percept = Percept(readings, {"sensor": readings, "sensors.beacons": readings}, None)
+    with pytest.raises(ValidationError) as info:
+        level.step(Signal(percept, NONE), RandomStream(0))
+    assert str(info.value) == (
+        "levels.context: kind 'seen-contexts' turns what the sensors see into the compass "
+        "frame by the body's heading, and the percept has no heading channel")
 
 
 def test_a_body_without_a_locating_sensor_is_refused_naming_the_level() -> None:

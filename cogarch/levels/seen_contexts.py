@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError
+from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.evaluation import Evaluate, gradient_of
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.finite_evaluation import finite_evaluation, finite_gradient
@@ -205,7 +205,12 @@ class SeenContexts:
     def seen(self, percept: Percept) -> list[Seen]:
         """The things every locating sensor sees now, placed around the robot."""
         heading = percept.channel("heading")
-        h = heading[0] if heading else 0.0
+        if not heading:
+            raise ValidationError(
+                f"levels.{self.name}: kind 'seen-contexts' turns what the sensors see into the "
+                "compass frame by the body's heading, and the percept has no heading channel"
+            )
+        h = heading[0]
         out: list[Seen] = []
         for channel, sensor in self._eyes:
             readings = percept.channel(channel)
