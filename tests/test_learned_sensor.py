@@ -338,7 +338,7 @@ def test_placed_by_bearing_it_senses_where_the_evaluation_rises_in_the_body_fram
     assert lv.sensed(signal) == pytest.approx([0.0, 3.0, 2.0, -1.0])
     assert lv.space == "body"
     # No gradient to read (a flat evaluation): straight ahead.
-    assert lv._bearing(_rising(signal, 0.0, 0.0), (0.0,)) == [3.0, 0.0]
+    assert lv.sensed(_rising(signal, 0.0, 0.0)) == [3.0, 0.0, 2.0, -1.0]
 
 
 def test_placed_by_bearing_it_needs_the_gradient_and_refuses_a_gradient_off_the_plane():

@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 from cogarch.checkpoint.fields import Fields
 from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.levels.base import Wiring
+from cogarch.levels.bearing import bearing
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.handover import (
     handover_credit,
@@ -248,24 +249,7 @@ class HandMadeSensor:
         """The sensor vector, or in bearing mode the unit bearing of the rising evaluation."""
         if self.readings.prototypes != "bearing":
             return signal.percept.position
-        heading = signal.percept.channel("heading")
-        if heading is None:
-            raise ValidationError(
-                f"levels.{self.name}: prototypes = 'bearing' needs the body's heading, and the "
-                "percept has no heading channel"
-            )
-        gradient = signal.gradient() if signal.gradient is not None else (0.0, 0.0)
-        if len(gradient) != 2:
-            raise ValidationError(
-                f"levels.{self.name}: prototypes = 'bearing' reads the evaluation's gradient as "
-                f"a direction in the plane, and the level above gives one of {len(gradient)} "
-                "values: choose 'context', or a context level that evaluates in the plane"
-            )
-        gx, gy = gradient
-        if gx == 0.0 and gy == 0.0:
-            return (1.0, 0.0)
-        angle = math.atan2(gy, gx) - heading[0]
-        return (math.cos(angle), math.sin(angle))
+        return bearing(signal, f"levels.{self.name}: prototypes = 'bearing'")
 
     @staticmethod
     def _progress(f: Fields, cells: _Cells) -> dict[int, float]:

@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 from cogarch.checkpoint.fields import Fields, Stateful
 from cogarch.errors import CheckpointError, ValidationError
 from cogarch.levels.base import Wiring
+from cogarch.levels.bearing import bearing
 from cogarch.levels.handover import NodeMeans, handover_credit
 from cogarch.levels.learned_sensor_params import LearnedSensorParams, LearnedSensorReadings
 from cogarch.levels.prototype_grid import ContextCells
@@ -151,9 +152,11 @@ class LearnedSensor:
         misfit = self.sized.misfit(len(sensor))
         if misfit is not None:
             raise ValidationError(f"levels.{self.name}: {misfit}")
-        heading = signal.percept.channel("heading")
         if self.readings.place == "bearing":
-            return self._bearing(signal, heading)
+            w = self.readings.bearing_weight
+            c, s = bearing(signal, f"levels.{self.name}: place = 'bearing'")
+            return [w * c, w * s]
+        heading = signal.percept.channel("heading")
         w = self.readings.heading_weight
         if heading is None:
             if w:
@@ -163,26 +166,6 @@ class LearnedSensor:
                 )
             return [*sensor, 0.0, 0.0]
         return [*sensor, w * math.cos(heading[0]), w * math.sin(heading[0])]
-
-    def _bearing(self, signal: Signal, heading: tuple[float, ...] | None) -> list[float]:
-        """``bearing_weight * (cos, sin)`` of where the evaluation rises, from the heading."""
-        if heading is None:
-            raise ValidationError(
-                f"levels.{self.name}: place = 'bearing' needs the body's heading, and the "
-                "percept has no heading channel"
-            )
-        gradient = signal.gradient() if signal.gradient is not None else (0.0, 0.0)
-        if len(gradient) != 2:
-            raise ValidationError(
-                f"levels.{self.name}: place = 'bearing' reads the evaluation's gradient as a "
-                f"direction in the plane, and the level above gives one of {len(gradient)} "
-                "values"
-            )
-        w = self.readings.bearing_weight
-        if gradient[0] == 0.0 and gradient[1] == 0.0:
-            return [w, 0.0]
-        angle = math.atan2(gradient[1], gradient[0]) - heading[0]
-        return [w * math.cos(angle), w * math.sin(angle)]
 
     def step(self, signal: Signal, rng: RandomStream) -> Signal:
         """Fire a prototype (growing one when surprised or forced), learn the transition."""
