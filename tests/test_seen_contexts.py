@@ -273,3 +273,14 @@ def test_the_egocentric_agent_resumes_bit_identically(tmp_path: Path) -> None:
     _resume(part, iterations=4)
     assert _differing(part, straight) == []
     assert _summary(part) == _summary(straight)
+
+
+def test_readings_within_the_noise_of_nothing_place_no_thing() -> None:
+    # Gaussian noise of 0.01: a reading up to 0.03 may be noise on an empty bin, so it
+    # places nothing; the thing's own bin (nearness 0.9) is placed.
+    sensor = BeaconsSensor(BeaconsParams(max_range=30.0, looks=("blue",), noise="gaussian",
+                                         noise_scale=0.01), world=_one_blue((3.0, 0.0)))
+    readings = [0.9] + [0.03, 0.02, 0.031] + [0.0] * 12
+    seen = sensor.locate(readings, 0.0)
+    assert [(s.look, round(s.dx, 9), round(s.dy, 9)) for s in seen][0] == ("blue", 3.0, 0.0)
+    assert len(seen) == 2  # and the 0.031 bin, just above three standard deviations

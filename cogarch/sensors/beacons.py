@@ -129,12 +129,16 @@ class BeaconsSensor:
     def locate(self, readings: Sequence[float], heading: float) -> list[Seen]:
         """The things ``readings`` show, each at ``max_range * (1 - nearness)`` in its bin's
         direction; with ``spread = "linear"`` two neighbouring bins make one thing, at the
-        bearing their shares give (exact for things more than a bin apart)."""
+        bearing their shares give (exact for things more than a bin apart). A reading within
+        the sensor's noise of nothing (3 ``noise_scale`` for gaussian noise, 1 for uniform)
+        is read as nothing."""
         p = self.params
         turn = facing(p.frame, heading)
+        floor = {"none": 0.0, "gaussian": 3.0, "uniform": 1.0}[p.noise] * p.noise_scale
         out: list[Seen] = []
         for i, look in enumerate(self.looks):
-            row = [float(v) for v in readings[i * p.bins:(i + 1) * p.bins]]
+            row = [v if v > floor else 0.0
+                   for v in map(float, readings[i * p.bins:(i + 1) * p.bins])]
             for near, at in (_pairs(row) if p.spread == "linear" else _single(row)):
                 d = p.max_range * max(0.0, 1.0 - near)
                 angle = turn + at * self._width
