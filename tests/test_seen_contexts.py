@@ -282,5 +282,6 @@ def test_readings_within_the_noise_of_nothing_place_no_thing() -> None:
                                          noise_scale=0.01), world=_one_blue((3.0, 0.0)))
     readings = [0.9] + [0.03, 0.02, 0.031] + [0.0] * 12
     seen = sensor.locate(readings, 0.0)
-    assert [(s.look, round(s.dx, 9), round(s.dy, 9)) for s in seen][0] == ("blue", 3.0, 0.0)
-    assert len(seen) == 2  # and the 0.031 bin, just above three standard deviations
+    first, other = seen  # the 0.031 bin too, just above three standard deviations
+    assert (first.look, round(first.dx, 9), round(first.dy, 9)) == ("blue", 3.0, 0.0)
+    assert other.look == "blue" and math.hypot(other.dx, other.dy) == pytest.approx(30 * 0.969)
