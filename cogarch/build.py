@@ -62,8 +62,8 @@ def build_levels(config: AgentConfig) -> list[Level]:
     owners the level above will ask it for."""
     levels: list[Level] = []
     owners: tuple[str, ...] = ()
-    senses = sensed_space(config.sensors, config.world)
     sensors = tuple(build_sensors(config.sensors, config.world))
+    senses = sensed_space(sensors)
     for spec in config.levels:
         handed = handed_to(registry().load("level", spec.kind, where=f"{spec.where}.kind"),
                            spec, owners, levels, senses, sensors)

@@ -75,8 +75,8 @@ def _stack(level: type, params: Any, settings: Sequence[str] = ()
     built: list[Any] = []
     mine = None
     owners: tuple[str, ...] = ()
-    senses = sensed_space(config.sensors, config.world)
     sensors = build_sensors(config.sensors, config.world)
+    senses = sensed_space(sensors)
     for spec in config.levels:
         context = {"name": spec.name, "world": config.world}
         if spec.name == level.role:  # type: ignore[attr-defined]

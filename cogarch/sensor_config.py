@@ -92,13 +92,12 @@ def build_sensors(specs: Sequence[SensorSpec], world: Any) -> list[tuple[str, An
     ]
 
 
-def sensed_space(specs: Sequence[SensorSpec], world: Any) -> Space | None:
-    """The space of the percept's ``sensor`` vector that the declared sensors give, names
-    ``<sensor>.<reading>`` (as ``SensedBody.space``); None without any: the body's own
-    ``sense()``, which only the run shows."""
-    if not specs:
+def sensed_space(built: Sequence[tuple[str, Any]]) -> Space | None:
+    """The space of the percept's ``sensor`` vector that the sensors ``built`` (by
+    :func:`build_sensors`) give, names ``<sensor>.<reading>`` (as ``SensedBody.space``);
+    None without any: the body's own ``sense()``, which only the run shows."""
+    if not built:
         return None
-    built = build_sensors(specs, world)
     return Space.joined([sensor.space.prefixed(name) for name, sensor in built])
 
 

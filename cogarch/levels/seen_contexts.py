@@ -93,11 +93,14 @@ class SeenContextsParams:
                             "extrapolated")
         return cls(SeenReadings.from_mapping(data, path), evaluation)
 
+    def chosen(self) -> Choice:
+        """The evaluation component: the one chosen, else the default, ``extrapolated``."""
+        return self.evaluation or choose("evaluation", None, "context.evaluation",
+                                         "extrapolated")
+
     def to_dict(self) -> dict[str, Any]:
         """The table this is read from."""
-        choice = self.evaluation or choose("evaluation", None, "context.evaluation",
-                                           "extrapolated")
-        return {**self.readings.to_dict(), "evaluation": choice.to_dict()}
+        return {**self.readings.to_dict(), "evaluation": self.chosen().to_dict()}
 
 
 class _Context:
@@ -146,8 +149,7 @@ class SeenContexts:
         self.params = params or SeenContextsParams()
         self.readings = self.params.readings
         self.name = name
-        choice = self.params.evaluation or choose("evaluation", None, "context.evaluation",
-                                                  "extrapolated")
+        choice = self.params.chosen()
         self.evaluation_kind = choice.id
         self._where = f"levels.{name}.evaluation"
         self._evaluate: Evaluate = choice.build()

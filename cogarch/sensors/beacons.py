@@ -31,6 +31,9 @@ from cogarch.worlds.obstacles import obstacles_of
 
 __all__ = ["BeaconsParams", "BeaconsSensor"]
 
+_NOISE_FLOOR = {"none": 0.0, "gaussian": 3.0, "uniform": 1.0}
+"""How many ``noise_scale`` a reading of nothing may read under each noise."""
+
 
 @dataclass(frozen=True)
 class BeaconsParams(SensorParams):
@@ -93,6 +96,7 @@ class BeaconsSensor:
         )
         self._width = 2.0 * math.pi / p.bins
         self._polygons = grown(obstacles_of(world), 0.0) if p.occlusion else None
+        self._floor = _NOISE_FLOOR[p.noise] * p.noise_scale  # locate: below it, nothing
         centres = around(p.bins)
         names = tuple(f"{look}{label(a)}" for look in looks for a in centres)
         self.space = Space.uniform(names, 0.0, 1.0, "nearness (1 - distance / max_range)")
@@ -134,7 +138,7 @@ class BeaconsSensor:
         is read as nothing."""
         p = self.params
         turn = facing(p.frame, heading)
-        floor = {"none": 0.0, "gaussian": 3.0, "uniform": 1.0}[p.noise] * p.noise_scale
+        floor = self._floor
         out: list[Seen] = []
         for i, look in enumerate(self.looks):
             row = [v if v > floor else 0.0
