@@ -23,7 +23,7 @@ from cogarch.sensors.suite import SensedBody
 from cogarch.worlds.obstacles import obstacles_of, robot_radius_of
 
 __all__ = ["build_agent", "build_body", "build_levels", "build_runner", "build_sensed_body",
-           "handed_to"]
+           "handed_to", "stride_of"]
 
 
 def build_body(kind: str, params: dict[str, Any], sensor_offset: float = 0.0) -> Body:
@@ -53,8 +53,16 @@ def build_sensed_body(config: AgentConfig, rng: RandomStream, *, sensors: bool =
             )
         place(boxes, robot_radius_of(config.world))
     if sensors and config.sensors:
-        body = SensedBody(body, build_sensors(config.sensors, config.world), rng)
+        body = SensedBody(body, build_sensors(config.sensors, config.world, body.max_step), rng)
     return body
+
+
+def stride_of(config: AgentConfig) -> float | None:
+    """The body's ``max_step`` as its validated parameters give it (None: they have none)."""
+    cls = registry().params_class("body", config.body, where="body.kind")
+    params = cls.from_mapping(config.body_params, f"body.{config.body}")
+    step = getattr(params, "max_step", None)
+    return float(step) if isinstance(step, (int, float)) else None
 
 
 def build_levels(config: AgentConfig) -> list[Level]:
@@ -62,7 +70,7 @@ def build_levels(config: AgentConfig) -> list[Level]:
     owners the level above will ask it for."""
     levels: list[Level] = []
     owners: tuple[str, ...] = ()
-    sensors = tuple(build_sensors(config.sensors, config.world))
+    sensors = tuple(build_sensors(config.sensors, config.world, stride_of(config)))
     senses = sensed_space(sensors)
     for spec in config.levels:
         handed = handed_to(registry().load("level", spec.kind, where=f"{spec.where}.kind"),

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from cogarch.agent import Agent
-from cogarch.build import build_sensed_body, handed_to
+from cogarch.build import build_sensed_body, handed_to, stride_of
 from cogarch.checkpoint.fields import Fields
 from cogarch.config import AgentConfig, load_config
 from cogarch.levels.base import Owning, wiring_of
@@ -75,7 +75,7 @@ def _stack(level: type, params: Any, settings: Sequence[str] = ()
     built: list[Any] = []
     mine = None
     owners: tuple[str, ...] = ()
-    sensors = build_sensors(config.sensors, config.world)
+    sensors = build_sensors(config.sensors, config.world, stride_of(config))
     senses = sensed_space(sensors)
     for spec in config.levels:
         context = {"name": spec.name, "world": config.world}

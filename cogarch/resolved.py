@@ -23,6 +23,8 @@ def resolved_document(config: AgentConfig) -> dict[str, Any]:
     }
     if config.sensor_offset:
         doc["body"]["sensor_offset"] = config.sensor_offset
+    if config.sensors:
+        doc["body"]["sensors"] = [spec.to_dict() for spec in config.sensors]
     if config.observers:
         doc["observers"] = [{"kind": o.kind, **o.params.to_dict()} for o in config.observers]
     return doc

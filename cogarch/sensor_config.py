@@ -11,6 +11,7 @@ with ``position_visible = false``, does not give.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -83,13 +84,26 @@ def read_sensors(raw: Any, world: Any, path: str = _KEY) -> tuple[SensorSpec, ..
     return tuple(specs)
 
 
-def build_sensors(specs: Sequence[SensorSpec], world: Any) -> list[tuple[str, Any]]:
-    """Each declared sensor built for ``world``, with its name."""
-    return [
-        (s.name, registry().build("sensor", s.kind, s.params, where=s.where,
-                                  context={"world": world, "path": s.where}))
-        for s in specs
-    ]
+def build_sensors(specs: Sequence[SensorSpec], world: Any, stride: float | None = None
+                  ) -> list[tuple[str, Any]]:
+    """Each declared sensor built for ``world``, with its name; a sensor class that takes
+    ``stride`` also gets the body's (its ``max_step``, None where the body has none)."""
+    built = []
+    for s in specs:
+        context: dict[str, Any] = {"world": world, "path": s.where}
+        if "stride" in _taken(registry().load("sensor", s.kind, where=f"{s.where}.kind")):
+            context["stride"] = stride
+        built.append((s.name, registry().build("sensor", s.kind, s.params, where=s.where,
+                                               context=context)))
+    return built
+
+
+def _taken(cls: Any) -> set[str]:
+    """The keywords ``cls`` takes (none, where its signature cannot be read)."""
+    try:
+        return set(inspect.signature(cls).parameters)
+    except (TypeError, ValueError):
+        return set()
 
 
 def sensed_space(built: Sequence[tuple[str, Any]]) -> Space | None:

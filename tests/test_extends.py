@@ -8,6 +8,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
+import tomli_w
 
 from cogarch.config import load_config
 from cogarch.errors import ConfigError
@@ -15,6 +16,7 @@ from cogarch.extends import _levels
 from cogarch.resolved import resolved_document
 
 COGARCH = str(Path(sys.executable).with_name("cogarch"))
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def _stack(config):
@@ -91,3 +93,14 @@ def test_describe_agent_prints_a_whole_file_that_reads_back_to_the_same_agent(tm
     assert resolved_document(again) == resolved_document(load_config(mine))
     bad = subprocess.run([COGARCH, "describe"], capture_output=True, text=True)
     assert bad.returncode == 2 and "give either ID or --agent FILE" in bad.stderr
+
+
+def test_the_resolved_file_keeps_the_declared_sensors_and_reads_back(tmp_path):
+    config = load_config(EXAMPLES / "egocentric-around.toml")
+    doc = resolved_document(config)
+    assert [(s["kind"], s["name"]) for s in doc["body"]["sensors"]] == [
+        ("beacons", "beacons"), ("range", "range"), ("odometry", "odometry")]
+    assert doc["body"]["sensors"][1]["rays"] == 32
+    whole = tmp_path / "whole.toml"
+    whole.write_text(tomli_w.dumps(doc), encoding="utf-8")
+    assert resolved_document(load_config(whole)) == doc

@@ -27,6 +27,7 @@ TABLES = {
     "gain": "levels.motor.gain",
     "activation": "levels.sensor.activation",
     "evaluation": "levels.context.evaluation",
+    "route": "levels.context.route",
 }
 """Where each kind is chosen on the default agent (the agent-file syntax of issue 9)."""
 

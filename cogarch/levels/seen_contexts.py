@@ -32,6 +32,7 @@ from cogarch.errors import CheckpointError, ConfigError, ValidationError
 from cogarch.evaluation import Evaluate, gradient_of
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.finite_evaluation import finite_evaluation, finite_gradient
+from cogarch.levels.route import Route
 from cogarch.levels.signal import Percept, Signal
 from cogarch.levels.slope import rises
 from cogarch.levels.snapshot import Detail, LevelView
@@ -79,10 +80,12 @@ class SeenReadings(Params):
 
 @dataclass(frozen=True)
 class SeenContextsParams:
-    """The readings and the ``evaluation`` component (``[levels.<name>.evaluation]``)."""
+    """The readings, the ``evaluation`` component (``[levels.<name>.evaluation]``) and the
+    ``route`` component (``[levels.<name>.route]``)."""
 
     readings: SeenReadings = field(default_factory=SeenReadings)
     evaluation: Choice | None = None
+    route: Choice | None = None
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any] | None, path: str = "context"
@@ -91,16 +94,22 @@ class SeenContextsParams:
         data = dict(data or {})
         evaluation = choose("evaluation", data.pop("evaluation", None), f"{path}.evaluation",
                             "extrapolated")
-        return cls(SeenReadings.from_mapping(data, path), evaluation)
+        route = choose("route", data.pop("route", None), f"{path}.route", "straight")
+        return cls(SeenReadings.from_mapping(data, path), evaluation, route)
 
     def chosen(self) -> Choice:
         """The evaluation component: the one chosen, else the default, ``extrapolated``."""
         return self.evaluation or choose("evaluation", None, "context.evaluation",
                                          "extrapolated")
 
+    def chosen_route(self) -> Choice:
+        """The route component: the one chosen, else the default, ``straight``."""
+        return self.route or choose("route", None, "context.route", "straight")
+
     def to_dict(self) -> dict[str, Any]:
         """The table this is read from."""
-        return {**self.readings.to_dict(), "evaluation": self.chosen().to_dict()}
+        return {**self.readings.to_dict(), "evaluation": self.chosen().to_dict(),
+                "route": self.chosen_route().to_dict()}
 
 
 class _Context:
@@ -160,6 +169,9 @@ class SeenContexts:
                 f"levels.{name}: kind 'seen-contexts' evaluates the things a sensor sees, and "
                 "body.sensors declares no sensor that places them (add { kind = \"beacons\" })"
             )
+        route = self.params.chosen_route()
+        self.route: Route = route.build()
+        self.route.fit([(f"sensors.{n}", s) for n, s in sensors], f"levels.{name}.route")
         looks = list(dict.fromkeys(look for _, s in self._eyes for look in s.looks))
         self.looks = looks
         self.contexts = {ctx: _Context(looks, self.readings.curiosity)
@@ -173,7 +185,8 @@ class SeenContexts:
 
     def step(self, signal: Signal, rng: RandomStream) -> Signal:
         """Learn from a phase that ended, recall the context, evaluate what is seen."""
-        seen = self.seen(signal.percept)
+        heading = self._heading(signal.percept)
+        seen = self.seen(signal.percept, heading)
         fb = signal.feedback
         same = True
         if fb.ended is not None and seen:
@@ -183,8 +196,9 @@ class SeenContexts:
         context = self.contexts[self._active]
         if context.searching:
             self._tire(context, seen)
-        points = [(s.dx, s.dy) for s in seen]
-        values = [context.value(s.look) for s in seen]
+        ways = self.route.way(seen, signal.percept, heading)
+        points = [(s.dx, s.dy) for s in ways]
+        values = [context.value(s.look) for s in ways]
         where, kind = self._where, self.evaluation_kind
         evaluation = finite_evaluation(self._evaluate(_ORIGIN, points, values), where, kind,
                                        _ORIGIN)
@@ -195,7 +209,7 @@ class SeenContexts:
         gradient = self._gradient
         rises(signal, lambda: finite_gradient(gradient(_ORIGIN, points, values), where, kind,
                                               _ORIGIN))
-        self._last = seen
+        self._last = ways
         return signal
 
     def _before(self, last: Sequence[Seen], context: _Context) -> float:
@@ -204,15 +218,18 @@ class SeenContexts:
         return float(self._evaluate(_ORIGIN, [(s.dx, s.dy) for s in last],
                                     [context.value(s.look) for s in last]))
 
-    def seen(self, percept: Percept) -> list[Seen]:
-        """The things every locating sensor sees now, placed around the robot."""
+    def _heading(self, percept: Percept) -> float:
         heading = percept.channel("heading")
         if not heading:
             raise ValidationError(
                 f"levels.{self.name}: kind 'seen-contexts' turns what the sensors see into the "
                 "compass frame by the body's heading, and the percept has no heading channel"
             )
-        h = heading[0]
+        return float(heading[0])
+
+    def seen(self, percept: Percept, heading: float | None = None) -> list[Seen]:
+        """The things every locating sensor sees now, placed around the robot."""
+        h = self._heading(percept) if heading is None else heading
         out: list[Seen] = []
         for channel, sensor in self._eyes:
             readings = percept.channel(channel)
@@ -253,6 +270,7 @@ class SeenContexts:
                          for name, c in self.contexts.items()},
             "active": self._active,
             "last": None if self._last is None else [list(s) for s in self._last],
+            "route": self.route.state(),
         }
 
     def restore(self, f: Fields) -> None:
@@ -278,6 +296,8 @@ class SeenContexts:
             raise CheckpointError(f"checkpoint {f.where}.active: no context {active!r}")
         self._active = active
         self._last = None if f.data.get("last") is None else self._seen_rows(f)
+        if f.data.get("route") is not None:
+            self.route.restore(f.sub("route"))
 
     def _seen_rows(self, f: Fields) -> list[Seen]:
         """The things seen last cycle, of a checkpoint: ``[look, dx, dy]`` rows."""

@@ -117,6 +117,15 @@ KINDS: dict[str, Kind] = {
             default="thesis",
         ),
         Kind(
+            "route",
+            "where a thing seen lies for the evaluation: fit(sensors, where), way(seen, "
+            "percept, heading)",
+            members=("fit", "way", "state", "restore"),
+            smoke=True,
+            select="levels.context.route",
+            default="straight",
+        ),
+        Kind(
             "body",
             "a body: reset(seed, pose), apply(motor), sense(), pose, max_step",
             members=("reset", "apply", "sense", "pose"),

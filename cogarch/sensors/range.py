@@ -7,6 +7,7 @@ world's obstacles and, in a bounded world, its walls (:func:`cogarch.worlds.obst
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -15,6 +16,7 @@ import numpy as np
 from cogarch.params import LENGTH_LIMIT, param
 from cogarch.sensors.angles import around, facing, frame_param, label
 from cogarch.sensors.base import SensorParams, Space
+from cogarch.sensors.seen import Ray
 from cogarch.worlds.obstacles import scene_of
 
 __all__ = ["RangeParams", "RangeSensor"]
@@ -60,3 +62,12 @@ class RangeSensor:
         x, y, h = body.pose
         dist = self.scene.ray((x, y), facing(self.params.frame, h) + self._radians)
         return np.minimum(dist, self.params.max_range).tolist()
+
+    def rays(self, readings: Sequence[float], heading: float) -> list[Ray]:
+        """Each ray ended where it read, in the compass frame; one that read less than its
+        full range met something there."""
+        p = self.params
+        angles = facing(p.frame, heading) + self._radians
+        reach = np.asarray(readings, dtype=float)
+        return [Ray(float(r * np.cos(a)), float(r * np.sin(a)), bool(r < p.max_range))
+                for a, r in zip(angles, reach, strict=True)]

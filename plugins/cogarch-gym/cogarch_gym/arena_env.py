@@ -275,7 +275,7 @@ def _sensed(body: Body, sensors: Sequence[Mapping[str, Any]], config: AgentConfi
             f"ArenaEnv.sensors: must be a list of [[body.sensors]] tables (got {shown(sensors)})"
         )
     specs = read_sensors(list(sensors), config.world, "ArenaEnv.sensors")
-    sensed = SensedBody(body, build_sensors(specs, config.world), RandomStream(0),
+    sensed = SensedBody(body, build_sensors(specs, config.world, body.max_step), RandomStream(0),
                         where="ArenaEnv.sensors")
     if sensed.position_slice is not None:
         spec = next(s for (_, sensor), s in zip(sensed.sensors, specs, strict=True)
