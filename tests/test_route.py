@@ -12,7 +12,7 @@ import pytest
 
 from cogarch.bodies.kinematic import KinematicBody
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import ConfigError
+from cogarch.errors import CheckpointError, ConfigError
 from cogarch.levels.free_space import FreeSpace
 from cogarch.levels.route import AroundParams, AroundRoute, StraightRoute
 from cogarch.levels.seen_contexts import SeenContexts, SeenContextsParams
@@ -173,12 +173,17 @@ def test_the_odometry_counts_no_motion_into_what_the_robot_touches() -> None:
 def test_the_around_route_resumes_from_its_state() -> None:
     route = _around(_wall_space())
     route.space.move(0.3, -0.2)
+    route._rays = [Ray(0.0, 0.3, True), Ray(-5.0, 0.0, False)]  # touching the wall ahead
     state = route.state()
     again = _around(FreeSpace(cell=0.25, clearance=0.5, extent=20.0))
     again.restore(Fields(state, "levels.context.route"))
     seen = [Seen("blue", 0.0, 6.0)]
     assert again._way_of(seen) == route._way_of(seen)
     assert again.state() == state
+    state["rays"][0][2] = 0.5
+    with pytest.raises(CheckpointError, match=r"levels\.context\.route\.rays\[0\]: hit"):
+        _around(FreeSpace(cell=0.25, clearance=0.5, extent=20.0)).restore(
+            Fields(state, "levels.context.route"))
 
 
 def test_seen_contexts_refuse_around_without_odometry_naming_the_key() -> None:
@@ -243,3 +248,23 @@ def test_rays_built_for_a_pose_read_back_through_rays() -> None:
     pose = SimpleNamespace(pose=(0.0, 0.0, 0.0))
     ahead = sensor.rays(sensor.read(pose), 0.0)[0]
     assert (ahead.dx, ahead.dy, ahead.hit) == pytest.approx((3.0, 0.0, True))
+
+
+@pytest.mark.slow
+def test_the_around_agent_resumes_bit_identically(tmp_path: Path) -> None:
+    from test_resume import _differing, _resume, _summary
+
+    from cogarch.session import run_session
+    from cogarch.viz.outputs import run_outputs
+
+    def run(out: Path, iterations: int) -> None:
+        run_session(Path("examples/egocentric-around.toml"), body="kinematic",
+                    iterations=iterations, seed=1, out=out, progress=False,
+                    outputs=run_outputs)
+
+    straight, part = tmp_path / "straight", tmp_path / "part"
+    run(straight, 4)
+    run(part, 2)
+    _resume(part, iterations=4)
+    assert _differing(part, straight) == []
+    assert _summary(part) == _summary(straight)

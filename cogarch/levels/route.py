@@ -18,7 +18,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 import numpy as np
 
 from cogarch.checkpoint.fields import Fields
-from cogarch.errors import ConfigError
+from cogarch.errors import CheckpointError, ConfigError
 from cogarch.levels.free_space import FreeSpace
 from cogarch.levels.signal import Percept
 from cogarch.params import LENGTH_LIMIT, Params, param
@@ -179,7 +179,7 @@ class AroundRoute:
         for thing, g in zip(seen, inside, strict=True):
             placed = None
             if g is not None and not space.clear(opened, start, g):
-                placed = self._around(thing, closed, start, g, lo, hi)
+                placed = self._around(thing, closed, start, g, lo)
             out.append(placed or thing)
         return out
 
@@ -247,12 +247,11 @@ class AroundRoute:
                 (min(top, max(xs) + pad), min(top, max(ys) + pad)))
 
     def _around(self, thing: Seen, closed: np.ndarray, start: tuple[int, int],
-                goal: tuple[int, int], lo: tuple[int, int], hi: tuple[int, int]
-                ) -> Seen | None:
+                goal: tuple[int, int], lo: tuple[int, int]) -> Seen | None:
         """``thing``, whose straight line is closed, moved to where the way to it leads;
         None where no way is known."""
         space = self.space
-        d = self._distances(closed, start, lo, hi)
+        d = self._distances(closed, start)
         i, j, last = min(self._near(goal, closed.shape), key=lambda c: d[c[0], c[1]] + c[2])
         if not math.isfinite(d[i, j]):
             return None
@@ -264,24 +263,38 @@ class AroundRoute:
         length = first + float(d[i, j] - d[turn]) + last
         return Seen(thing.look, float(lead[0]) * length / first, float(lead[1]) * length / first)
 
-    def _distances(self, closed: np.ndarray, start: tuple[int, int], lo: tuple[int, int],
-                   hi: tuple[int, int]) -> np.ndarray:
-        """The way lengths from the robot's cell, measured again only when the robot's cell,
-        or the cells closed to it changed."""
+    def _distances(self, closed: np.ndarray, start: tuple[int, int]) -> np.ndarray:
+        """The way lengths from the robot's cell, measured again only when that cell or the
+        cells closed to it changed."""
         key = (start, closed.shape, closed.tobytes())
         if self._ways is None or self._ways[0] != key:
             self._ways = (key, self.space.distances(closed, start))
         return self._ways[1]
 
     def state(self) -> dict[str, Any]:
-        """The odometry's place, the heading it last read, the blocked cells."""
-        return {**self.space.state(), "heading": self._heading}
+        """The odometry's place, the heading and rays it last read, the blocked cells."""
+        return {**self.space.state(), "heading": self._heading,
+                "rays": [[r.dx, r.dy, float(r.hit)] for r in self._rays]}
 
     def restore(self, f: Fields) -> None:
         self.space.restore(f.numbers("at", 2), f.integer("looks", lo=0),
                            f.integers("cells", lo=0), f.integers("met", lo=0), f.where)
         self._heading = None if f.data.get("heading") is None else f.number("heading")
+        rows = f.data.get("rays", [])
+        if not isinstance(rows, list):
+            raise CheckpointError(f"checkpoint {f.where}.rays: expected a list of "
+                                  f"[dx, dy, hit] (got {type(rows).__name__})")
+        self._rays = [self._ray(Fields({"ray": row}, f"{f.where}.rays[{k}]"))
+                      for k, row in enumerate(rows)]
         self._ways = None
+
+    @staticmethod
+    def _ray(f: Fields) -> Ray:
+        """A ray of a checkpoint: ``[dx, dy, hit]``, hit 0 or 1."""
+        dx, dy, hit = f.numbers("ray", 3)
+        if hit not in (0.0, 1.0):
+            raise CheckpointError(f"checkpoint {f.where}: hit must be 0 or 1 (got {hit:g})")
+        return Ray(dx, dy, hit == 1.0)
 
 
 def _reach_along(rays: Sequence[Ray], ux: float, uy: float, default: float) -> float:
