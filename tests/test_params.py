@@ -24,6 +24,7 @@ from cogarch.levels.hand_made_sensor import SensorReadings
 from cogarch.levels.lag import LagParams
 from cogarch.levels.learned_sensor import LearnedSensorReadings
 from cogarch.levels.motor import MotorParams
+from cogarch.levels.route import AroundParams
 from cogarch.levels.seen_contexts import SeenReadings
 from cogarch.maps import EdgeParams
 from cogarch.params import Params, describe_params
@@ -205,6 +206,11 @@ def _seen(setting: str) -> str:
     return f'levels.context={{kind = "seen-contexts", {setting}}}'
 
 
+def _around(setting: str) -> list[str]:
+    """``levels.context`` as seen contexts routed round walls, with one ``key=value``."""
+    return [f'levels.context={{kind = "seen-contexts", route = {{kind = "around", {setting}}}}}']
+
+
 def _learned(key: str) -> str:
     """An override selecting the learned sensor level with one key set."""
     return f'levels.sensor={{kind="learned-sensor", {key}}}'
@@ -380,6 +386,23 @@ _BOUNDS = [
      "levels.context.near: must be >= 0.0 (got -1.0)"),
     (SeenReadings, "learn_tolerance", [_seen("learn_tolerance=2e6")],
      "levels.context.learn_tolerance: must be <= 1000000.0 (got 2000000.0)"),
+    (AroundParams, "cell", _around("cell=0"),
+     "levels.context.route.cell: must be > 0.0 (got 0.0)"),
+    (AroundParams, "cell", _around("cell=0.01"),
+     "levels.context.route.cell: must be at least 2 extent / 2000 = 0.04, or the grid would "
+     "have 8000 cells a side, more than 2000 (got 0.01)"),
+    (AroundParams, "clearance", _around("clearance=-1"),
+     "levels.context.route.clearance: must be >= 0.0 (got -1.0)"),
+    (AroundParams, "extent", _around("extent=0"),
+     "levels.context.route.extent: must be > 0.0 (got 0.0)"),
+    (AroundParams, "join", _around("join=2e6"),
+     "levels.context.route.join: must be <= 1000000.0 (got 2000000.0)"),
+    (AroundParams, "memory", _around("memory=-1"),
+     "levels.context.route.memory: must be >= 0 (got -1)"),
+    (AroundParams, "touch", _around("touch=-0.1"),
+     "levels.context.route.touch: must be >= 0.0 (got -0.1)"),
+    (AroundParams, "margin", _around("margin=-2"),
+     "levels.context.route.margin: must be >= 0.0 (got -2.0)"),
     (LearnedSensorReadings, "trace_weight", [_learned("trace_weight=101")],
      "levels.sensor.trace_weight: must be <= 100.0 (got 101.0)"),
     (LearnedSensorReadings, "trace_decay", [_learned("trace_decay=-0.5")],

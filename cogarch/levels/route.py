@@ -24,7 +24,10 @@ from cogarch.levels.signal import Percept
 from cogarch.params import LENGTH_LIMIT, Params, param
 from cogarch.sensors.seen import Moving, Ranging, Ray, Seen
 
-__all__ = ["AroundParams", "AroundRoute", "Route", "StraightRoute"]
+__all__ = ["MAX_CELLS", "AroundParams", "AroundRoute", "Route", "StraightRoute"]
+
+MAX_CELLS = 2000
+"""Sanity limit of the around route's grid: cells a side (4 million cells, 32 MB)."""
 
 
 
@@ -114,6 +117,15 @@ class AroundParams(Params):
         2.0, lo=0.0, hi=LENGTH_LIMIT,
         doc="how far beyond the robot, the things seen and what the rays met a way may go",
     )
+
+    def conflict(self) -> tuple[str, str] | None:
+        """A grid of more than ``MAX_CELLS`` cells a side would not fit in memory."""
+        side = math.ceil(2.0 * self.extent / self.cell)
+        if side > MAX_CELLS:
+            return "cell", (f"must be at least 2 extent / {MAX_CELLS} = "
+                            f"{2.0 * self.extent / MAX_CELLS:g}, or the grid would have "
+                            f"{side} cells a side, more than {MAX_CELLS} (got {self.cell:g})")
+        return None
 
 
 class AroundRoute:
