@@ -14,7 +14,7 @@ MODULES = {
 
         import click
 
-        from cogarch.params import Params, param
+        from cogarch.core.params import Params, param
 
 
         @dataclass(frozen=True)
@@ -48,7 +48,7 @@ MODULES = {
         from dataclasses import dataclass
 
         from cogarch.bodies.base import Pose
-        from cogarch.params import Params, param
+        from cogarch.core.params import Params, param
 
 
         @dataclass(frozen=True)
@@ -129,8 +129,8 @@ MODULES = {
         import json
         from dataclasses import dataclass
 
-        from cogarch.observers import Observer
-        from cogarch.params import Params, param
+        from cogarch.run.observers import Observer
+        from cogarch.core.params import Params, param
 
         CALLS = ("on_start", "on_cycle", "on_phase", "on_iteration", "on_end")
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from cogarch.core.rng import RandomStream
 from cogarch.levels.hand_made_contexts import HandMadeContexts
 from cogarch.levels.hand_made_sensor import HandMadeSensor, HandMadeSensorParams, SensorReadings
 from cogarch.levels.motor import MotorSettings
 from cogarch.levels.motor_maps import MotorMaps
 from cogarch.levels.signal import Feedback, Percept, Signal
-from cogarch.rng import RandomStream
 
 
 class ContextsWorld:

@@ -6,9 +6,9 @@ import math
 import pytest
 from stack_helpers import stack, through
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import ConfigError, ValidationError
-from cogarch.evaluation import evaluation_gradient, extrapolated_evaluation
+from cogarch.core.errors import ConfigError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.model.evaluation import evaluation_gradient, extrapolated_evaluation
 
 POINTS = [(6.0, 6.0), (-6.0, 6.0), (0.0, 8.0)]
 VALUES = [-1.0, 1.0, 1.0]

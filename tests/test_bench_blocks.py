@@ -9,7 +9,7 @@ from click.testing import CliRunner
 
 from cogarch.bench.blocks import Point, Series, block_efficiency, read_point, read_series, table
 from cogarch.cli import cli
-from cogarch.errors import ValidationError
+from cogarch.core.errors import ValidationError
 
 
 def _run(seed: int, cycles: list[int], optimal: float = 100.0) -> dict:

@@ -15,7 +15,7 @@ from cogarch import plugins
 from cogarch.bench.baselines import OracleController, misfit
 from cogarch.bodies.base import drive_of
 from cogarch.cli import cli
-from cogarch.errors import ConfigError, PluginError
+from cogarch.core.errors import ConfigError, PluginError
 
 ARGS = ["bench", "learning", "--body", "kinematic", "--seeds", "2", "--iterations", "3",
         "--max-cycles", "20000"]
@@ -149,7 +149,7 @@ def test_the_agent_files_observers_watch_each_run_of_the_agent_and_no_baseline(
     import fixture_observe  # the fixture plugin of the observer "counter"
 
     from cogarch.bench.learning import learning_benchmark
-    from cogarch.config import default_text
+    from cogarch.compose.config import default_text
 
     seen: list[dict[str, int]] = []
     monkeypatch.setattr(fixture_observe.Counter, "on_end",
@@ -166,7 +166,7 @@ def test_the_agent_files_observers_watch_each_run_of_the_agent_and_no_baseline(
 
 
 def test_an_observer_that_writes_into_a_run_folder_is_refused_before_any_run(tmp_path: Path):
-    from cogarch.config import default_text
+    from cogarch.compose.config import default_text
 
     agent = tmp_path / "agent.toml"
     agent.write_text(f'observers = ["replay"]\n{default_text()}')

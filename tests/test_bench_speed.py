@@ -6,8 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from cogarch.bench.speed import SENSES, _config
-from cogarch.build import build_runner
-from cogarch.config import load_world
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_world
 
 WORLD_LOOKS = Path(__file__).resolve().parents[1] / "examples" / "world-looks.toml"
 

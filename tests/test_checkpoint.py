@@ -16,13 +16,13 @@ import pytest
 from click.testing import CliRunner
 
 from cogarch.checkpoint import arrays, files
-from cogarch.checkpoint.fields import Fields
 from cogarch.cli import cli
-from cogarch.errors import CheckpointError
-from cogarch.inputs import CHECKPOINT_FILE_LIMIT
-from cogarch.maps import PrototypeMap
-from cogarch.rundir import OutputError
-from cogarch.session import run_session
+from cogarch.compose.rundir import OutputError
+from cogarch.compose.session import run_session
+from cogarch.core.errors import CheckpointError
+from cogarch.core.fields import Fields
+from cogarch.core.inputs import CHECKPOINT_FILE_LIMIT
+from cogarch.model.maps import PrototypeMap
 from cogarch.viz.outputs import run_outputs
 
 FILES = ("manifest.json", *files.DATA_FILES)

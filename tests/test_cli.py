@@ -16,11 +16,11 @@ from click.testing import CliRunner
 from process_helpers import spawn
 
 import cogarch
-import cogarch.session
+import cogarch.compose.session
 from cogarch.bodies import KinematicBody
 from cogarch.checkpoint import files
 from cogarch.cli import cli
-from cogarch.errors import CogarchError
+from cogarch.core.errors import CogarchError
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SHORT = ["--body", "kinematic", "--quiet", "--iterations", "1", "--seed", "1",
@@ -196,9 +196,10 @@ class _NaNBody(KinematicBody):
 
 
 def test_nan_sensor_exits_non_zero_and_writes_nothing(tmp_path: Path, monkeypatch):
-    real = cogarch.session.build_runner
+    real = cogarch.compose.session.build_runner
     monkeypatch.setattr(
-        cogarch.session, "build_runner", lambda config, **kw: real(config, body=_NaNBody(), **kw)
+        cogarch.compose.session, "build_runner",
+        lambda config, **kw: real(config, body=_NaNBody(), **kw)
     )
     out = tmp_path / "run"
     result = CliRunner().invoke(cli, ["run", *SHORT, "--out", str(out)])
@@ -230,7 +231,7 @@ def test_console_script_run_is_deterministic_across_processes(tmp_path: Path):
     assert p1.returncode == 0 and p2.returncode == 0, p1.stderr + p2.stderr
     assert (first / "curve.csv").read_text() == (second / "curve.csv").read_text()
     # and it is the same run as in this process
-    summary = cogarch.session.run_session(
+    summary = cogarch.compose.session.run_session(
         None, body="kinematic", iterations=1, seed=1, progress=False,
         overrides=["run.max_cycles=15000"],
     )

@@ -7,12 +7,12 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.build import build_runner
-from cogarch.config import RunParams, apply_override, default_text, load_config
-from cogarch.errors import CogarchError, ConfigError, PluginError, ValidationError
-from cogarch.evaluation import GradientParams
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import RunParams, apply_override, default_text, load_config
+from cogarch.core.errors import CogarchError, ConfigError, PluginError, ValidationError
 from cogarch.levels.motor import MotorSettings
-from cogarch.maps import EdgeParams
+from cogarch.model.evaluation import GradientParams
+from cogarch.model.maps import EdgeParams
 
 KINEMATIC = 'body.kind="kinematic"'
 ROOT = Path(__file__).resolve().parents[1]
@@ -252,14 +252,14 @@ def test_a_folder_or_an_agent_file_without_world_is_no_world_file(tmp_path: Path
     ],
 )
 def test_an_option_and_a_set_that_disagree_are_refused(options, override, message):
-    from cogarch.session import prepare_config
+    from cogarch.compose.session import prepare_config
 
     with pytest.raises(ConfigError, match=message):
         prepare_config(None, overrides=[KINEMATIC, override], **options)
 
 
 def test_an_option_and_a_set_that_agree_give_the_one_value_whichever_is_given():
-    from cogarch.session import prepare_config
+    from cogarch.compose.session import prepare_config
 
     assert prepare_config(None, body="kinematic", overrides=["body.kind=kinematic"]).body == (
         "kinematic")
@@ -274,7 +274,7 @@ def test_an_option_and_a_set_that_agree_give_the_one_value_whichever_is_given():
 
 
 def test_body_option_is_data_not_toml():
-    from cogarch.session import prepare_config
+    from cogarch.compose.session import prepare_config
 
     # B12: spliced into body.kind="...", the quote ended the string and '#' the rest: DART ran
     config = prepare_config(None, body='dart" #')
@@ -348,7 +348,7 @@ def _with_observers(tmp_path: Path, listed: str) -> Path:
 
 
 def test_an_observer_named_again_is_attached_once(tmp_path: Path):
-    from cogarch.session import prepare_config
+    from cogarch.compose.session import prepare_config
 
     agent = _with_observers(tmp_path, '["replay"]')
     config = prepare_config(agent, overrides=[KINEMATIC], observers=["replay", "recorder",
@@ -360,7 +360,7 @@ def test_an_observer_named_again_is_attached_once(tmp_path: Path):
 
 
 def test_an_observer_named_again_with_other_parameters_is_refused(tmp_path: Path):
-    from cogarch.session import prepare_config
+    from cogarch.compose.session import prepare_config
 
     agent = _with_observers(tmp_path, '["recorder", { kind = "replay", frames = 100 }]')
     with pytest.raises(ConfigError) as info:

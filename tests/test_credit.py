@@ -7,18 +7,18 @@ import math
 import pytest
 from stack_helpers import percept, stack, through
 
-from cogarch.advantage import Advantage, AdvantageParams
-from cogarch.agent import Agent
 from cogarch.bodies.base import Pose
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody
-from cogarch.errors import ValidationError
+from cogarch.core.errors import ValidationError
+from cogarch.core.rng import RandomStream
+from cogarch.levels.agent import Agent
 from cogarch.levels.lag import THESIS
 from cogarch.levels.motor import MotorLevel, MotorParams, MotorSettings
 from cogarch.levels.motor_maps import MotorMaps
 from cogarch.levels.older_motor_keys import LAG_KEYS
 from cogarch.levels.signal import Feedback, Signal
-from cogarch.rng import RandomStream
+from cogarch.model.advantage import Advantage, AdvantageParams
 
 
 def test_advantage_by_hand():

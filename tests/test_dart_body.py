@@ -10,8 +10,8 @@ import pytest
 from cogarch.bodies.base import CYCLE_SECONDS, Body, Pose
 from cogarch.bodies.dart import DartBody, DartParams
 from cogarch.bodies.kinematic import KinematicBody
-from cogarch.build import build_body
-from cogarch.errors import ConfigError, NonFiniteError
+from cogarch.compose.build import build_body
+from cogarch.core.errors import ConfigError, NonFiniteError
 
 
 def _run(body: DartBody, commands: np.ndarray) -> list[Pose]:

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from cogarch.checkpoint import files
-from cogarch.checkpoint.fields import Fields
-from cogarch.deprecation import CogarchDeprecationWarning
-from cogarch.errors import ValidationError
+from cogarch.core.deprecation import CogarchDeprecationWarning
+from cogarch.core.errors import ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.motor import MotorLevel, MotorSettings
-from cogarch.maps import PrototypeMap
-from cogarch.rng import RandomStream
+from cogarch.model.maps import PrototypeMap
 from cogarch.rules import ThesisGeneralisation, ThesisSpecialisation
 from cogarch.rules.decisions import Fire, Grow, Remove, apply_prune, apply_successor
 

@@ -60,7 +60,8 @@ def broken(path: Path) -> list[str]:
 
 def test_slug_follows_github() -> None:
     # worked out by hand from GitHub's rule, on headings of these docs
-    assert slug("Prototype maps (3.3) — `cogarch/maps.py`") == "prototype-maps-33--cogarchmapspy"
+    assert slug("Prototype maps (3.3) — `cogarch/model/maps.py`") == (
+        "prototype-maps-33--cogarchmodelmapspy")
     assert slug("Sensitivity of the constants (the thesis's 4.3, redone)") == (
         "sensitivity-of-the-constants-the-thesiss-43-redone")
     assert slug("### `follow_within`".lstrip("# ")) == "follow_within"

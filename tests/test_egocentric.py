@@ -9,13 +9,13 @@ from pathlib import Path
 import pytest
 from moved_world import moved_world
 
-from cogarch.build import build_runner
-from cogarch.config import load_config
-from cogarch.errors import CogarchError, ValidationError
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_config
+from cogarch.core.errors import CogarchError, ValidationError
+from cogarch.core.rng import RandomStream
 from cogarch.levels.learned_contexts import LearnedContexts
 from cogarch.levels.learned_sensor import LearnedSensor
 from cogarch.levels.signal import HIDDEN, Feedback, Percept, Signal
-from cogarch.rng import RandomStream
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 EGOCENTRIC = EXAMPLES / "egocentric-learned-map.toml"

@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 import tomli_w
 
-from cogarch.config import load_config
-from cogarch.errors import ConfigError
-from cogarch.extends import _levels
-from cogarch.resolved import resolved_document
+from cogarch.compose.config import load_config
+from cogarch.compose.extends import _levels
+from cogarch.compose.resolved import resolved_document
+from cogarch.core.errors import ConfigError
 
 COGARCH = str(Path(sys.executable).with_name("cogarch"))
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"

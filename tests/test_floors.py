@@ -10,18 +10,13 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "cogarch"
 
 FLOORS: tuple[tuple[str, ...], ...] = (
-    ("errors", "params", "deprecation", "rng", "inputs", "checkpoint.fields", "evaluation",
-     "exploration", "optimise", "advantage", "bodies", "worlds.base", "worlds.facts",
-     "worlds.geometry"),
-    ("maps", "rules", "plugins"),
+    ("core", "bodies", "worlds.base", "worlds.facts", "worlds.geometry"),
+    ("model", "rules", "plugins"),
     ("worlds", "sensors"),
-    ("levels", "agent"),
-    ("runner", "observers", "observer_events", "older_observers", "progress", "metrics"),
-    ("stack", "sensor_config", "config", "extends", "resolved", "observer_config", "build",
-     "rundir",
-     "stopping", "session", "checkpoint", "bench", "experiments", "viz"),
-    ("testing", "level_conformance", "sensor_conformance", "observer_conformance", "cli",
-     "checkpoint.command"),
+    ("levels",),
+    ("run",),
+    ("compose", "checkpoint", "bench", "experiments", "viz"),
+    ("testing", "cli", "checkpoint.command"),
 )
 """Floors from the ground up, by module or package under ``cogarch`` (the longest name
 that matches a module places it)."""
@@ -61,7 +56,7 @@ def imports_of(path: Path) -> set[str]:
 
 
 def test_the_floor_table_places_every_module_and_a_prefix_rule_by_hand():
-    assert floor_of("levels.signal") == 3 and floor_of("checkpoint.fields") == 0
+    assert floor_of("levels.signal") == 3 and floor_of("core.fields") == 0
     assert floor_of("checkpoint.command") == 6 and floor_of("checkpoint.files") == 5
     for path in PACKAGE.rglob("*.py"):
         floor_of(_module(path))

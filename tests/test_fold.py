@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import pytest
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import ValidationError
+from cogarch.core.errors import ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.motor import MotorSettings
 from cogarch.levels.motor_maps import MotorMaps
 from cogarch.levels.signal import Feedback, Percept, Signal
-from cogarch.maps import PrototypeMap
-from cogarch.rng import RandomStream
+from cogarch.model.maps import PrototypeMap
 from cogarch.rules.decisions import Merge, Remove, apply_release
 from cogarch.rules.fold import FoldGeneralisation, FoldParams
 from cogarch.rules.generalisation import ThesisGeneralisation

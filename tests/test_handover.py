@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import networkx as nx
 import pytest
 
-from cogarch.errors import ValidationError
+from cogarch.core.errors import ValidationError
 from cogarch.levels.handover import NodeMeans, handover_credit, progress_handover
 from cogarch.levels.signal import Feedback, Percept, Signal
 from cogarch.levels.slope import rises, slope_unit

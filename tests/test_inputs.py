@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.config import load_config
-from cogarch.errors import ConfigError
-from cogarch.inputs import AGENT_FILE_LIMIT, read_input
+from cogarch.compose.config import load_config
+from cogarch.core.errors import ConfigError
+from cogarch.core.inputs import AGENT_FILE_LIMIT, read_input
 
 CLI = [sys.executable, "-c", "from cogarch.cli import main; main()"]
 

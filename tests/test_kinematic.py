@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cogarch.bodies import KinematicBody, KinematicParams, Pose
-from cogarch.errors import NonFiniteError, ValidationError
+from cogarch.core.errors import NonFiniteError, ValidationError
 
 
 def _body(x=0.0, y=0.0, h=0.0, **params) -> KinematicBody:

@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 from stack_helpers import ContextsWorld, percept
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CogarchError, ValidationError
-from cogarch.level_conformance import _plain
+from cogarch.core.errors import CogarchError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.learned_contexts import LearnedContexts, LearnedContextsParams
 from cogarch.levels.learned_sensor import (
     LearnedSensor,
@@ -17,8 +17,8 @@ from cogarch.levels.learned_sensor import (
     LearnedSensorReadings,
 )
 from cogarch.levels.signal import HIDDEN, Feedback, Fragments, Signal
-from cogarch.rng import RandomStream
 from cogarch.testing import check_level
+from cogarch.testing.levels import _plain
 
 WORLD = ContextsWorld({"explore": ([(5.0, 5.0)], [1.0]), "retreat": ([(0.0, 0.0)], [1.0])})
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "learned.toml"
@@ -198,7 +198,7 @@ def test_a_checkpoint_naming_a_context_the_map_lacks_is_refused():
 def test_the_example_resumes_bit_identically(tmp_path: Path):
     from test_resume import _differing, _resume, _summary
 
-    from cogarch.session import run_session
+    from cogarch.compose.session import run_session
     from cogarch.viz.outputs import run_outputs
 
     # seed 4: a first iteration of 2,758 cycles, after which the agent has 90 motor maps
@@ -258,8 +258,8 @@ def test_map_png_draws_the_sensor_map_one_context_a_colour():
 
 def test_the_viewer_gets_the_context_map_as_an_abstract_map_with_the_firing_context():
     from cogarch.bench.learning import run_controller
-    from cogarch.observers import Observer
-    from cogarch.session import prepare_config
+    from cogarch.compose.session import prepare_config
+    from cogarch.run.observers import Observer
     from cogarch.viz.frame import frame_of
 
     config = prepare_config(EXAMPLE, body="kinematic", max_cycles=400)
@@ -296,7 +296,7 @@ def test_the_benchmark_figures_of_the_learned_agent():
 
 
 def test_the_agent_calls_ascend_bottom_first_with_the_cycle_s_final_signal():
-    from cogarch.agent import Agent
+    from cogarch.levels.agent import Agent
 
     heard = []
 

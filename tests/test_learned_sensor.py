@@ -6,12 +6,12 @@ from pathlib import Path
 import pytest
 from stack_helpers import ContextsWorld, percept
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CogarchError, ValidationError
+from cogarch.core.errors import CogarchError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.learned_sensor import LearnedSensor, LearnedSensorParams, LearnedSensorReadings
 from cogarch.levels.motor_maps import MotorMaps
 from cogarch.levels.signal import Feedback, Signal
-from cogarch.rng import RandomStream
 from cogarch.rules.decisions import Remove
 from cogarch.testing import check_level
 
@@ -235,7 +235,7 @@ def test_the_default_generalisation_keeps_fragments():
 def test_the_example_resumes_bit_identically(tmp_path: Path):
     from test_resume import _differing, _resume, _summary
 
-    from cogarch.session import run_session
+    from cogarch.compose.session import run_session
     from cogarch.viz.outputs import run_outputs
 
     def run(out: Path, iterations: int) -> None:
@@ -255,7 +255,7 @@ def test_the_grid_index_finds_the_nearest_prototype_of_the_whole_map():
     import numpy as np
 
     from cogarch.levels.prototype_grid import ContextCells
-    from cogarch.maps import PrototypeMap
+    from cogarch.model.maps import PrototypeMap
 
     gen = np.random.default_rng(5)
     cells = ContextCells(PrototypeMap(4), _RemoveAll(), 0.7)
@@ -275,7 +275,7 @@ def test_the_grid_search_keeps_every_prototype_within_its_radius():
     import numpy as np
 
     from cogarch.levels.prototype_grid import ContextCells
-    from cogarch.maps import PrototypeMap
+    from cogarch.model.maps import PrototypeMap
 
     gen = np.random.default_rng(11)
     cells = ContextCells(PrototypeMap(4), _RemoveAll(), 1.0)

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from cogarch import plugins
-from cogarch.build import build_runner
-from cogarch.config import load_config
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_config
 from cogarch.levels.hand_made_sensor import HandMadeSensor
 from cogarch.plugins import Registry
 from cogarch.testing import check_level

@@ -13,7 +13,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cogarch.maps import EdgeParams, PrototypeMap, reliability
+from cogarch.model.maps import EdgeParams, PrototypeMap, reliability
 from cogarch.rules.decisions import Remove, apply_prune
 from cogarch.rules.generalisation import GeneralisationParams, ThesisGeneralisation
 

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from cogarch.errors import NonFiniteError, ValidationError
-from cogarch.maps import EdgeParams, PrototypeMap, reliability
+from cogarch.core.errors import NonFiniteError, ValidationError
+from cogarch.model.maps import EdgeParams, PrototypeMap, reliability
 
 THESIS = EdgeParams(slope=0.375)  # the slope that reproduces Table 5 exactly
 
@@ -255,7 +255,7 @@ def test_orphans_and_components():
 
 def test_linked_counts_edges_created_and_survives_a_checkpoint():
     """A new edge counts once; confirming it, cutting it or removing a node does not count."""
-    from cogarch.checkpoint.fields import Fields
+    from cogarch.core.fields import Fields
 
     m = PrototypeMap(2, EdgeParams(weak=0.5))
     a, b, c = m.add_node([0, 0]), m.add_node([1, 0]), m.add_node([0, 1])

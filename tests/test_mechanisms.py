@@ -10,11 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cogarch.evaluation import GradientParams, GradientSmoother, extrapolated_evaluation
-from cogarch.exploration import ExplorationParams, noise_radius, randomise
+from cogarch.core.rng import RandomStream
 from cogarch.levels.motor import MotorLevel, MotorSettings
-from cogarch.optimise import optimise
-from cogarch.rng import RandomStream
+from cogarch.model.evaluation import GradientParams, GradientSmoother, extrapolated_evaluation
+from cogarch.model.exploration import ExplorationParams, noise_radius, randomise
+from cogarch.model.optimise import optimise
 
 
 class ScriptedRandom:

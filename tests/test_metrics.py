@@ -6,11 +6,11 @@ from dataclasses import dataclass
 
 import pytest
 
-from cogarch import metrics
 from cogarch.bench.learning import figures
-from cogarch.config import load_config
-from cogarch.runner import IterationRecord, RunResult
-from cogarch.session import summarise
+from cogarch.compose.config import load_config
+from cogarch.compose.session import summarise
+from cogarch.run import metrics
+from cogarch.run.runner import IterationRecord, RunResult
 
 
 @dataclass

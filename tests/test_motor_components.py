@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.build import build_runner
-from cogarch.config import load_config
-from cogarch.deprecation import CogarchDeprecationWarning
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_config
+from cogarch.core.deprecation import CogarchDeprecationWarning
 from cogarch.levels.lag import THESIS, FollowLag, LagParams, ThesisLag
 
 DATA = Path(__file__).parent / "data"

@@ -6,9 +6,9 @@ import pytest
 
 from cogarch.bodies import KinematicBody, Pose
 from cogarch.bodies.mount import SensorMount
-from cogarch.build import build_runner
-from cogarch.config import load_config
-from cogarch.errors import ConfigError, ValidationError
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_config
+from cogarch.core.errors import ConfigError, ValidationError
 
 
 def test_senses_the_point_ahead_of_the_axle():

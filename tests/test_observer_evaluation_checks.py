@@ -9,9 +9,9 @@ from typing import Any
 
 import pytest
 
-from cogarch.deprecation import CogarchDeprecationWarning
-from cogarch.evaluation import extrapolated_evaluation
-from cogarch.observers import Observer, Recorder, RunSetup
+from cogarch.core.deprecation import CogarchDeprecationWarning
+from cogarch.model.evaluation import extrapolated_evaluation
+from cogarch.run.observers import Observer, Recorder, RunSetup
 from cogarch.testing import check_evaluation, check_observer
 from cogarch.viz.paths import IterationPaths
 
@@ -194,8 +194,8 @@ class _Scribbles(Observer):
              r"it \(its signature is \(\)"),
     (_NoEndOlder, r"_NoEndOlder \(observer\): on_phase must accept \(runner, end\), as the "
                   r"runner calls it \(its signature is \(runner"),
-    (_NotAnObserver, r"lacks on_cycle\(cycle\); subclass cogarch.observers.Observer"),
-    (_NotAnObserverOlder, r"lacks on_cycle\(runner\); subclass cogarch.observers.Observer"),
+    (_NotAnObserver, r"lacks on_cycle\(cycle\); subclass cogarch.run.observers.Observer"),
+    (_NotAnObserverOlder, r"lacks on_cycle\(runner\); subclass cogarch.run.observers.Observer"),
     (_Draws, r"the run differs with the observer attached"),
     (_Raises, r"_Raises \(observer\): on_iteration\(record\) raised KeyError: 'target'"),
     (_Numbered, r"two runs with seed 0 leave different states"),

@@ -9,14 +9,14 @@ import warnings
 import pytest
 from test_runner import ARENA, PATH, Recording, ScriptedBody
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.deprecation import CogarchDeprecationWarning
-from cogarch.observer_events import Cycle, End, Start
-from cogarch.observers import Observer, Recorder
-from cogarch.older_observers import takes_runner
-from cogarch.progress import ProgressBar
-from cogarch.rng import RandomStream
-from cogarch.runner import Runner
+from cogarch.core.deprecation import CogarchDeprecationWarning
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
+from cogarch.run.observer_events import Cycle, End, Start
+from cogarch.run.observers import Observer, Recorder
+from cogarch.run.older_observers import takes_runner
+from cogarch.run.progress import ProgressBar
+from cogarch.run.runner import Runner
 from cogarch.viz.outputs import RunPictures
 from cogarch.viz.paths import IterationPaths
 from cogarch.viz.replay import ReplayRecorder
@@ -129,7 +129,7 @@ def test_events_are_frozen_and_say_they_are_not_the_runner() -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         cycle.cycle = 7  # type: ignore[misc]
     with pytest.raises(AttributeError, match=r"Cycle has no 'body': observers are given the "
-                                             r"events of cogarch.observer_events"):
+                                             r"events of cogarch.run.observer_events"):
         _ = cycle.body  # type: ignore[attr-defined]
 
 
@@ -161,7 +161,7 @@ def test_an_observer_of_the_older_form_still_runs_and_warns_once() -> None:
     assert messages[0] == (
         "observer Older: callbacks taking the runner are the older form; write on_start(start), "
         "on_cycle(cycle), on_phase(end), on_iteration(record), on_end(end), given the events of "
-        "cogarch.observer_events"
+        "cogarch.run.observer_events"
     )
     assert messages[1].startswith("observer CyclesOnly: ")
     assert older.runners == {id(runner)}
@@ -223,8 +223,8 @@ def test_the_progress_bar_counts_the_cycles_of_a_resumed_run() -> None:
 
 
 def test_the_agents_levels_are_read_through_the_events_snapshot() -> None:
-    from cogarch.build import build_runner
-    from cogarch.config import load_config
+    from cogarch.compose.build import build_runner
+    from cogarch.compose.config import load_config
 
     log = Events()
     config = load_config(None, ['body.kind="kinematic"', "run.max_cycles=30"])

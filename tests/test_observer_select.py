@@ -14,14 +14,14 @@ import pytest
 from click.testing import CliRunner
 from plugin_fixtures import write_fixtures
 
-import cogarch.session
+import cogarch.compose.session
 from cogarch import plugins
 from cogarch.checkpoint import files
 from cogarch.cli import cli
-from cogarch.config import default_text
-from cogarch.observers import Observer
-from cogarch.progress import ProgressBar
-from cogarch.session import run_session
+from cogarch.compose.config import default_text
+from cogarch.compose.session import run_session
+from cogarch.run.observers import Observer
+from cogarch.run.progress import ProgressBar
 
 RUN = ["run", "--body", "kinematic", "--quiet", "--seed", "1", "--set", "run.max_cycles=20000"]
 
@@ -110,13 +110,13 @@ def test_a_progress_bar_chosen_by_name_replaces_the_default_one(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     seen: list[list[type]] = []
-    build = cogarch.session.build_runner
+    build = cogarch.compose.session.build_runner
 
     def spy(config, observers=()):
         seen.append([type(o) for o in observers])
         return build(config, observers=observers)
 
-    monkeypatch.setattr(cogarch.session, "build_runner", spy)
+    monkeypatch.setattr(cogarch.compose.session, "build_runner", spy)
     run_session(None, body="kinematic", iterations=1, named=["progress"], progress=True)
     run_session(None, body="kinematic", iterations=1, progress=True)
     assert [types.count(ProgressBar) for types in seen] == [1, 1]
@@ -197,8 +197,8 @@ def test_meshcat_serves_its_page_while_the_run_lasts(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, how: str
 ) -> None:
     check = _PageCheck()
-    build = cogarch.session.build_runner
-    monkeypatch.setattr(cogarch.session, "build_runner",
+    build = cogarch.compose.session.build_runner
+    monkeypatch.setattr(cogarch.compose.session, "build_runner",
                         lambda config, observers=(): build(config, observers=[*observers, check]))
     args = ([str(_agent(tmp_path, '[{ kind = "meshcat", period = 0.5 }]'))] if how == "file"
             else ["--observer", "meshcat"])

@@ -12,10 +12,10 @@ from cogarch.bench.learning import run_controller
 from cogarch.bodies.base import Pose
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody, KinematicParams
-from cogarch.build import build_sensed_body
-from cogarch.config import load_config
-from cogarch.errors import ConfigError
-from cogarch.rng import RandomStream
+from cogarch.compose.build import build_sensed_body
+from cogarch.compose.config import load_config
+from cogarch.core.errors import ConfigError
+from cogarch.core.rng import RandomStream
 from cogarch.worlds.geometry import Box, Scene
 
 EXAMPLES = Path(__file__).parents[1] / "examples"

@@ -11,14 +11,12 @@ import pytest
 from cogarch_gwr.rule import GWRParams
 
 import cogarch
-from cogarch.advantage import AdvantageParams
 from cogarch.bodies.dart import DartParams
 from cogarch.bodies.kinematic import KinematicParams
-from cogarch.build import build_body
-from cogarch.config import RunParams, load_config
-from cogarch.errors import ConfigError, ValidationError
-from cogarch.evaluation import GradientParams
-from cogarch.exploration import ExplorationParams
+from cogarch.compose.build import build_body
+from cogarch.compose.config import RunParams, load_config
+from cogarch.core.errors import ConfigError, ValidationError
+from cogarch.core.params import Params, describe_params
 from cogarch.levels.hand_made_contexts import ContextReadings
 from cogarch.levels.hand_made_sensor import SensorReadings
 from cogarch.levels.lag import LagParams
@@ -26,8 +24,10 @@ from cogarch.levels.learned_sensor import LearnedSensorReadings
 from cogarch.levels.motor import MotorParams
 from cogarch.levels.route import AroundParams
 from cogarch.levels.seen_contexts import SeenReadings
-from cogarch.maps import EdgeParams
-from cogarch.params import Params, describe_params
+from cogarch.model.advantage import AdvantageParams
+from cogarch.model.evaluation import GradientParams
+from cogarch.model.exploration import ExplorationParams
+from cogarch.model.maps import EdgeParams
 from cogarch.rules.fold import FoldParams
 from cogarch.rules.generalisation import GeneralisationParams
 from cogarch.sensors.base import SensorParams

@@ -11,9 +11,9 @@ import pytest
 from plugin_fixtures import write_fixtures
 
 from cogarch import plugins
-from cogarch.build import build_body
-from cogarch.config import load_config
-from cogarch.errors import ConfigError, PluginError, ValidationError
+from cogarch.compose.build import build_body
+from cogarch.compose.config import load_config
+from cogarch.core.errors import ConfigError, PluginError, ValidationError
 from cogarch.plugins import Registry, parse_prefer
 
 
@@ -199,7 +199,7 @@ def test_agent_file_selects_a_plugin_rule_with_its_params(reg: Registry) -> None
     ],
 )
 def test_agent_file_errors_name_the_key(reg: Registry, override: str, message: str) -> None:
-    from cogarch.build import build_body
+    from cogarch.compose.build import build_body
 
     with pytest.raises((ValidationError, PluginError), match=message):
         config = load_config(None, [override])
@@ -207,8 +207,8 @@ def test_agent_file_errors_name_the_key(reg: Registry, override: str, message: s
 
 
 def test_default_agent_keeps_the_thesis_rules(reg: Registry) -> None:
-    from cogarch.build import build_agent
-    from cogarch.rng import RandomStream
+    from cogarch.compose.build import build_agent
+    from cogarch.core.rng import RandomStream
 
     config = load_config(None)
     motor = config.level("motor").params

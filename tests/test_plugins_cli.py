@@ -142,8 +142,8 @@ def test_run_an_example_agent_file_with_overrides(env: dict[str, str]) -> None:
 
 def test_import_loads_no_plugin_nor_dartpy_nor_meshcat(env: dict[str, str]) -> None:
     code = (
-        "import sys, cogarch, cogarch.config, cogarch.cli\n"
-        "from cogarch.config import load_config\n"
+        "import sys, cogarch, cogarch.compose.config, cogarch.cli\n"
+        "from cogarch.compose.config import load_config\n"
         "load_config(None, ['body.kind=\"kinematic\"'])\n"
         "bad = [m for m in ('dartpy', 'meshcat', 'fixture_good', 'fixture_misc', 'cogarch_gwr',"
         " 'cogarch.bodies.dart') if m in sys.modules]\n"

@@ -11,8 +11,8 @@ from world_helpers import Tour, Visit
 
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody
-from cogarch.config import load_config
-from cogarch.deprecation import CogarchDeprecationWarning
+from cogarch.compose.config import load_config
+from cogarch.core.deprecation import CogarchDeprecationWarning
 from cogarch.rules import NearestActivation, ThesisGeneralisation, ThesisSpecialisation
 from cogarch.rules.decisions import Fire, Grow, Remove
 from cogarch.testing import check_body, check_rule, check_world
@@ -194,7 +194,7 @@ class _NumpyState(_Forgetful):
         (_NumpyState, r"state\(\) must give JSON data"),
     ],
 )
-@pytest.mark.filterwarnings("ignore::cogarch.deprecation.CogarchDeprecationWarning")
+@pytest.mark.filterwarnings("ignore::cogarch.core.deprecation.CogarchDeprecationWarning")
 def test_broken_rules_are_caught(rule: type, message: str) -> None:
     with pytest.raises(AssertionError, match=message):
         check_rule(rule, steps=30)

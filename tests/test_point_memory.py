@@ -7,12 +7,12 @@ import math
 import pytest
 from stack_helpers import ContextsWorld, percept
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError
+from cogarch.core.errors import CheckpointError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.hand_made_contexts import HandMadeContexts, HandMadeContextsParams
 from cogarch.levels.point_memory import MemoryParams, PointMemory
 from cogarch.levels.signal import Feedback, Signal
-from cogarch.rng import RandomStream
 
 LEARNED = MemoryParams(points="learned", search="first", novelty=0.01, spacing=1.0)
 

@@ -7,11 +7,11 @@ import copy
 import pytest
 
 from cogarch.bench.learning import learning_benchmark
-from cogarch.checkpoint.fields import Fields
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.lag import THESIS
 from cogarch.levels.motor import MotorLevel, MotorSettings
 from cogarch.levels.older_motor_keys import LAG_KEYS
-from cogarch.rng import RandomStream
 
 
 def _level(**motor) -> MotorLevel:

@@ -21,8 +21,8 @@ from cogarch import plugins
 from cogarch.checkpoint import files
 from cogarch.checkpoint.resume import resume_session
 from cogarch.cli import cli
-from cogarch.observers import Observer
-from cogarch.session import run_session
+from cogarch.compose.session import run_session
+from cogarch.run.observers import Observer
 from cogarch.viz.outputs import run_outputs
 
 OUTPUTS = ("curve.csv", "replay.html", "curve.png", "paths.png", "map.png")
@@ -283,7 +283,7 @@ def test_a_capped_run_resumed_with_a_higher_cap_equals_the_straight_run(
 
 LINER = '''
 """Appends a line per iteration to observers/lines.txt, as a log observer does."""
-from cogarch.observers import Observer
+from cogarch.run.observers import Observer
 
 
 class Liner(Observer):

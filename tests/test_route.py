@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from cogarch.bodies.kinematic import KinematicBody
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError
+from cogarch.core.errors import CheckpointError, ConfigError
+from cogarch.core.fields import Fields
 from cogarch.levels.free_space import FreeSpace
 from cogarch.levels.route import AroundParams, AroundRoute, StraightRoute
 from cogarch.levels.seen_contexts import SeenContexts, SeenContextsParams
@@ -203,8 +203,8 @@ def test_an_around_agent_sees_its_wall_and_knows_where_it_went(tmp_path: Path) -
     # The kinematic robot in the walled world for 300 cycles: its odometry stays within a
     # few steps of where it truly went, and its grid holds cells of the wall it saw (the
     # wall's face at y = 0.8 is 1.8 from the start, home, in the odometry's frame).
-    from cogarch.build import build_runner
-    from cogarch.config import load_config
+    from cogarch.compose.build import build_runner
+    from cogarch.compose.config import load_config
 
     text = (
         'extends = "thesis"\n'
@@ -254,7 +254,7 @@ def test_rays_built_for_a_pose_read_back_through_rays() -> None:
 def test_the_around_agent_resumes_bit_identically(tmp_path: Path) -> None:
     from test_resume import _differing, _resume, _summary
 
-    from cogarch.session import run_session
+    from cogarch.compose.session import run_session
     from cogarch.viz.outputs import run_outputs
 
     def run(out: Path, iterations: int) -> None:

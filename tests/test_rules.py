@@ -9,9 +9,9 @@ import json
 
 import pytest
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError
-from cogarch.maps import EdgeParams, PrototypeMap
+from cogarch.core.errors import CheckpointError
+from cogarch.core.fields import Fields
+from cogarch.model.maps import EdgeParams, PrototypeMap
 from cogarch.rules import ThesisGeneralisation, ThesisSpecialisation
 from cogarch.rules.decisions import Fire, Grow, Remove, apply_prune, apply_successor
 from cogarch.rules.generalisation import GeneralisationParams

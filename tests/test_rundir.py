@@ -11,11 +11,11 @@ from pathlib import Path
 
 import pytest
 
-import cogarch.rundir
+import cogarch.compose.rundir
 from cogarch.checkpoint import files
 from cogarch.checkpoint.resume import resume_session
-from cogarch.rundir import OutputError, RunFolder, write_atomic
-from cogarch.session import run_session
+from cogarch.compose.rundir import OutputError, RunFolder, write_atomic
+from cogarch.compose.session import run_session
 
 SHORT = dict(body="kinematic", iterations=2, seed=1, progress=False,
              overrides=["run.max_cycles=15000"])
@@ -133,7 +133,7 @@ def test_stale_partial_folders_of_killed_runs_are_removed(tmp_path: Path):
 
 def test_a_full_disk_at_the_end_keeps_the_last_checkpoint_to_resume(tmp_path: Path,
                                                                    monkeypatch):
-    monkeypatch.setattr(cogarch.rundir.os, "fdopen", lambda fd, mode: _Full(fd))
+    monkeypatch.setattr(cogarch.compose.rundir.os, "fdopen", lambda fd, mode: _Full(fd))
     out = tmp_path / "run"
     with pytest.raises(OutputError) as caught:
         run_session(None, out=out, **SHORT)
@@ -183,7 +183,7 @@ def test_an_error_of_the_run_itself_keeps_nothing(tmp_path: Path, monkeypatch):
     def fail(*args: object) -> None:
         raise OutputError("cannot write curve.csv: the folder cannot take it")  # no errno
 
-    monkeypatch.setattr("cogarch.session.write_outputs", fail)
+    monkeypatch.setattr("cogarch.compose.session.write_outputs", fail)
     with pytest.raises(OutputError, match=r"take it \(nothing written\)$"):
         run_session(None, out=tmp_path / "run", **SHORT)
     assert _names(tmp_path) == []
@@ -242,7 +242,7 @@ def mount(tmp_path: Path, monkeypatch) -> Path:
     """A folder taken for a mount point (a fresh ext4 disk: only ``lost+found`` in it)."""
     target = tmp_path / "disk"
     (target / "lost+found").mkdir(parents=True)
-    monkeypatch.setattr(cogarch.rundir, "is_mount", lambda path: path == target)
+    monkeypatch.setattr(cogarch.compose.rundir, "is_mount", lambda path: path == target)
     return target
 
 
@@ -280,7 +280,7 @@ def test_a_failed_move_into_a_mount_point_puts_the_old_run_back(mount: Path, mon
 
     with RunFolder(mount, overwrite=True) as folder:
         _write_run(folder, "new")
-        monkeypatch.setattr(cogarch.rundir.os, "rename", busy_on_the_second_file_in)
+        monkeypatch.setattr(cogarch.compose.rundir.os, "rename", busy_on_the_second_file_in)
         with pytest.raises(OutputError, match="cannot put the run in place: Device") as caught:
             folder.commit()
         monkeypatch.undo()

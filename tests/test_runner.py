@@ -8,15 +8,15 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.agent import Feedback
 from cogarch.bodies import KinematicBody, Pose
-from cogarch.build import build_runner
-from cogarch.config import load_config
-from cogarch.errors import NonFiniteError, ValidationError
-from cogarch.observers import Observer, Recorder
-from cogarch.rng import RandomStream
-from cogarch.runner import Runner
-from cogarch.session import run_session
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_config
+from cogarch.compose.session import run_session
+from cogarch.core.errors import NonFiniteError, ValidationError
+from cogarch.core.rng import RandomStream
+from cogarch.levels.agent import Feedback
+from cogarch.run.observers import Observer, Recorder
+from cogarch.run.runner import Runner
 from cogarch.worlds import Arena, Target
 
 KINEMATIC = ['body.kind="kinematic"']

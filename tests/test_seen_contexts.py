@@ -11,14 +11,14 @@ from typing import Any
 import pytest
 from moved_world import moved_world
 
-from cogarch.build import build_runner
-from cogarch.checkpoint.fields import Fields
-from cogarch.config import load_config
-from cogarch.errors import ConfigError, ValidationError
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_config
+from cogarch.core.errors import ConfigError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.seen_contexts import SeenContexts, SeenContextsParams, SeenReadings
 from cogarch.levels.signal import HIDDEN, Feedback, Percept, Signal
-from cogarch.observers import Observer
-from cogarch.rng import RandomStream
+from cogarch.run.observers import Observer
 from cogarch.sensors.beacons import BeaconsParams, BeaconsSensor
 from cogarch.sensors.seen import Locating, Seen
 from cogarch.testing import check_level
@@ -260,7 +260,7 @@ def test_moving_the_whole_world_leaves_what_the_egocentric_agent_does_unchanged(
 def test_the_egocentric_agent_resumes_bit_identically(tmp_path: Path) -> None:
     from test_resume import _differing, _resume, _summary
 
-    from cogarch.session import run_session
+    from cogarch.compose.session import run_session
     from cogarch.viz.outputs import run_outputs
 
     def run(out: Path, iterations: int) -> None:

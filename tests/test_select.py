@@ -15,7 +15,7 @@ from plugin_fixtures import write_fixtures
 
 from cogarch import plugins
 from cogarch.cli import cli
-from cogarch.config import DEFAULT_WORLD, apply_override, default_text
+from cogarch.compose.config import DEFAULT_WORLD, apply_override, default_text
 
 TABLES = {
     "world": "world",

@@ -13,14 +13,13 @@ import pytest
 from cogarch.bodies.base import Pose
 from cogarch.bodies.dart import DartBody
 from cogarch.bodies.kinematic import KinematicBody
-from cogarch.build import build_runner, build_sensed_body
-from cogarch.config import load_config
-from cogarch.errors import CogarchError, ConfigError
+from cogarch.compose.build import build_runner, build_sensed_body
+from cogarch.compose.config import load_config
+from cogarch.core.errors import CogarchError, ConfigError
+from cogarch.core.rng import RandomStream
 from cogarch.levels.signal import Feedback, Percept
 from cogarch.plugins import Registry
-from cogarch.rng import RandomStream
-from cogarch.runner import Runner
-from cogarch.sensor_conformance import sensor_world
+from cogarch.run.runner import Runner
 from cogarch.sensors import SensedBody, Space
 from cogarch.sensors.base import SensorParams
 from cogarch.sensors.beacons import BeaconsParams, BeaconsSensor
@@ -30,6 +29,7 @@ from cogarch.sensors.odometry import OdometrySensor
 from cogarch.sensors.position import PositionSensor
 from cogarch.sensors.range import RangeParams, RangeSensor
 from cogarch.testing import check_sensor
+from cogarch.testing.sensors import sensor_world
 from cogarch.worlds.arena import Arena
 
 EXAMPLES = Path(__file__).parents[1] / "examples"

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.observers import Observer
-from cogarch.rundir import write_atomic
-from cogarch.session import run_session
+from cogarch.compose.rundir import write_atomic
+from cogarch.compose.session import run_session
+from cogarch.run.observers import Observer
 
 
 def test_write_atomic_replaces_whole_and_respects_umask(tmp_path):

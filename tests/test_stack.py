@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 
 from cogarch import plugins
-from cogarch.build import build_runner
-from cogarch.config import load_config
-from cogarch.deprecation import CogarchDeprecationWarning
-from cogarch.errors import CogarchError, ConfigError, NonFiniteError
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_config
+from cogarch.core.deprecation import CogarchDeprecationWarning
+from cogarch.core.errors import CogarchError, ConfigError, NonFiniteError
 from cogarch.plugins import Registry
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -24,7 +24,7 @@ PARTS = '''
 from dataclasses import dataclass
 
 from cogarch.levels.snapshot import LevelView, MapView
-from cogarch.params import Params, param
+from cogarch.core.params import Params, param
 
 
 def flat(vs, points, values):

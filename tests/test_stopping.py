@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.observers import Observer
-from cogarch.session import run_session
-from cogarch.stopping import Interrupted, StopSignals
+from cogarch.compose.session import run_session
+from cogarch.compose.stopping import Interrupted, StopSignals
+from cogarch.run.observers import Observer
 from cogarch.viz.signals import exit_on_signals
 
 
@@ -105,9 +105,9 @@ def _default_signals() -> None:
 @pytest.mark.parametrize(
     ("step", "command", "sig"),
     [
-        ("cogarch.session.load_config", "run", signal.SIGTERM),
-        ("cogarch.session.load_config", "run", signal.SIGINT),
-        ("cogarch.session.build_runner", "run", signal.SIGINT),
+        ("cogarch.compose.session.load_config", "run", signal.SIGTERM),
+        ("cogarch.compose.session.load_config", "run", signal.SIGINT),
+        ("cogarch.compose.session.build_runner", "run", signal.SIGINT),
         ("cogarch.checkpoint.files.read", "resume", signal.SIGTERM),
     ],
 )

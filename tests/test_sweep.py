@@ -27,12 +27,12 @@ import cogarch.experiments.design as design_module
 from cogarch import plugins
 from cogarch.bench.learning import figures, run_controller
 from cogarch.cli import cli
-from cogarch.config import default_text
-from cogarch.errors import ConfigError, NonFiniteError
+from cogarch.compose.config import default_text
+from cogarch.compose.session import prepare_config
+from cogarch.core.errors import ConfigError, NonFiniteError
 from cogarch.experiments.design import load_sweep
 from cogarch.experiments.results import ResultsFile
 from cogarch.experiments.sweep import run_sweep
-from cogarch.session import prepare_config
 
 BIN = Path(sys.executable).parent
 HEAD = """[sweep]

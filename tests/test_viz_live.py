@@ -11,7 +11,7 @@ from urllib.request import urlopen
 
 import pytest
 
-from cogarch.errors import CogarchError
+from cogarch.core.errors import CogarchError
 from cogarch.viz.server import MeshcatServer, exposure_warning
 
 CLI = [str(Path(sys.executable).with_name("cogarch"))]

@@ -11,10 +11,10 @@ import pytest
 from PIL import Image
 
 import cogarch.viz.plots as plots
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError
-from cogarch.observers import Observer
-from cogarch.session import run_session
+from cogarch.compose.session import run_session
+from cogarch.core.errors import CheckpointError
+from cogarch.core.fields import Fields
+from cogarch.run.observers import Observer
 from cogarch.viz.outputs import run_outputs
 from cogarch.viz.paths import IterationPaths
 

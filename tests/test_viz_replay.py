@@ -20,9 +20,9 @@ import numpy as np
 import pytest
 import umsgpack
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.config import load_config
-from cogarch.errors import CogarchError
+from cogarch.compose.config import load_config
+from cogarch.core.errors import CogarchError
+from cogarch.core.fields import Fields
 from cogarch.levels.snapshot import AgentView, Detail, LevelView, MapView, wanted
 from cogarch.viz.replay import ReplayParams, ReplayRecorder, serve_replay
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import umsgpack
 
-from cogarch.errors import CogarchError
+from cogarch.core.errors import CogarchError
 from cogarch.levels.snapshot import AgentView, FieldView, LevelView, MapView
 from cogarch.viz.frame import Frame
 from cogarch.viz.offline import OfflineWindow

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 import umsgpack
 
-from cogarch.checkpoint.fields import Fields
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.snapshot import AgentView, Detail, LevelView, MapView, wanted
-from cogarch.rng import RandomStream
 from cogarch.sensors import SensedBody
 from cogarch.sensors.beacons import BeaconsParams, BeaconsSensor
 from cogarch.sensors.range import RangeParams, RangeSensor

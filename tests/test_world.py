@@ -8,9 +8,9 @@ import pytest
 from world_helpers import Tour
 
 from cogarch.bodies.base import Pose
-from cogarch.checkpoint.fields import Fields
-from cogarch.config import load_config
-from cogarch.errors import CheckpointError, ConfigError, PluginError
+from cogarch.compose.config import load_config
+from cogarch.core.errors import CheckpointError, ConfigError, PluginError
+from cogarch.core.fields import Fields
 from cogarch.worlds import Arena, ExploreRetreat, PhaseEnd, Target, tasks_of
 
 

@@ -8,8 +8,8 @@ from typing import Any
 
 import pytest
 
-from cogarch.config import build_world, load_world
-from cogarch.errors import ConfigError
+from cogarch.compose.config import build_world, load_world
+from cogarch.core.errors import ConfigError
 from cogarch.worlds.arena import Arena
 from cogarch.worlds.geometry import Box
 from cogarch.worlds.looks import looks_of, things_of

@@ -6,7 +6,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from cogarch.checkpoint.fields import Fields
+from cogarch.core.fields import Fields
 from cogarch.worlds import Arena, PhaseEnd
 
 __all__ = ["Tour", "Visit"]

@@ -11,9 +11,9 @@ import math
 from typing import Any, ClassVar
 
 from cogarch.bodies.base import DIFFERENTIAL, Body, drive_of
-from cogarch.errors import ValidationError
+from cogarch.core.errors import ValidationError
+from cogarch.core.rng import RandomStream
 from cogarch.levels.signal import Feedback, Percept
-from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
 from cogarch.worlds.facts import facts_of
 from cogarch.worlds.obstacles import obstacles_of, robot_radius_of

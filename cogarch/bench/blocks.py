@@ -15,9 +15,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from cogarch.errors import ValidationError, shown
-from cogarch.inputs import REPORT_LIMIT, read_input
-from cogarch.params import CYCLE_LIMIT
+from cogarch.core.errors import ValidationError, shown
+from cogarch.core.inputs import REPORT_LIMIT, read_input
+from cogarch.core.params import CYCLE_LIMIT
 
 __all__ = ["BLOCK", "Point", "Series", "block_efficiency", "plot_blocks", "read_point",
            "read_series", "table"]

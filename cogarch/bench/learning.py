@@ -10,18 +10,18 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from cogarch import metrics
 from cogarch.bench.baselines import OracleController, RandomController, misfit
 from cogarch.bench.level_watch import LevelWatch, purity
-from cogarch.build import build_agent, build_body, build_sensed_body
-from cogarch.config import AgentConfig, parse_override
-from cogarch.errors import ConfigError, ValidationError
-from cogarch.metrics import THESIS_TABLE3
-from cogarch.observer_config import build_observers
-from cogarch.observers import Observer, RunSetup
-from cogarch.rng import RandomStream
-from cogarch.runner import Runner, RunResult
-from cogarch.session import prepare_config
+from cogarch.compose.build import build_agent, build_body, build_sensed_body
+from cogarch.compose.config import AgentConfig, parse_override
+from cogarch.compose.observer_config import build_observers
+from cogarch.compose.session import prepare_config
+from cogarch.core.errors import ConfigError, ValidationError
+from cogarch.core.rng import RandomStream
+from cogarch.run import metrics
+from cogarch.run.metrics import THESIS_TABLE3
+from cogarch.run.observers import Observer, RunSetup
+from cogarch.run.runner import Runner, RunResult
 from cogarch.worlds.facts import facts_of
 
 __all__ = ["BASELINES", "THESIS_TABLE3", "learning_benchmark", "figures", "text_report"]
@@ -77,7 +77,7 @@ def level_figures(watches: Sequence[LevelWatch]) -> dict[str, Any]:
 
 
 def figures(results: Sequence[RunResult], iterations: int) -> dict[str, Any]:
-    """The benchmark's figures over seeds (see docs/results.md; windows from cogarch.metrics)."""
+    """The benchmark's figures over seeds (docs/results.md; windows from cogarch.run.metrics)."""
     first_w, last_w, late_w = metrics.first10(iterations), metrics.last10(iterations), \
         metrics.late(iterations)
     assert first_w is not None and last_w is not None and late_w is not None  # iterations >= 1

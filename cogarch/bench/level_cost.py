@@ -20,14 +20,14 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.agent import Agent
-from cogarch.errors import ValidationError
+from cogarch.core.errors import ValidationError
+from cogarch.core.rng import RandomStream
+from cogarch.levels.agent import Agent
 from cogarch.levels.hand_made_contexts import HandMadeContexts
 from cogarch.levels.learned_contexts import LearnedContexts
 from cogarch.levels.learned_sensor import LearnedSensor, LearnedSensorParams, LearnedSensorReadings
 from cogarch.levels.motor_maps import MotorMaps
 from cogarch.levels.signal import Feedback, Percept, Signal
-from cogarch.rng import RandomStream
 
 __all__ = ["level_cost", "text_report"]
 

@@ -7,11 +7,11 @@ from collections import Counter
 from typing import TYPE_CHECKING, Any
 
 from cogarch.levels.snapshot import AgentView, LevelView
-from cogarch.observers import Observer
+from cogarch.run.observers import Observer
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Cycle, End, Moment, Start
-    from cogarch.runner import IterationRecord
+    from cogarch.run.observer_events import Cycle, End, Moment, Start
+    from cogarch.run.runner import IterationRecord
 
 __all__ = ["LevelWatch", "purity"]
 

@@ -16,14 +16,15 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from cogarch.build import build_runner
-from cogarch.config import load_config
-from cogarch.observers import Observer
-from cogarch.session import summarise, write_outputs
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_config
+from cogarch.compose.session import summarise, write_outputs
+from cogarch.run.observers import Observer
+from cogarch.run.runner import motor_nodes_of
 from cogarch.viz.outputs import run_outputs
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Cycle, End
+    from cogarch.run.observer_events import Cycle, End
 
 __all__ = ["memory_benchmark", "text_report", "TARGETS"]
 
@@ -82,7 +83,7 @@ def memory_benchmark(cycles: int = 1_000_000, seed: int = 0) -> dict[str, Any]:
         runner = build_runner(config, observers=[sampler, *run_outputs(out)])
         started = time.perf_counter()
         result = runner.run(config.run.iterations)
-        summary = summarise(config, result, out, int(getattr(runner.controller, "motor_nodes", 0)))
+        summary = summarise(config, result, out, motor_nodes_of(runner.controller))
         write_outputs(out, result, summary)
         done = time.perf_counter()
         sizes = {p.name: p.stat().st_size for p in sorted(out.iterdir()) if p.is_file()}

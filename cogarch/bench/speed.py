@@ -18,12 +18,12 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from cogarch.bodies.base import CYCLE_SECONDS, Pose
-from cogarch.build import build_body, build_runner
-from cogarch.config import AgentConfig, load_config
-from cogarch.observers import Observer
+from cogarch.compose.build import build_body, build_runner
+from cogarch.compose.config import AgentConfig, load_config
+from cogarch.run.observers import Observer
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Cycle, Start
+    from cogarch.run.observer_events import Cycle, Start
 
 __all__ = ["speed_benchmark", "text_report", "THESIS_STEPS_PER_S"]
 

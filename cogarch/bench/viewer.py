@@ -5,9 +5,9 @@ from __future__ import annotations
 import statistics
 from typing import Any
 
-from cogarch.build import build_runner
-from cogarch.config import load_config
-from cogarch.observers import Observer
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import load_config
+from cogarch.run.observers import Observer
 from cogarch.viz.live import live_viewer
 
 __all__ = ["viewer_speed"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
-from cogarch.errors import PluginError, shown
+from cogarch.core.errors import PluginError, shown
 
 __all__ = ["CYCLE_SECONDS", "DIFFERENTIAL", "Actuated", "Body", "Driven", "Pose", "drive_of"]
 

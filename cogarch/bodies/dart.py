@@ -24,9 +24,9 @@ import numpy as np
 
 from cogarch.bodies.base import CYCLE_SECONDS, DIFFERENTIAL, Pose
 from cogarch.bodies.dart_model import GROUND_HALF_SIZE, DartModel, VisualShape
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import NonFiniteError
-from cogarch.params import Params, param
+from cogarch.core.errors import NonFiniteError
+from cogarch.core.fields import Fields
+from cogarch.core.params import Params, param
 
 __all__ = ["DETECTORS", "DartBody", "DartParams", "VisualShape"]
 

@@ -9,9 +9,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from cogarch.bodies.base import CYCLE_SECONDS, DIFFERENTIAL, Pose
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import ConfigError, NonFiniteError
-from cogarch.params import LENGTH_LIMIT, Params, param
+from cogarch.core.errors import ConfigError, NonFiniteError
+from cogarch.core.fields import Fields
+from cogarch.core.params import LENGTH_LIMIT, Params, param
 from cogarch.worlds.geometry import Box, Scene
 
 __all__ = ["KinematicParams", "KinematicBody"]

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from cogarch.bodies.base import Body, Pose
-from cogarch.errors import ValidationError
+from cogarch.core.errors import ValidationError
 
 __all__ = ["SensorMount"]
 

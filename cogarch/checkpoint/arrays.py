@@ -18,8 +18,8 @@ from typing import IO
 
 import numpy as np
 
-from cogarch.errors import CheckpointError
-from cogarch.inputs import MIB, size_text
+from cogarch.core.errors import CheckpointError
+from cogarch.core.inputs import MIB, size_text
 
 __all__ = ["ARRAYS_LIMIT", "load_arrays"]
 

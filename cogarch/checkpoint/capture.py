@@ -14,11 +14,11 @@ from pathlib import Path
 from typing import Any, cast
 
 from cogarch.checkpoint import files
-from cogarch.checkpoint.fields import Fields, Stateful
 from cogarch.checkpoint.fit import plugin_components
-from cogarch.config import AgentConfig
-from cogarch.errors import CheckpointError
-from cogarch.runner import Runner
+from cogarch.compose.config import AgentConfig
+from cogarch.core.errors import CheckpointError
+from cogarch.core.fields import Fields, Stateful
+from cogarch.run.runner import Runner
 
 __all__ = ["Checkpointer", "check_capturable", "restore", "versions"]
 

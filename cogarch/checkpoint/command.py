@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from cogarch.errors import CogarchError
+from cogarch.core.errors import CogarchError
 
 __all__ = ["resume"]
 

@@ -8,7 +8,7 @@ task, and the sha256 of the others), ``agent.json`` (the levels' state),
 ``body.npz`` (the body's state). Format 1 (before ``observers.json``) is still read. Arrays
 are referred to from the JSON files as ``{"$array": key}``, maps as ``{"$map": name}``.
 Each file is read only if it is a regular file within its size limit
-(:mod:`cogarch.inputs`), JSON with NaN and infinities refused, and ``.npz`` members
+(:mod:`cogarch.core.inputs`), JSON with NaN and infinities refused, and ``.npz`` members
 judged by their headers (:mod:`cogarch.checkpoint.arrays`): reading a checkpoint never
 blocks, never runs code from it and never takes more memory than its limits allow.
 """
@@ -28,9 +28,9 @@ import numpy as np
 
 from cogarch.checkpoint.arrays import load_arrays
 from cogarch.checkpoint.upgrade import upgrade_agent
-from cogarch.errors import CheckpointError
-from cogarch.inputs import CHECKPOINT_FILE_LIMIT, read_input
-from cogarch.rundir import OutputError
+from cogarch.compose.rundir import OutputError
+from cogarch.core.errors import CheckpointError
+from cogarch.core.inputs import CHECKPOINT_FILE_LIMIT, read_input
 
 __all__ = [
     "FORMAT_VERSION", "DATA_FILES", "Checkpoint", "copy", "data_files", "encode", "find", "read",

@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.checkpoint.files import Checkpoint
-from cogarch.errors import CheckpointError, PluginError
-from cogarch.inputs import SUMMARY_LIMIT, read_input
+from cogarch.core.errors import CheckpointError, PluginError
+from cogarch.core.inputs import SUMMARY_LIMIT, read_input
 from cogarch.plugins import HOST, registry
 
 __all__ = ["check_same_run", "plugin_components", "plugin_gone"]

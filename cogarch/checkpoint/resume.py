@@ -22,12 +22,12 @@ from typing import Any
 
 from cogarch.checkpoint import capture, files
 from cogarch.checkpoint.fit import check_same_run, plugin_gone
-from cogarch.config import RunParams, apply_override, build_config
-from cogarch.errors import CheckpointError, ConfigError, PluginError, ValidationError
-from cogarch.observers import Observer
-from cogarch.rundir import OutputError, RunFolder
-from cogarch.runner import Runner
-from cogarch.session import Plan, Summary, execute
+from cogarch.compose.config import RunParams, apply_override, build_config
+from cogarch.compose.rundir import OutputError, RunFolder
+from cogarch.compose.session import Plan, Summary, execute
+from cogarch.core.errors import CheckpointError, ConfigError, PluginError, ValidationError
+from cogarch.run.observers import Observer
+from cogarch.run.runner import Runner
 
 __all__ = ["resume_session"]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from cogarch.errors import CheckpointError
+from cogarch.core.errors import CheckpointError
 
 __all__ = ["upgrade_agent"]
 

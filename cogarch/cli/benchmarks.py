@@ -9,7 +9,7 @@ import click
 
 from cogarch.cli.group import PluginGroup, cli
 from cogarch.cli.options import body_option, set_option
-from cogarch.params import CYCLE_LIMIT
+from cogarch.core.params import CYCLE_LIMIT
 
 __all__ = ["MEMORY_MAX_CYCLES", "MEMORY_MIN_CYCLES", "SPEED_MIN_CYCLES", "SPEED_MIN_REPEATS",
            "bench", "bench_blocks", "bench_learning", "bench_levels", "bench_memory",

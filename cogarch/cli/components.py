@@ -99,7 +99,7 @@ def describe(ident: str | None, agent: Path | None, as_json: bool) -> None:
     if (ident is None) == (agent is None):
         raise click.UsageError("give either ID or --agent FILE")
     if agent is not None:
-        from cogarch.resolved import resolved_text
+        from cogarch.compose.resolved import resolved_text
 
         click.echo(resolved_text(None if str(agent) == "default" else agent, as_json), nl=False)
         return

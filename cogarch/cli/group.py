@@ -8,8 +8,8 @@ from typing import Any
 
 import click
 
-from cogarch.deprecation import CogarchDeprecationWarning
-from cogarch.errors import CogarchError, PluginError
+from cogarch.core.deprecation import CogarchDeprecationWarning
+from cogarch.core.errors import CogarchError, PluginError
 
 __all__ = ["PluginGroup", "cli"]
 

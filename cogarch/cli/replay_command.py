@@ -24,7 +24,7 @@ def replay(folder: Path, port: int) -> None:
     Example:
       cogarch run --out runs/thesis && cogarch replay runs/thesis
     """
-    from cogarch.stopping import StopSignals
+    from cogarch.compose.stopping import StopSignals
     from cogarch.viz.replay import serve_replay
 
     with StopSignals(early="stopped") as stop, serve_replay(folder, port) as (url, _):

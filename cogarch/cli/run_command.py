@@ -12,7 +12,7 @@ from cogarch.cli.group import cli
 from cogarch.cli.options import body_option, config_argument, set_option
 
 if TYPE_CHECKING:
-    from cogarch.observers import Observer
+    from cogarch.run.observers import Observer
 
 __all__ = ["run"]
 
@@ -87,8 +87,8 @@ def run(
     """
     import contextlib
 
-    from cogarch.session import run_session
-    from cogarch.stopping import StopSignals
+    from cogarch.compose.session import run_session
+    from cogarch.compose.stopping import StopSignals
 
     view = view or "meshcat" in named
     named = tuple(n for n in named if n != "meshcat")

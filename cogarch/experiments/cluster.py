@@ -22,7 +22,7 @@ from typing import Any
 import dask
 from distributed import Client, LocalCluster
 
-from cogarch.errors import CogarchError
+from cogarch.core.errors import CogarchError
 
 __all__ = ["CONNECT_TIMEOUT_S", "SweepError", "dask_client"]
 

@@ -12,11 +12,11 @@ from pathlib import Path
 
 import click
 
+from cogarch.compose.rundir import FolderLock
 from cogarch.experiments.design import Sweep, load_sweep
 from cogarch.experiments.observing import left_out
 from cogarch.experiments.results import ResultsFile
 from cogarch.experiments.sweep import run_sweep
-from cogarch.rundir import FolderLock
 
 __all__ = ["sweep_command"]
 

@@ -3,7 +3,8 @@
 Three designs: ``[sweep.grid]`` (every combination), ``[sweep.random]`` (``n`` points drawn
 uniformly or log-uniformly, seeded) and ``[sweep.one_at_a_time]`` (each parameter varied alone,
 the others at the agent file's values). Every point is loaded through
-:func:`cogarch.session.prepare_config`, as ``cogarch run --set`` would, before anything runs.
+:func:`cogarch.compose.session.prepare_config`, as ``cogarch run --set`` would, before anything
+runs.
 """
 
 from __future__ import annotations
@@ -20,10 +21,10 @@ from typing import Any, TypeGuard
 
 import numpy as np
 
-from cogarch.config import AgentConfig
-from cogarch.errors import CogarchError, ConfigError, shown
-from cogarch.inputs import SWEEP_FILE_LIMIT, read_input
-from cogarch.session import prepare_config
+from cogarch.compose.config import AgentConfig
+from cogarch.compose.session import prepare_config
+from cogarch.core.errors import CogarchError, ConfigError, shown
+from cogarch.core.inputs import SWEEP_FILE_LIMIT, read_input
 
 __all__ = ["DESIGNS", "Point", "Sweep", "load_sweep", "toml_value"]
 

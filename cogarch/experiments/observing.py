@@ -18,12 +18,12 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path, PurePosixPath
 
 from cogarch.bench.learning import run_controller
-from cogarch.config import AgentConfig
-from cogarch.observer_config import ObserverChoice, build_observers
-from cogarch.observers import RunSetup
+from cogarch.compose.config import AgentConfig
+from cogarch.compose.observer_config import ObserverChoice, build_observers
+from cogarch.compose.rundir import OutputError
 from cogarch.plugins import registry
-from cogarch.rundir import OutputError
-from cogarch.runner import RunResult
+from cogarch.run.observers import RunSetup
+from cogarch.run.runner import RunResult
 
 __all__ = ["keep_files", "left_out", "observed_run"]
 

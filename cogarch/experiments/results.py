@@ -12,9 +12,9 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-from cogarch.errors import ConfigError
-from cogarch.inputs import RESULTS_LIMIT, read_input
-from cogarch.session import write_atomic
+from cogarch.compose.session import write_atomic
+from cogarch.core.errors import ConfigError
+from cogarch.core.inputs import RESULTS_LIMIT, read_input
 
 __all__ = ["FIRST_COLUMNS", "ResultsFile"]
 

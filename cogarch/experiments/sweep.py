@@ -14,8 +14,8 @@ from dataclasses import dataclass
 from typing import Any, TextIO
 
 from cogarch.bench.learning import figures
-from cogarch.config import build_config
-from cogarch.errors import CogarchError
+from cogarch.compose.config import build_config
+from cogarch.core.errors import CogarchError
 from cogarch.experiments.design import Sweep
 from cogarch.experiments.observing import keep_files, observed_run
 from cogarch.experiments.results import ResultsFile

@@ -5,10 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
-from cogarch.checkpoint.fields import Fields
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import Detail, LevelView
-from cogarch.rng import RandomStream
 
 __all__ = ["Ascending", "Level", "Owning", "Wired", "Wiring", "wiring_of"]
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from cogarch.errors import ValidationError
+from cogarch.core.errors import ValidationError
 from cogarch.levels.signal import Signal
 
 __all__ = ["bearing"]

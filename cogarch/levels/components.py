@@ -10,9 +10,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.deprecation import deprecated
-from cogarch.errors import ConfigError, shown
-from cogarch.params import Params
+from cogarch.core.deprecation import deprecated
+from cogarch.core.errors import ConfigError, shown
+from cogarch.core.params import Params
 from cogarch.plugins import registry
 
 __all__ = ["Choice", "choose"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from cogarch.errors import NonFiniteError
+from cogarch.core.errors import NonFiniteError
 
 __all__ = ["finite_evaluation", "finite_gradient"]
 

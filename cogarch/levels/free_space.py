@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from cogarch.errors import CheckpointError
+from cogarch.core.errors import CheckpointError
 from cogarch.sensors.seen import Ray
 
 __all__ = ["FreeSpace"]

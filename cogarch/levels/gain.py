@@ -1,15 +1,15 @@
 """How far the optimiser moves a prototype for a cycle's outcome: the ``gain`` component kind.
 
 ``thesis`` is the thesis's step, ``gradient_smooth * fac`` (3.4.4); ``advantage`` scores
-the cycle against the map's running norm (:mod:`cogarch.advantage`).
+the cycle against the map's running norm (:mod:`cogarch.model.advantage`).
 """
 
 from __future__ import annotations
 
 from typing import Protocol, runtime_checkable
 
-from cogarch.advantage import Advantage, AdvantageParams
-from cogarch.checkpoint.fields import Fields
+from cogarch.core.fields import Fields
+from cogarch.model.advantage import Advantage, AdvantageParams
 
 __all__ = ["AdvantageGain", "Gain", "ThesisGain"]
 

@@ -11,16 +11,16 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError, ValidationError
-from cogarch.evaluation import Evaluate, gradient_of
+from cogarch.core.errors import CheckpointError, ConfigError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.finite_evaluation import finite_evaluation, finite_gradient
 from cogarch.levels.point_memory import MemoryParams, PointMemory
 from cogarch.levels.signal import Signal
 from cogarch.levels.slope import rises
 from cogarch.levels.snapshot import Detail, FieldView, LevelView
-from cogarch.rng import RandomStream
+from cogarch.model.evaluation import Evaluate, gradient_of
 from cogarch.worlds.base import World
 from cogarch.worlds.facts import facts_of
 from cogarch.worlds.fit import misfit, point_dims

@@ -14,8 +14,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError, ValidationError
+from cogarch.core.errors import CheckpointError, ConfigError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.params import LENGTH_LIMIT, Params, param
+from cogarch.core.rng import RandomStream
 from cogarch.levels.base import Wiring
 from cogarch.levels.bearing import bearing
 from cogarch.levels.components import Choice, choose
@@ -29,9 +31,7 @@ from cogarch.levels.handover import (
 from cogarch.levels.signal import Signal
 from cogarch.levels.slope import slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
-from cogarch.maps import PrototypeMap
-from cogarch.params import LENGTH_LIMIT, Params, param
-from cogarch.rng import RandomStream
+from cogarch.model.maps import PrototypeMap
 from cogarch.worlds.base import World
 
 __all__ = ["HandMadeSensor", "HandMadeSensorParams", "SensorReadings"]

@@ -11,9 +11,9 @@ from __future__ import annotations
 from collections.abc import MutableMapping
 from typing import Any, Protocol
 
+from cogarch.core.params import param
 from cogarch.levels.signal import Signal
 from cogarch.levels.slope import reading_param, slope_min_param, slope_unit
-from cogarch.params import param
 
 __all__ = ["Means", "NodeMeans", "ProgressReadings", "handover_credit", "horizon_param",
            "progress_handover", "progress_param", "progress_rate_param",

@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
-from cogarch.params import Params, param
+from cogarch.core.params import Params, param
 
 __all__ = ["FollowLag", "Lag", "LagParams", "ThesisLag"]
 

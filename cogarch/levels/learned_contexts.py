@@ -22,9 +22,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from cogarch.checkpoint.fields import Fields, Stateful
-from cogarch.errors import CheckpointError, ConfigError, ValidationError
-from cogarch.evaluation import Evaluate, gradient_of
+from cogarch.core.errors import CheckpointError, ConfigError, ValidationError
+from cogarch.core.fields import Fields, Stateful
+from cogarch.core.rng import RandomStream
 from cogarch.levels.base import Wiring
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.finite_evaluation import finite_evaluation, finite_gradient
@@ -33,8 +33,8 @@ from cogarch.levels.sensed import SensedWidth
 from cogarch.levels.signal import Fragments, Signal
 from cogarch.levels.slope import rises
 from cogarch.levels.snapshot import Detail, FieldView, LevelView, map_view, wanted
-from cogarch.maps import PrototypeMap
-from cogarch.rng import RandomStream
+from cogarch.model.evaluation import Evaluate, gradient_of
+from cogarch.model.maps import PrototypeMap
 from cogarch.rules.base import Generalisation
 from cogarch.rules.decisions import apply_prune
 from cogarch.sensors.base import Space

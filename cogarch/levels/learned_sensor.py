@@ -21,8 +21,9 @@ import math
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
-from cogarch.checkpoint.fields import Fields, Stateful
-from cogarch.errors import CheckpointError, ValidationError
+from cogarch.core.errors import CheckpointError, ValidationError
+from cogarch.core.fields import Fields, Stateful
+from cogarch.core.rng import RandomStream
 from cogarch.levels.base import Wiring
 from cogarch.levels.bearing import bearing
 from cogarch.levels.handover import NodeMeans, handover_credit
@@ -32,8 +33,7 @@ from cogarch.levels.sensed import SensedWidth
 from cogarch.levels.signal import Fragments, Signal
 from cogarch.levels.slope import slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
-from cogarch.maps import PrototypeMap
-from cogarch.rng import RandomStream
+from cogarch.model.maps import PrototypeMap
 from cogarch.rules.decisions import apply_prune
 from cogarch.sensors.base import Space
 from cogarch.worlds.base import World

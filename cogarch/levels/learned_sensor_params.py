@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from cogarch.core.params import LENGTH_LIMIT, Params, param
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.handover import (
     horizon_param,
@@ -13,7 +14,6 @@ from cogarch.levels.handover import (
     progress_rate_param,
     progress_slope_min_param,
 )
-from cogarch.params import LENGTH_LIMIT, Params, param
 
 __all__ = ["LearnedSensorParams", "LearnedSensorReadings"]
 

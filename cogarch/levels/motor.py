@@ -8,19 +8,19 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from cogarch.checkpoint.fields import Fields, Stateful
-from cogarch.errors import CheckpointError, NonFiniteError
-from cogarch.evaluation import GradientParams, GradientSmoother
-from cogarch.exploration import ExplorationParams, Ranged
+from cogarch.core.errors import CheckpointError, NonFiniteError
+from cogarch.core.fields import Fields, Stateful
+from cogarch.core.params import Params, param
+from cogarch.core.rng import RandomStream
 from cogarch.levels.components import choose
 from cogarch.levels.gain import Gain
 from cogarch.levels.lag import Lag
 from cogarch.levels.older_motor_keys import older_motor_keys
 from cogarch.levels.slope import reading_param, slope_min_param
-from cogarch.maps import EdgeParams, PrototypeMap
-from cogarch.params import Params, param
+from cogarch.model.evaluation import GradientParams, GradientSmoother
+from cogarch.model.exploration import ExplorationParams, Ranged
+from cogarch.model.maps import EdgeParams, PrototypeMap
 from cogarch.plugins import NoParams, registry
-from cogarch.rng import RandomStream
 from cogarch.rules.base import Generalisation, Releasing, Specialisation
 from cogarch.rules.decisions import apply_prune, apply_release, apply_successor
 from cogarch.rules.generalisation import GeneralisationParams

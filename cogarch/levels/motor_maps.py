@@ -6,14 +6,14 @@ import copy
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError
+from cogarch.core.errors import CheckpointError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.base import Wiring
 from cogarch.levels.motor import MotorLevel, MotorSettings
 from cogarch.levels.signal import Signal
 from cogarch.levels.slope import slope_unit, slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
-from cogarch.rng import RandomStream
 from cogarch.worlds.base import World
 
 __all__ = ["MotorMaps"]

@@ -12,10 +12,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from cogarch.advantage import AdvantageParams
-from cogarch.deprecation import deprecated
-from cogarch.errors import ConfigError, shown
+from cogarch.core.deprecation import deprecated
+from cogarch.core.errors import ConfigError, shown
 from cogarch.levels.lag import THESIS
+from cogarch.model.advantage import AdvantageParams
 
 __all__ = ["LAG_KEYS", "older_motor_keys"]
 

@@ -25,9 +25,9 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError
-from cogarch.params import LENGTH_LIMIT, Params, param
+from cogarch.core.errors import CheckpointError
+from cogarch.core.fields import Fields
+from cogarch.core.params import LENGTH_LIMIT, Params, param
 from cogarch.worlds.base import World
 from cogarch.worlds.facts import facts_of
 

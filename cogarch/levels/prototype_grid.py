@@ -7,7 +7,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from cogarch.maps import PrototypeMap
+from cogarch.model.maps import PrototypeMap
 from cogarch.rules.base import Generalisation
 
 __all__ = ["ContextCells", "PrototypeGrid"]

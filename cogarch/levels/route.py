@@ -17,11 +17,11 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError
+from cogarch.core.errors import CheckpointError, ConfigError
+from cogarch.core.fields import Fields
+from cogarch.core.params import LENGTH_LIMIT, Params, param
 from cogarch.levels.free_space import FreeSpace
 from cogarch.levels.signal import Percept
-from cogarch.params import LENGTH_LIMIT, Params, param
 from cogarch.sensors.seen import Moving, Ranging, Ray, Seen
 
 __all__ = ["MAX_CELLS", "AroundParams", "AroundRoute", "Route", "StraightRoute"]

@@ -27,17 +27,17 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError, ValidationError
-from cogarch.evaluation import Evaluate, gradient_of
+from cogarch.core.errors import CheckpointError, ConfigError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.params import LENGTH_LIMIT, Params, param
+from cogarch.core.rng import RandomStream
 from cogarch.levels.components import Choice, choose
 from cogarch.levels.finite_evaluation import finite_evaluation, finite_gradient
 from cogarch.levels.route import Route
 from cogarch.levels.signal import Percept, Signal
 from cogarch.levels.slope import rises
 from cogarch.levels.snapshot import Detail, LevelView
-from cogarch.params import LENGTH_LIMIT, Params, param
-from cogarch.rng import RandomStream
+from cogarch.model.evaluation import Evaluate, gradient_of
 from cogarch.sensors.seen import Locating, Seen
 from cogarch.worlds.arena import MAX_VALUE
 from cogarch.worlds.base import World

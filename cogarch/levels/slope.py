@@ -11,9 +11,9 @@ import math
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
-from cogarch.errors import ValidationError
+from cogarch.core.errors import ValidationError
+from cogarch.core.params import param
 from cogarch.levels.signal import Signal
-from cogarch.params import param
 
 __all__ = ["SLOPE_READINGS", "reading_param", "rises", "slope_min_param", "slope_unit",
            "slope_wiring"]

@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from cogarch.maps import PrototypeMap
+from cogarch.model.maps import PrototypeMap
 
 __all__ = [
     "SPACES", "AgentView", "Detail", "FieldView", "LevelView", "MapView", "map_view", "wanted"

@@ -10,8 +10,8 @@ import types
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from cogarch.errors import CogarchError, PluginError, shown
-from cogarch.params import Params
+from cogarch.core.errors import CogarchError, PluginError, shown
+from cogarch.core.params import Params
 from cogarch.plugins.introspect import param_argument, params_of
 from cogarch.plugins.kinds import KINDS, Kind
 from cogarch.plugins.prefer import PREFER_ENV, normalised, parse_prefer, settle

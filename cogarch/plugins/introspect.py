@@ -9,8 +9,8 @@ import typing
 from collections.abc import Mapping
 from typing import Any
 
-from cogarch.errors import CogarchError
-from cogarch.params import Params, describe_params
+from cogarch.core.errors import CogarchError
+from cogarch.core.params import Params, describe_params
 
 __all__ = ["describe_component", "param_argument", "params_of"]
 

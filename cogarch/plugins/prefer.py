@@ -6,7 +6,7 @@ import dataclasses
 import re
 from collections.abc import Mapping
 
-from cogarch.errors import ConfigError
+from cogarch.core.errors import ConfigError
 from cogarch.plugins.spec import ComponentSpec
 
 __all__ = ["HOST", "PREFER_ENV", "normalised", "parse_prefer", "settle"]

@@ -6,7 +6,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.params import Params
+from cogarch.core.params import Params
 
 __all__ = ["ComponentSpec", "NoParams"]
 

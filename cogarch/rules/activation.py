@@ -5,8 +5,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from cogarch.maps import PrototypeMap
-from cogarch.params import Params, param
+from cogarch.core.params import Params, param
+from cogarch.model.maps import PrototypeMap
 
 __all__ = ["ActivationParams", "NearestActivation"]
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Protocol, runtime_checkable
 
-from cogarch.maps import PrototypeMap, Vector
+from cogarch.model.maps import PrototypeMap, Vector
 from cogarch.rules.decisions import Merge, Remove, Successor
 
 __all__ = ["Activation", "Generalisation", "Releasing", "Specialisation"]

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cogarch.deprecation import deprecated
-from cogarch.errors import ValidationError, shown
-from cogarch.maps import PrototypeMap, Vector
+from cogarch.core.deprecation import deprecated
+from cogarch.core.errors import ValidationError, shown
+from cogarch.model.maps import PrototypeMap, Vector
 
 __all__ = [
     "Fire", "Grow", "Merge", "Remove", "Successor", "apply_prune", "apply_release",

@@ -10,9 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.maps import PrototypeMap
-from cogarch.params import CYCLE_LIMIT, param
+from cogarch.core.fields import Fields
+from cogarch.core.params import CYCLE_LIMIT, param
+from cogarch.model.maps import PrototypeMap
 from cogarch.rules.decisions import Merge, Remove
 from cogarch.rules.generalisation import GeneralisationParams, ThesisGeneralisation
 

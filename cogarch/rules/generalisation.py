@@ -7,9 +7,9 @@ from typing import Any
 
 import networkx as nx
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.maps import PrototypeMap
-from cogarch.params import CYCLE_LIMIT, Params, param
+from cogarch.core.fields import Fields
+from cogarch.core.params import CYCLE_LIMIT, Params, param
+from cogarch.model.maps import PrototypeMap
 from cogarch.rules.decisions import Remove
 
 __all__ = ["GeneralisationParams", "ThesisGeneralisation"]

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cogarch.maps import PrototypeMap, Vector
-from cogarch.params import Params, param
+from cogarch.core.params import Params, param
+from cogarch.model.maps import PrototypeMap, Vector
 from cogarch.rules.decisions import Fire, Grow, Successor
 
 __all__ = ["SpecialisationParams", "ThesisSpecialisation"]

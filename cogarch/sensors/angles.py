@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.params import param
+from cogarch.core.params import param
 
 __all__ = ["FRAMES", "around", "facing", "frame_param", "label"]
 

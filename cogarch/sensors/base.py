@@ -15,8 +15,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
-from cogarch.errors import ValidationError
-from cogarch.params import LENGTH_LIMIT, Params, param
+from cogarch.core.errors import ValidationError
+from cogarch.core.params import LENGTH_LIMIT, Params, param
 
 __all__ = ["NOISES", "Sensor", "SensorParams", "Space"]
 

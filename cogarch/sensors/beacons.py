@@ -20,8 +20,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from cogarch.errors import ConfigError
-from cogarch.params import LENGTH_LIMIT, param
+from cogarch.core.errors import ConfigError
+from cogarch.core.params import LENGTH_LIMIT, param
 from cogarch.sensors.angles import around, facing, frame_param, label
 from cogarch.sensors.base import SensorParams, Space
 from cogarch.sensors.seen import Seen

@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from cogarch.params import LENGTH_LIMIT, param
+from cogarch.core.params import LENGTH_LIMIT, param
 from cogarch.sensors.angles import around, label
 from cogarch.sensors.base import SensorParams, Space
 from cogarch.worlds.obstacles import robot_radius_of, scene_of

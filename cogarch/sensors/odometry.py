@@ -6,7 +6,7 @@ import math
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
-from cogarch.errors import ConfigError
+from cogarch.core.errors import ConfigError
 from cogarch.sensors.base import SensorParams, Space
 
 __all__ = ["OdometrySensor"]

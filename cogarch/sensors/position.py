@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from cogarch.errors import ValidationError
-from cogarch.params import LENGTH_LIMIT
+from cogarch.core.errors import ValidationError
+from cogarch.core.params import LENGTH_LIMIT
 from cogarch.sensors.base import SensorParams, Space
 
 __all__ = ["PositionSensor"]

@@ -13,7 +13,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from cogarch.params import LENGTH_LIMIT, param
+from cogarch.core.params import LENGTH_LIMIT, param
 from cogarch.sensors.angles import around, facing, frame_param, label
 from cogarch.sensors.base import SensorParams, Space
 from cogarch.sensors.seen import Ray

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from cogarch.bodies.base import Body, Pose
-from cogarch.errors import ConfigError
-from cogarch.rng import RandomStream
+from cogarch.core.errors import ConfigError
+from cogarch.core.rng import RandomStream
 from cogarch.sensors.base import Sensor, Space
 
 __all__ = ["SensedBody"]

@@ -12,12 +12,12 @@ Call them from a plugin's own tests::
 
 from __future__ import annotations
 
-from cogarch.level_conformance import check_level
-from cogarch.observer_conformance import check_observer
-from cogarch.sensor_conformance import check_sensor
 from cogarch.testing.bodies import check_body
 from cogarch.testing.evaluations import check_evaluation
+from cogarch.testing.levels import check_level
+from cogarch.testing.observers import check_observer
 from cogarch.testing.rules import check_rule
+from cogarch.testing.sensors import check_sensor
 from cogarch.testing.worlds import check_world
 
 __all__ = ["check_body", "check_evaluation", "check_level", "check_observer", "check_rule",

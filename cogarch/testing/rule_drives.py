@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.maps import PrototypeMap
+from cogarch.model.maps import PrototypeMap
 from cogarch.rules.decisions import (
     Fire,
     Grow,

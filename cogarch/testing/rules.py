@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from cogarch.checkpoint import files
-from cogarch.checkpoint.fields import Fields
+from cogarch.core.fields import Fields
 from cogarch.testing.common import fresh, name_of
 from cogarch.testing.rule_drives import drive_activation, drive_generalisation, drive_specialisation
 

@@ -7,8 +7,8 @@ import math
 from typing import Any
 
 from cogarch.bodies.base import Pose
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import PluginError
+from cogarch.core.errors import PluginError
+from cogarch.core.fields import Fields
 from cogarch.testing.common import finite
 from cogarch.worlds.tasks import tasks_of
 

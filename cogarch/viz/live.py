@@ -20,16 +20,16 @@ from typing import TYPE_CHECKING, Any
 import meshcat
 import zmq
 
-from cogarch.errors import ConfigError
-from cogarch.observers import Observer
-from cogarch.params import Params, param
+from cogarch.core.errors import ConfigError
+from cogarch.core.params import Params, param
+from cogarch.run.observers import Observer
 from cogarch.viz.frame import Placement, placement_matrix
 from cogarch.viz.scene import ROOT, Scene, scene_of
 from cogarch.viz.server import LOOPBACK, MeshcatServer
 from cogarch.viz.signals import exit_on_signals
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Cycle, End, Moment, Start
+    from cogarch.run.observer_events import Cycle, End, Moment, Start
 
 __all__ = ["ViewerParams", "MeshcatViewer", "live_viewer", "viewer_params"]
 

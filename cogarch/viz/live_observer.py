@@ -10,13 +10,13 @@ from __future__ import annotations
 import contextlib
 from typing import TYPE_CHECKING
 
-from cogarch.errors import CogarchError
-from cogarch.observers import Observer
+from cogarch.core.errors import CogarchError
+from cogarch.run.observers import Observer
 from cogarch.viz.live import MeshcatViewer, ViewerParams, live_viewer
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Cycle, End, Start
-    from cogarch.runner import IterationRecord
+    from cogarch.run.observer_events import Cycle, End, Start
+    from cogarch.run.runner import IterationRecord
     from cogarch.worlds.tasks import PhaseEnd
 
 __all__ = ["LiveViewer"]

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from cogarch.levels.snapshot import MapView
-from cogarch.observers import Observer
+from cogarch.run.observers import Observer
 from cogarch.viz.frame import PINNED
 from cogarch.viz.paths import IterationPath, IterationPaths
 from cogarch.viz.replay import ReplayRecorder
@@ -16,8 +16,8 @@ from cogarch.viz.senses import position_first
 from cogarch.worlds.obstacles import obstacles_of
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import End, Start
-    from cogarch.runner import IterationRecord
+    from cogarch.run.observer_events import End, Start
+    from cogarch.run.runner import IterationRecord
 
 __all__ = ["RunPictures", "by_context", "run_outputs", "shown_paths"]
 

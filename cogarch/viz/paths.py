@@ -13,13 +13,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError
-from cogarch.observers import Observer
+from cogarch.core.errors import CheckpointError
+from cogarch.core.fields import Fields
+from cogarch.run.observers import Observer
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Cycle, Moment, Start
-    from cogarch.runner import IterationRecord
+    from cogarch.run.observer_events import Cycle, Moment, Start
+    from cogarch.run.runner import IterationRecord
     from cogarch.worlds.tasks import PhaseEnd
 
 __all__ = ["MAX_POINTS", "IterationPath", "IterationPaths"]

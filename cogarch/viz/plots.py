@@ -24,9 +24,9 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 
+from cogarch.compose.rundir import write_atomic
 from cogarch.levels.snapshot import MapView
-from cogarch.metrics import THESIS_TABLE3
-from cogarch.rundir import write_atomic
+from cogarch.run.metrics import THESIS_TABLE3
 from cogarch.viz.paths import IterationPath
 from cogarch.worlds.base import World
 from cogarch.worlds.facts import facts_of

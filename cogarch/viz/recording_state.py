@@ -6,8 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError
+from cogarch.core.errors import CheckpointError
+from cogarch.core.fields import Fields
 from cogarch.levels.snapshot import SPACES
 from cogarch.viz.frame import Frame, MapFrame, Placement
 

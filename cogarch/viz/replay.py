@@ -24,11 +24,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError
-from cogarch.observers import Observer, RunSetup
-from cogarch.params import Params, param
-from cogarch.rundir import write_atomic
+from cogarch.compose.rundir import write_atomic
+from cogarch.core.errors import CheckpointError, ConfigError
+from cogarch.core.fields import Fields
+from cogarch.core.params import Params, param
+from cogarch.run.observers import Observer, RunSetup
 from cogarch.viz.firing_places import FiringPlaces
 from cogarch.viz.frame import Frame, MapFrame
 from cogarch.viz.recording_state import copy_from, copy_state, frame_from, frame_state, pairs
@@ -38,7 +38,7 @@ from cogarch.viz.replay_server import check_replay_folder, serve_replay
 from cogarch.viz.scene import Scene, scene_of
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Cycle, End, Moment, Start
+    from cogarch.run.observer_events import Cycle, End, Moment, Start
 
 __all__ = ["ReplayParams", "ReplayRecorder", "replay_html", "serve_replay", "check_replay_folder"]
 

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, BinaryIO
 
-from cogarch.errors import CogarchError
+from cogarch.core.errors import CogarchError
 
 __all__ = ["CHUNK", "check_replay_folder", "serve_replay"]
 

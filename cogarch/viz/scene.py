@@ -43,7 +43,7 @@ from cogarch.viz.slots import Inset, Slots
 from cogarch.worlds.facts import facts_of
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Moment, Start
+    from cogarch.run.observer_events import Moment, Start
 
 __all__ = ["COLORS", "READINGS", "ROOT", "Scene", "scene_of"]
 

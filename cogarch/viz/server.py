@@ -19,7 +19,7 @@ import time
 
 import meshcat
 
-from cogarch.errors import CogarchError
+from cogarch.core.errors import CogarchError
 from cogarch.viz.transport import PipelinedWindow
 
 __all__ = ["LOOPBACK", "MeshcatServer", "exposure_warning"]

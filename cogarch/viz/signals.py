@@ -21,7 +21,7 @@ def exit_on_signals() -> Iterator[None]:
     """Within the block SIGTERM and SIGHUP raise SystemExit where they would kill the process.
 
     Only default handlers are replaced: a handler the caller installed (the CLI's
-    :class:`~cogarch.stopping.StopSignals`) or an ignored signal (``nohup``) stays as it
+    :class:`~cogarch.compose.stopping.StopSignals`) or an ignored signal (``nohup``) stays as it
     is. Outside the main thread signals are left alone (Python allows handlers only there).
     """
     handlers: dict[int, Any] = {}

@@ -7,8 +7,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.errors import ConfigError, shown
-from cogarch.params import LENGTH_LIMIT
+from cogarch.core.errors import ConfigError, shown
+from cogarch.core.params import LENGTH_LIMIT
 from cogarch.worlds.features import features_to_dict, read_features, shortest_cycles
 from cogarch.worlds.geometry import Box
 from cogarch.worlds.looks import read_look
@@ -58,7 +58,7 @@ class Arena:
     def from_mapping(cls, data: Mapping[str, Any], path: str = "world") -> Arena:
         """Build from a ``[world]`` table; every bad value names its key path and bound.
 
-        Coordinates and lengths stay within :data:`~cogarch.params.LENGTH_LIMIT`; in a
+        Coordinates and lengths stay within :data:`~cogarch.core.params.LENGTH_LIMIT`; in a
         bounded world home and every target must lie inside the walls.
         """
         data = dict(data)

@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
-from cogarch.errors import ConfigError, shown
+from cogarch.core.errors import ConfigError, shown
 from cogarch.worlds.base import World
 
 __all__ = ["Sized", "Veiled", "Walled", "WorldFacts", "facts_of"]

@@ -11,8 +11,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from cogarch.errors import ConfigError, shown
-from cogarch.params import LENGTH_LIMIT
+from cogarch.core.errors import ConfigError, shown
+from cogarch.core.params import LENGTH_LIMIT
 from cogarch.worlds.looks import read_look
 from cogarch.worlds.obstacles import (
     DEFAULT_ROBOT_RADIUS,

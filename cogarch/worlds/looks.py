@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.errors import ConfigError, shown
+from cogarch.core.errors import ConfigError, shown
 
 __all__ = ["LOOK_PATTERN", "looks_of", "read_look", "things_of"]
 

@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.errors import ConfigError, shown
-from cogarch.params import LENGTH_LIMIT
+from cogarch.core.errors import ConfigError, shown
+from cogarch.core.params import LENGTH_LIMIT
 from cogarch.worlds.facts import facts_of
 from cogarch.worlds.geometry import Box, Scene, distance_to_boxes, points_in_boxes
 from cogarch.worlds.paths import planner_for

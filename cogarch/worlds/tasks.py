@@ -12,8 +12,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, PluginError
+from cogarch.core.errors import CheckpointError, PluginError
+from cogarch.core.fields import Fields
 
 if TYPE_CHECKING:
     from cogarch.worlds.base import World
@@ -125,7 +125,7 @@ def tasks_of(world: World) -> Tasks:
     """The world's own ``tasks()`` if it has one, else the thesis's :class:`ExploreRetreat`.
 
     What ``tasks()`` returns must offer the :class:`Tasks` members, with its task among
-    its names; otherwise a :class:`~cogarch.errors.PluginError` names the world.
+    its names; otherwise a :class:`~cogarch.core.errors.PluginError` names the world.
     """
     make = getattr(world, "tasks", None)
     if make is None:

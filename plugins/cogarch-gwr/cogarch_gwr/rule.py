@@ -19,9 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.maps import PrototypeMap
-from cogarch.params import Params, param
+from cogarch.core.fields import Fields
+from cogarch.core.params import Params, param
+from cogarch.model.maps import PrototypeMap
 from cogarch.rules.decisions import Fire, Grow
 
 __all__ = ["GWRParams", "GWRSpecialisation"]

@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 from cogarch_gwr import GWRParams, GWRSpecialisation
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.config import default_text, load_config
-from cogarch.maps import PrototypeMap
+from cogarch.compose.config import default_text, load_config
+from cogarch.core.fields import Fields
+from cogarch.model.maps import PrototypeMap
 from cogarch.plugins import Registry
 from cogarch.rules.decisions import Fire, Grow, apply_successor
 from cogarch.testing import check_rule

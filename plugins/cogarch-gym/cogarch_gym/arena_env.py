@@ -1,6 +1,6 @@
 """A cogarch world and body as a gymnasium environment: what the agent senses, wheels to drive.
 
-The world's tasks, body and feedback are cogarch's own (built through ``cogarch.build`` and
+The world's tasks, body and feedback are cogarch's own (built through ``cogarch.compose.build`` and
 ``cogarch.worlds.tasks``), so a policy trained here faces the run ``cogarch run`` makes.
 With ``observation="egocentric"`` the policy senses through the sensors an agent file
 declares (``[[body.sensors]]``, docs/sensors.md), as Safety Gym's policies sense through
@@ -21,12 +21,12 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
 from cogarch.bodies.base import Body, Pose
-from cogarch.build import build_sensed_body
-from cogarch.config import AgentConfig, build_config, load_config, load_world
-from cogarch.errors import ValidationError, shown
-from cogarch.params import CYCLE_LIMIT
-from cogarch.rng import RandomStream
-from cogarch.sensor_config import build_sensors, read_sensors
+from cogarch.compose.build import build_sensed_body
+from cogarch.compose.config import AgentConfig, build_config, load_config, load_world
+from cogarch.compose.sensor_config import build_sensors, read_sensors
+from cogarch.core.errors import ValidationError, shown
+from cogarch.core.params import CYCLE_LIMIT
+from cogarch.core.rng import RandomStream
 from cogarch.sensors.suite import SensedBody
 from cogarch.worlds.fit import misfit, point_dims
 from cogarch.worlds.tasks import PhaseEnd, Tasks, tasks_of

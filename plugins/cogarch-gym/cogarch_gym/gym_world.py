@@ -22,9 +22,9 @@ import numpy as np
 from gymnasium import spaces
 
 from cogarch.bodies.base import Pose
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ConfigError, ValidationError, shown
-from cogarch.params import Params, param
+from cogarch.core.errors import CheckpointError, ConfigError, ValidationError, shown
+from cogarch.core.fields import Fields
+from cogarch.core.params import Params, param
 from cogarch.worlds.arena import Target
 from cogarch.worlds.tasks import PhaseEnd
 

@@ -22,13 +22,13 @@ from typing import Any
 
 import gymnasium
 
-from cogarch import metrics
 from cogarch.bench.baselines import OracleController, RandomController, misfit
 from cogarch.bench.learning import run_controller
-from cogarch.build import build_body
-from cogarch.config import AgentConfig
-from cogarch.errors import CogarchError, ValidationError
-from cogarch.session import prepare_config
+from cogarch.compose.build import build_body
+from cogarch.compose.config import AgentConfig
+from cogarch.compose.session import prepare_config
+from cogarch.core.errors import CogarchError, ValidationError
+from cogarch.run import metrics
 from cogarch_gym.arena_env import OBSERVATIONS, ArenaEnv
 
 __all__ = ["ALGOS", "LEARNED", "Iteration", "figures", "peers_benchmark", "text_report"]
@@ -112,7 +112,7 @@ def run_cogarch(config: AgentConfig, kind: str, seed: int, steps: int) -> list[I
 
 
 def figures(curve: Sequence[Iteration], cycles: int) -> dict[str, Any]:
-    """The metric of one run of ``cycles`` cycles (windows and ratios from cogarch.metrics).
+    """The metric of one run of ``cycles`` cycles (windows and ratios from cogarch.run.metrics).
 
     ``path_efficiency_last10`` is cogarch's (iterations 41-50, or the last ten of fewer);
     ``path_efficiency_final10`` is over the last ten iterations of the whole stream.

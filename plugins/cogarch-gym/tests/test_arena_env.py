@@ -17,7 +17,7 @@ from gymnasium.error import ResetNeeded
 from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.seeding import np_random
 
-from cogarch.errors import ConfigError, PluginError, ValidationError
+from cogarch.core.errors import ConfigError, PluginError, ValidationError
 
 TURN = 0.4  # the kinematic body's turn per cycle at (-1, 1): 2 * max_step / track
 

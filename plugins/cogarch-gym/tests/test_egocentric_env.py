@@ -14,7 +14,7 @@ from cogarch_gym.arena_env import ArenaEnv
 from gymnasium.utils.env_checker import check_env
 
 from cogarch.bodies.base import Pose
-from cogarch.errors import ConfigError, ValidationError
+from cogarch.core.errors import ConfigError, ValidationError
 
 SENSORS = [
     {"kind": "range", "rays": 4, "max_range": 5.0},

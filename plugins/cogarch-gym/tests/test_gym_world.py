@@ -13,8 +13,8 @@ from gymnasium import spaces
 
 from cogarch.bodies.base import Pose
 from cogarch.cli import cli
-from cogarch.config import load_config
-from cogarch.errors import ConfigError, ValidationError
+from cogarch.compose.config import load_config
+from cogarch.core.errors import ConfigError, ValidationError
 from cogarch.testing import check_body, check_world
 from cogarch.worlds.tasks import PhaseEnd
 

@@ -6,18 +6,18 @@ import inspect
 from collections.abc import Sequence
 from typing import Any
 
-from cogarch.agent import Agent
 from cogarch.bodies.base import Body
 from cogarch.bodies.mount import SensorMount
-from cogarch.config import AgentConfig
-from cogarch.deprecation import deprecated
-from cogarch.errors import ConfigError
+from cogarch.compose.config import AgentConfig
+from cogarch.compose.sensor_config import build_sensors, sensed_space
+from cogarch.core.deprecation import deprecated
+from cogarch.core.errors import ConfigError
+from cogarch.core.rng import RandomStream
+from cogarch.levels.agent import Agent
 from cogarch.levels.base import Level, Owning
-from cogarch.observers import Observer
 from cogarch.plugins import registry
-from cogarch.rng import RandomStream
-from cogarch.runner import Runner
-from cogarch.sensor_config import build_sensors, sensed_space
+from cogarch.run.observers import Observer
+from cogarch.run.runner import Runner
 from cogarch.sensors.base import Space
 from cogarch.sensors.suite import SensedBody
 from cogarch.worlds.obstacles import obstacles_of, robot_radius_of

@@ -18,9 +18,9 @@ from typing import Any, cast
 import networkx as nx
 import numpy as np
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, NonFiniteError, ValidationError
-from cogarch.params import Params, param
+from cogarch.core.errors import CheckpointError, NonFiniteError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.params import Params, param
 
 __all__ = ["EdgeParams", "PrototypeMap", "Vector", "reliability"]
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, ValidationError
+from cogarch.core.errors import CheckpointError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.base import Ascending, Level
 from cogarch.levels.signal import Feedback, Percept, Signal
 from cogarch.levels.snapshot import AgentView, Detail
-from cogarch.rng import RandomStream
 
 __all__ = ["Agent", "Feedback"]
 
@@ -57,6 +57,12 @@ class Agent:
         views = tuple(level.snapshot(detail) for level in self.levels)
         context = next((v.context for v in views if v.context is not None), None)
         return AgentView(views, context)
+
+    @property
+    def roles(self) -> dict[str, str]:
+        """Each level's role (the place in an agent file its kind usually stands in; empty
+        for a plugin kind that declares none, which runs but cannot be selected)."""
+        return {level.name: getattr(type(level), "role", "") for level in self.levels}
 
     @property
     def motor_nodes(self) -> int:

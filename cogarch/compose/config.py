@@ -17,14 +17,14 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from cogarch.errors import ConfigError, shown
-from cogarch.extends import resolve_extends
-from cogarch.inputs import AGENT_FILE_LIMIT, read_input
-from cogarch.observer_config import ObserverChoice, parse_observers
-from cogarch.params import CYCLE_LIMIT, LENGTH_LIMIT, Params, param
+from cogarch.compose.extends import resolve_extends
+from cogarch.compose.observer_config import ObserverChoice, parse_observers
+from cogarch.compose.sensor_config import SensorSpec, check_position, read_sensors
+from cogarch.compose.stack import LevelSpec, read_stack
+from cogarch.core.errors import ConfigError, shown
+from cogarch.core.inputs import AGENT_FILE_LIMIT, read_input
+from cogarch.core.params import CYCLE_LIMIT, LENGTH_LIMIT, Params, param
 from cogarch.plugins import registry
-from cogarch.sensor_config import SensorSpec, check_position, read_sensors
-from cogarch.stack import LevelSpec, read_stack
 from cogarch.worlds.base import World
 
 __all__ = [

@@ -22,7 +22,7 @@ import tempfile
 from pathlib import Path
 from types import TracebackType
 
-from cogarch.errors import CogarchError
+from cogarch.core.errors import CogarchError
 
 __all__ = [
     "FolderLock", "OutputError", "RUN_FILES", "RunFolder", "holds_a_run", "is_mount",

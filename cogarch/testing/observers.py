@@ -14,11 +14,11 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.checkpoint.resume import resume_session
-from cogarch.level_conformance import _plain
-from cogarch.observers import Observer, RunSetup
-from cogarch.older_observers import takes_runner
-from cogarch.runner import Runner
-from cogarch.session import Plan, execute, prepare_config
+from cogarch.compose.session import Plan, execute, prepare_config
+from cogarch.run.observers import Observer, RunSetup
+from cogarch.run.older_observers import takes_runner
+from cogarch.run.runner import Runner
+from cogarch.testing.levels import _plain
 
 __all__ = ["CALLBACKS", "OLDER_CALLBACKS", "check_observer"]
 
@@ -40,7 +40,7 @@ OLDER_CALLBACKS: dict[str, tuple[str, ...]] = {
     "on_iteration": ("runner", "record"),
     "on_end": ("runner", "result"),
 }
-"""The same for an observer of the older form (:mod:`cogarch.older_observers`)."""
+"""The same for an observer of the older form (:mod:`cogarch.run.older_observers`)."""
 
 
 def check_observer(observer: Any, *, iterations: int = 3, seed: int = 0) -> None:
@@ -99,7 +99,7 @@ def _check_signatures(observer: Any, name: str) -> None:
             continue
         assert callable(fn), (
             f"{name} (observer): lacks {method}({', '.join(args)}); subclass "
-            "cogarch.observers.Observer, which has every callback"
+            "cogarch.run.observers.Observer, which has every callback"
         )
         try:
             inspect.signature(fn).bind(*args)

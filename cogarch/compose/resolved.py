@@ -8,7 +8,7 @@ from typing import Any
 
 import tomli_w
 
-from cogarch.config import AgentConfig, load_config
+from cogarch.compose.config import AgentConfig, load_config
 
 __all__ = ["resolved_document", "resolved_text"]
 

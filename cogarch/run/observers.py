@@ -7,8 +7,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, ClassVar
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Cycle, End, Start
-    from cogarch.runner import IterationRecord
+    from cogarch.run.observer_events import Cycle, End, Start
+    from cogarch.run.runner import IterationRecord
     from cogarch.worlds.tasks import PhaseEnd
 
 __all__ = ["Observer", "Recorder", "RunSetup"]
@@ -36,12 +36,13 @@ class RunSetup:
 class Observer:
     """Base class: override what you need. ``on_cycle`` is only called when overridden.
 
-    Each callback is given one event (:mod:`cogarch.observer_events`) holding what an
+    Each callback is given one event (:mod:`cogarch.run.observer_events`) holding what an
     observer reads of the run; an observer watches, so the run is the same without it.
     Within one cycle the runner calls ``on_phase`` for a task that ended, then
     ``on_iteration`` if that ended an iteration, then ``on_cycle``.
     ``cogarch.testing.check_observer`` checks all this. An observer of the older form,
-    whose callbacks take the runner, still runs, with a warning (:mod:`cogarch.older_observers`).
+    whose callbacks take the runner, still runs, with a warning
+    (:mod:`cogarch.run.older_observers`).
     """
 
     watched: ClassVar[bool] = False
@@ -52,7 +53,7 @@ class Observer:
         """Before the run, for an observer chosen by name: what it needs to know of the run.
 
         An observer that cannot work in this run (one that writes into the run folder,
-        given no ``--out``) raises a :class:`~cogarch.errors.ConfigError` saying why.
+        given no ``--out``) raises a :class:`~cogarch.core.errors.ConfigError` saying why.
         """
 
     def on_start(self, start: Start) -> None:

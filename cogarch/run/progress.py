@@ -6,11 +6,11 @@ import sys
 import time
 from typing import TYPE_CHECKING, TextIO
 
-from cogarch.observers import Observer, RunSetup
+from cogarch.run.observers import Observer, RunSetup
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import End, Start
-    from cogarch.runner import IterationRecord
+    from cogarch.run.observer_events import End, Start
+    from cogarch.run.runner import IterationRecord
 
 __all__ = ["ProgressBar"]
 

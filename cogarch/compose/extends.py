@@ -16,7 +16,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from cogarch.errors import ConfigError, shown
+from cogarch.core.errors import ConfigError, shown
 
 __all__ = ["DEFAULT_BASE", "MAX_DEPTH", "resolve_extends"]
 

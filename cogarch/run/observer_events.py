@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from cogarch.bodies.base import Body, Pose
     from cogarch.levels.snapshot import AgentView, Detail
-    from cogarch.runner import IterationRecord, RunResult
+    from cogarch.run.runner import IterationRecord, RunResult
     from cogarch.worlds.base import World
 
 __all__ = ["Cycle", "End", "Moment", "Start"]
@@ -36,7 +36,7 @@ class Moment:
         """A runner's attribute asked of an event: say what observers are given now."""
         raise AttributeError(
             f"{type(self).__name__} has no {name!r}: observers are given the events of "
-            "cogarch.observer_events, not the runner (docs/plugins.md, Observers)"
+            "cogarch.run.observer_events, not the runner (docs/plugins.md, Observers)"
         )
 
 

@@ -14,12 +14,12 @@ import inspect
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from cogarch.deprecation import deprecated
-from cogarch.observers import Observer
+from cogarch.core.deprecation import deprecated
+from cogarch.run.observers import Observer
 
 if TYPE_CHECKING:
-    from cogarch.observer_events import Cycle, End, Start
-    from cogarch.runner import IterationRecord
+    from cogarch.run.observer_events import Cycle, End, Start
+    from cogarch.run.runner import IterationRecord
     from cogarch.worlds.tasks import PhaseEnd
 
 __all__ = ["CALLBACKS", "NEW_FORM", "RunnerForm", "event_observers", "takes_runner"]
@@ -27,7 +27,7 @@ __all__ = ["CALLBACKS", "NEW_FORM", "RunnerForm", "event_observers", "takes_runn
 CALLBACKS = ("on_start", "on_cycle", "on_phase", "on_iteration", "on_end")
 
 NEW_FORM = ("on_start(start), on_cycle(cycle), on_phase(end), on_iteration(record), "
-            "on_end(end), given the events of cogarch.observer_events")
+            "on_end(end), given the events of cogarch.run.observer_events")
 """The callbacks to write instead, as the warning names them."""
 
 

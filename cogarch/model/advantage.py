@@ -17,10 +17,10 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from cogarch.params import Params, param
+from cogarch.core.params import Params, param
 
 if TYPE_CHECKING:
-    from cogarch.checkpoint.fields import Fields
+    from cogarch.core.fields import Fields
 
 __all__ = ["AdvantageParams", "Advantage"]
 

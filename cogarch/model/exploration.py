@@ -7,8 +7,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
-from cogarch.params import Params, param
-from cogarch.rng import RandomStream
+from cogarch.core.params import Params, param
+from cogarch.core.rng import RandomStream
 
 __all__ = ["ExplorationParams", "Ranged", "noise_radius", "randomise"]
 

@@ -19,7 +19,7 @@ from types import FrameType, TracebackType
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from cogarch.runner import Runner
+    from cogarch.run.runner import Runner
 
 __all__ = ["Interrupted", "StopSignals"]
 

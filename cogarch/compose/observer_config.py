@@ -13,10 +13,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.errors import ConfigError, shown
-from cogarch.observers import Observer, RunSetup
-from cogarch.params import Params
+from cogarch.core.errors import ConfigError, shown
+from cogarch.core.params import Params
 from cogarch.plugins import registry
+from cogarch.run.observers import Observer, RunSetup
 
 __all__ = [
     "ObserverChoice", "build_observers", "join_observers", "named_observers", "parse_observers",

@@ -18,7 +18,7 @@ import typing
 from collections.abc import Mapping
 from typing import Any, ClassVar, Self
 
-from cogarch.errors import ConfigError, ValidationError, shown
+from cogarch.core.errors import ConfigError, ValidationError, shown
 
 __all__ = ["CYCLE_LIMIT", "LENGTH_LIMIT", "Params", "param", "describe_params"]
 

@@ -13,17 +13,17 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.agent import Agent
-from cogarch.build import build_sensed_body, handed_to, stride_of
-from cogarch.checkpoint.fields import Fields
-from cogarch.config import AgentConfig, load_config
+from cogarch.compose.build import build_sensed_body, handed_to, stride_of
+from cogarch.compose.config import AgentConfig, load_config
+from cogarch.compose.sensor_config import build_sensors, sensed_space
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
+from cogarch.levels.agent import Agent
 from cogarch.levels.base import Owning, wiring_of
 from cogarch.levels.signal import Signal
 from cogarch.levels.snapshot import SPACES, LevelView
 from cogarch.plugins import registry
-from cogarch.rng import RandomStream
-from cogarch.runner import Runner
-from cogarch.sensor_config import build_sensors, sensed_space
+from cogarch.run.runner import Runner
 
 __all__ = ["check_level"]
 

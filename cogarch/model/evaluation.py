@@ -7,10 +7,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
-from cogarch.params import Params, param
+from cogarch.core.params import Params, param
 
 if TYPE_CHECKING:
-    from cogarch.checkpoint.fields import Fields
+    from cogarch.core.fields import Fields
 
 __all__ = ["Differentiable", "Evaluate", "Gradient", "GradientParams", "GradientSmoother",
            "evaluation_gradient", "extrapolated_evaluation", "gradient_of", "numeric_gradient"]

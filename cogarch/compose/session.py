@@ -13,17 +13,17 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from cogarch import metrics
-from cogarch.build import build_runner
 from cogarch.checkpoint import files
 from cogarch.checkpoint.capture import Checkpointer, check_capturable
-from cogarch.config import AgentConfig, Option, load_config
-from cogarch.observer_config import build_observers, join_observers
-from cogarch.observers import Observer, RunSetup
-from cogarch.progress import ProgressBar
-from cogarch.rundir import OutputError, RunFolder, write_atomic
-from cogarch.runner import Runner, RunResult
-from cogarch.stopping import StopSignals
+from cogarch.compose.build import build_runner
+from cogarch.compose.config import AgentConfig, Option, load_config
+from cogarch.compose.observer_config import build_observers, join_observers
+from cogarch.compose.rundir import OutputError, RunFolder, write_atomic
+from cogarch.compose.stopping import StopSignals
+from cogarch.run import metrics
+from cogarch.run.observers import Observer, RunSetup
+from cogarch.run.progress import ProgressBar
+from cogarch.run.runner import Runner, RunResult, motor_nodes_of
 
 __all__ = [
     "CURVE_FIELDS", "EXIT_CAPPED", "Summary", "prepare_config", "run_session", "write_atomic",
@@ -40,7 +40,7 @@ class Summary:
     """The end-of-run figures written to ``summary.json`` and printed.
 
     ``first10_*`` and ``last10_*`` cover the iterations ``first10_iterations`` and
-    ``last10_iterations`` name (cogarch.metrics); ``notes`` says why a figure is null.
+    ``last10_iterations`` name (cogarch.run.metrics); ``notes`` says why a figure is null.
     """
 
     source: str
@@ -163,9 +163,9 @@ def run_session(
 ) -> Summary:
     """Run an agent file; put its files into ``out`` together, even when a signal stops it.
 
-    ``out`` is checked and locked before the first cycle (cogarch.rundir); ``outputs``
+    ``out`` is checked and locked before the first cycle (cogarch.compose.rundir); ``outputs``
     makes the observers that write the other files into the folder being built. A
-    SIGINT/SIGTERM/SIGHUP before the first cycle ends the process (cogarch.stopping), later
+    SIGINT/SIGTERM/SIGHUP before the first cycle ends the process (cogarch.compose.stopping), later
     it ends the run at a cycle boundary with what exists. With
     ``out``, a checkpoint is written every ``checkpoint_every`` cycles (0: only at the end).
     ``observers`` are built already; ``named`` are observers to build by name (``--observer``).
@@ -237,7 +237,7 @@ def execute(
         try:
             result = runner.run(config.run.iterations)
             summary = summarise(
-                config, result, out, int(getattr(runner.controller, "motor_nodes", 0)),
+                config, result, out, motor_nodes_of(runner.controller),
                 signals.signum,
             )
             if folder is not None and _nothing_new(folder, result, signals):
@@ -293,7 +293,7 @@ def summarise(
     motor_nodes: int,
     signum: int | None = None,
 ) -> Summary:
-    """Figures of one run, over the windows of cogarch.metrics for the iterations done."""
+    """Figures of one run, over the windows of cogarch.run.metrics for the iterations done."""
     done = len(result.iterations)
     cycles = [r.cycles for r in result.iterations]
     first_w, last_w = metrics.first10(done), metrics.last10(done)

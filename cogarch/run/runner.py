@@ -6,27 +6,58 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 from cogarch.bodies.base import Actuated, Body, Pose
-from cogarch.checkpoint.fields import Fields
-from cogarch.errors import CheckpointError, NonFiniteError, ValidationError
+from cogarch.core.errors import CheckpointError, NonFiniteError, ValidationError
+from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.signal import HIDDEN, Feedback, Percept
-from cogarch.observer_events import Cycle, End, Start
-from cogarch.observers import Observer
-from cogarch.older_observers import event_observers
-from cogarch.rng import RandomStream
+from cogarch.levels.snapshot import AgentView
+from cogarch.run.observer_events import Cycle, End, Start
+from cogarch.run.observers import Observer
+from cogarch.run.older_observers import event_observers
+from cogarch.sensors.suite import SensedBody
 from cogarch.worlds.base import World
 from cogarch.worlds.facts import facts_of
 from cogarch.worlds.tasks import PhaseEnd, tasks_of
 
-__all__ = ["Controller", "IterationRecord", "RunResult", "Runner"]
+__all__ = ["Controller", "Counted", "IterationRecord", "RunResult", "Runner", "Staged", "Viewed",
+           "motor_nodes_of"]
 
 
 class Controller(Protocol):
     """Anything that maps (percept, feedback) to a motor vector: the agent, baselines."""
 
     def step(self, percept: Percept, feedback: Feedback) -> Sequence[float]: ...
+
+
+@runtime_checkable
+class Viewed(Protocol):
+    """A controller viewers may see (the agent; a baseline is not): plain data of its levels."""
+
+    def snapshot(self, detail: Any = "all") -> AgentView: ...
+
+
+@runtime_checkable
+class Staged(Protocol):
+    """A controller of levels, each standing in a role; observers are told the roles."""
+
+    @property
+    def roles(self) -> dict[str, str]: ...
+
+
+@runtime_checkable
+class Counted(Protocol):
+    """A controller that counts its motor prototypes; each iteration's record gives them."""
+
+    @property
+    def motor_nodes(self) -> int: ...
+
+
+def motor_nodes_of(controller: Controller) -> int:
+    """The controller's motor prototypes (0 for one without levels)."""
+    return int(controller.motor_nodes) if isinstance(controller, Counted) else 0
 
 
 @dataclass(frozen=True)
@@ -83,7 +114,7 @@ class _Loop:
 
 class Runner:
     """Drive ``controller`` in ``arena`` with ``body``, telling ``observers`` what happens
-    (each callback given an event of :mod:`cogarch.observer_events`).
+    (each callback given an event of :mod:`cogarch.run.observer_events`).
 
     Every random draw of the run (start heading, noise, baselines) comes from ``rng``.
     Setting ``stop_reason`` (a signal handler does) ends the run at the next cycle boundary.
@@ -137,9 +168,9 @@ class Runner:
         hooks = event_observers(self.observers, self)
         watchers = [h for o, h in zip(self.observers, hooks, strict=True)
                     if getattr(type(o), "on_cycle", Observer.on_cycle) is not Observer.on_cycle]
-        snapshot = getattr(self.controller, "snapshot", None)
-        roles = {level.name: getattr(type(level), "role", "")
-                 for level in getattr(self.controller, "levels", ())}
+        controller = self.controller
+        snapshot = controller.snapshot if isinstance(controller, Viewed) else None
+        roles = controller.roles if isinstance(controller, Staged) else {}
         begun = Start(self.cycle, self.body.pose, self.sensor, self.tasks.task, snapshot,
                       self.arena, self.body, tuple(loop.iterations) if loop else (), roles)
         for o in hooks:
@@ -189,7 +220,7 @@ class Runner:
                         optimal_cycles=self.arena.optimal_cycles(start, body.max_step),
                         target=phase.target if phase else -1,
                         target_value=phase.value if phase else 0.0,
-                        motor_nodes=int(getattr(controller, "motor_nodes", 0)),
+                        motor_nodes=motor_nodes_of(controller),
                     )
                     result.iterations.append(record)
                     for o in hooks:
@@ -311,8 +342,10 @@ class _Senses:
     def __init__(self, body: Body) -> None:
         self.body = body
         self.actuated = isinstance(body, Actuated)
-        self.layout = getattr(body, "layout", None)  # a body with declared sensors
-        self.positional = getattr(body, "positional", True)
+        declared = body if isinstance(body, SensedBody) else None  # sensors in the agent file
+        self.layout = declared.layout if declared is not None else None
+        self.positional = declared.positional if declared is not None else True
+        self.cut = declared.position_slice if declared is not None else None
 
     def __call__(self, cycle: int, sensor: Sequence[float] | None = None) -> Percept:
         """The percept at ``cycle``; ``sensor`` replaces ``body.sense()`` (a restored loop's
@@ -325,7 +358,7 @@ class _Senses:
             channels["actuated"] = tuple(body.actuated)  # type: ignore[attr-defined]
         seen: Sequence[float] | None = pose
         if self.layout is not None:  # (cogarch.sensors.suite)
-            channels.update(_sensor_channels(body, self.layout, values))
+            channels.update(_sensor_channels(self.layout, self.cut, values))
             seen = pose if self.positional else None
         if math.isfinite(sum(values) + sum(channels.get("actuated", ())) + pose[2]):
             return Percept(values, channels, seen)  # (a NaN or infinity anywhere makes it one)
@@ -341,12 +374,12 @@ class _Senses:
 
 
 def _sensor_channels(
-    body: Body, layout: Sequence[tuple[str, int, int]], values: tuple[float, ...]
+    layout: Sequence[tuple[str, int, int]], cut: tuple[int, int] | None,
+    values: tuple[float, ...]
 ) -> dict[str, tuple[float, ...]]:
     """Each declared sensor's readings as the channel ``sensors.<name>``; the position
-    sensor's also as ``position``, where levels that need the position read it."""
+    sensor's (``cut``) also as ``position``, where levels that need the position read it."""
     out = {f"sensors.{name}": values[lo:hi] for name, lo, hi in layout}
-    cut = getattr(body, "position_slice", None)
     if cut is not None:
         out["position"] = values[cut[0]:cut[1]]
     return out

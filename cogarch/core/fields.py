@@ -2,7 +2,7 @@
 
 A checkpoint may be damaged or hostile; each class's ``restore`` reads its state
 through a :class:`Fields`, so a wrong type or shape is a one-line
-:class:`~cogarch.errors.CheckpointError` naming the field, never a crash mid-run.
+:class:`~cogarch.core.errors.CheckpointError` naming the field, never a crash mid-run.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from cogarch.errors import CheckpointError, shown
+from cogarch.core.errors import CheckpointError, shown
 
 __all__ = ["Fields", "Stateful"]
 
@@ -34,7 +34,7 @@ class Fields:
     ``Fields(data, where)`` refuses a ``data`` that is not a mapping; ``data`` stays
     readable as is. Each accessor takes a key, checks the value's type (and bounds,
     length or shape when asked) and returns it, or raises
-    :class:`~cogarch.errors.CheckpointError` as ``checkpoint <where>.<key>: expected
+    :class:`~cogarch.core.errors.CheckpointError` as ``checkpoint <where>.<key>: expected
     <what> (got <value>)``; a missing key is ``checkpoint <where>: missing '<key>'``.
     ``sub`` and ``tables`` descend, naming the path below (``where.key``,
     ``where.key[i]``). docs/plugins.md tabulates the accessors.

@@ -12,8 +12,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.deprecation import deprecated
-from cogarch.errors import ConfigError, shown
+from cogarch.core.deprecation import deprecated
+from cogarch.core.errors import ConfigError, shown
 from cogarch.levels.base import Wiring, wiring_of
 from cogarch.plugins import registry
 

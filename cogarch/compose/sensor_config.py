@@ -16,7 +16,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.errors import ConfigError, shown
+from cogarch.core.errors import ConfigError, shown
 from cogarch.plugins import registry
 from cogarch.sensors.base import Space
 from cogarch.worlds.looks import LOOK_PATTERN

@@ -1,0 +1,2 @@
+"""The ground floor: errors, validated parameters, the one random stream, checked input files
+and checked reading of saved state. Imports nothing else of cogarch."""
