@@ -14,7 +14,7 @@ from cogarch.core.errors import ValidationError
 from cogarch.core.rng import RandomStream
 from cogarch.levels.agent import Agent
 from cogarch.levels.lag import THESIS
-from cogarch.levels.motor import MotorLevel, MotorParams, MotorSettings
+from cogarch.levels.motor import MotorMap, MotorParams, MotorSettings
 from cogarch.levels.motor_maps import MotorMaps
 from cogarch.levels.older_motor_keys import LAG_KEYS
 from cogarch.levels.signal import Feedback, Signal
@@ -42,14 +42,14 @@ def test_away_limits_only_a_step_away_from_a_probe():
     assert adv.gain(0.0) == -0.25  # -0.8165 (by hand above) limited to -away
 
 
-def _level(**motor) -> MotorLevel:
+def _level(**motor) -> MotorMap:
     lag = {k: motor.pop(k) for k in LAG_KEYS if k in motor}  # the follow lag's, if any
     if lag:
         motor["lag"] = {**THESIS.to_dict(), "kind": "follow", **lag}
     settings = MotorSettings.from_mapping(
         {"fac": 0.1, "gradient": {"need": 0.0, "ssc": 1.0}, **motor}
     )
-    level = MotorLevel(settings)
+    level = MotorMap(settings)
     level.actuated = [1.0, 1.0]  # what the body reports its actuators did
     return level
 

@@ -15,7 +15,7 @@ from cogarch.core.deprecation import CogarchDeprecationWarning
 from cogarch.core.errors import ValidationError
 from cogarch.core.fields import Fields
 from cogarch.core.rng import RandomStream
-from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.motor import MotorMap, MotorSettings
 from cogarch.model.maps import PrototypeMap
 from cogarch.rules import ThesisGeneralisation, ThesisSpecialisation
 from cogarch.rules.decisions import Fire, Grow, Remove, apply_prune, apply_successor
@@ -131,23 +131,23 @@ class OldOrphanPruning:
         return gone
 
 
-def _drive(level: MotorLevel, cycles: int) -> MotorLevel:
+def _drive(level: MotorMap, cycles: int) -> MotorMap:
     rng = RandomStream(4)
     for i in range(cycles):
         level.step(math.sin(i / 3.0) * 0.05, math.cos(i / 7.0), rng)
     return level
 
 
-def _whole(level: MotorLevel) -> tuple:
+def _whole(level: MotorMap) -> tuple:
     m = level.map
     return (list(m), m.vectors()[1].tolist(), m.origins()[1].tolist(),
             sorted(m.graph.edges(data="s")), level.active, level.created, level.transitions)
 
 
 def test_an_old_style_rule_runs_the_level_as_its_decision_form_does():
-    new = _drive(MotorLevel(MotorSettings()), 400)
+    new = _drive(MotorMap(MotorSettings()), 400)
     with pytest.warns(CogarchDeprecationWarning) as caught:
-        old = _drive(MotorLevel(MotorSettings(), specialisation=OldThesisSpecialisation()), 400)
+        old = _drive(MotorMap(MotorSettings(), specialisation=OldThesisSpecialisation()), 400)
     assert new.created > 3 and new.transitions > new.created  # both kinds of decision were made
     assert _whole(old) == _whole(new)
     assert len(caught) == 1  # one warning for the class, however many calls
@@ -159,7 +159,7 @@ def test_an_old_style_rule_runs_the_level_as_its_decision_form_does():
 def test_an_old_style_generalisation_still_prunes_with_one_warning():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        level = _drive(MotorLevel(MotorSettings(), generalisation=OldOrphanPruning()), 400)
+        level = _drive(MotorMap(MotorSettings(), generalisation=OldOrphanPruning()), 400)
     assert [str(w.message).split(":")[0] for w in caught] == ["test_decisions.OldOrphanPruning"]
     assert "return cogarch.rules.decisions.Remove(ids) instead" in str(caught[0].message)
     assert set(level.map.orphans()) <= {level.active}
@@ -183,14 +183,14 @@ def test_a_level_restored_halfway_goes_on_as_the_straight_one(rule: str):
     settings = MotorSettings.from_mapping(
         {"specialisation": {"rule": rule}, "generalisation": {"prune_after": 25}}
     )
-    straight, first = MotorLevel(settings), MotorLevel(settings)
+    straight, first = MotorMap(settings), MotorMap(settings)
     rng_a, rng_b = RandomStream(2), RandomStream(2)
     cycles = [(math.sin(i / 3.0) * (0.05 if i % 7 else -0.15), math.cos(i / 7.0))
               for i in range(600)]
     for delta, evaluation in cycles[:300]:
         straight.step(delta, evaluation, rng_a)
         first.step(delta, evaluation, rng_b)
-    resumed = MotorLevel(settings)
+    resumed = MotorMap(settings)
     resumed.restore(_through_checkpoint(first.state()))
     for delta, evaluation in cycles[300:]:
         straight.step(delta, evaluation, rng_a)

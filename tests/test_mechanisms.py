@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cogarch.core.rng import RandomStream
-from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.motor import MotorMap, MotorSettings
 from cogarch.model.evaluation import GradientParams, GradientSmoother, extrapolated_evaluation
 from cogarch.model.exploration import ExplorationParams, noise_radius, randomise
 from cogarch.model.optimise import optimise
@@ -255,7 +255,7 @@ def test_optimise_keeps_inside_bounds():
 )
 def test_motor_level_keeps_its_map_valid(deltas, seed, noise):
     settings_ = MotorSettings.from_mapping({"exploration": {"noise": noise}})
-    level = MotorLevel(settings_)
+    level = MotorMap(settings_)
     rng = RandomStream(seed)
     for i, delta in enumerate(deltas):
         cmd = level.step(delta, math.sin(i / 10), rng)

@@ -37,3 +37,15 @@ def test_a_name_imported_from_an_old_path_is_the_new_one():
 def test_an_unknown_module_is_still_not_found():
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module("cogarch.no_such_module")
+
+
+def test_the_motor_maps_older_name_gives_the_map_and_names_both():
+    from cogarch.levels.motor import MotorMap
+    from cogarch.levels.motor_maps import MotorMaps
+
+    with pytest.warns(CogarchDeprecationWarning, match=r"MotorLevel is now MotorMap .*MotorMaps"):
+        from cogarch.levels.motor import MotorLevel
+    assert MotorLevel is MotorMap and MotorMaps is not MotorMap
+    with pytest.warns(CogarchDeprecationWarning):
+        from cogarch.levels import MotorLevel as again
+    assert again is MotorMap

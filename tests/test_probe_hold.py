@@ -10,21 +10,21 @@ from cogarch.bench.learning import learning_benchmark
 from cogarch.core.fields import Fields
 from cogarch.core.rng import RandomStream
 from cogarch.levels.lag import THESIS
-from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.motor import MotorMap, MotorSettings
 from cogarch.levels.older_motor_keys import LAG_KEYS
 
 
-def _level(**motor) -> MotorLevel:
+def _level(**motor) -> MotorMap:
     lag = {k: motor.pop(k) for k in LAG_KEYS if k in motor}  # the follow lag's, if any
     if lag:
         motor["lag"] = {**THESIS.to_dict(), "kind": "follow", **lag}
     settings = MotorSettings.from_mapping(
         {"fac": 0.1, "gradient": {"need": 0.0, "ssc": 1.0}, **motor}
     )
-    return MotorLevel(settings)
+    return MotorMap(settings)
 
 
-def _probes(level: MotorLevel, lags: list[float | None], delta: float = 0.2) -> list[list[float]]:
+def _probes(level: MotorMap, lags: list[float | None], delta: float = 0.2) -> list[list[float]]:
     """The probe of each cycle; before cycle i the body reports the last probe + lags[i]."""
     rng, out = RandomStream(3), []
     for lag in lags:

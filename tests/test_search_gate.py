@@ -7,21 +7,21 @@ import pytest
 from cogarch.bench.learning import learning_benchmark
 from cogarch.core.rng import RandomStream
 from cogarch.levels.lag import THESIS
-from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.motor import MotorMap, MotorSettings
 from cogarch.levels.older_motor_keys import LAG_KEYS
 
 
-def _level(**motor) -> MotorLevel:
+def _level(**motor) -> MotorMap:
     lag = {k: motor.pop(k) for k in LAG_KEYS if k in motor}  # the follow lag's, if any
     if lag:
         motor["lag"] = {**THESIS.to_dict(), "kind": "follow", **lag}
     settings = MotorSettings.from_mapping(
         {"fac": 0.1, "gradient": {"need": 0.0, "ssc": 1.0}, **motor}
     )
-    return MotorLevel(settings)
+    return MotorMap(settings)
 
 
-def _run(level: MotorLevel, cycles: list[tuple[float, float | None]]) -> list[tuple[int, int]]:
+def _run(level: MotorMap, cycles: list[tuple[float, float | None]]) -> list[tuple[int, int]]:
     """(nodes, transitions) after each cycle; before it the body reports the last probe + lag."""
     rng, out = RandomStream(5), []
     for delta, lag in cycles:

@@ -9,12 +9,12 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from PIL import Image
 
 from cogarch.cli import cli
-from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.motor import MotorMap, MotorSettings
 from cogarch.levels.snapshot import MapView, map_view
 from cogarch.viz.plots import map_figure, plot_curve, plot_learning_report, plot_maps
 
 
-def view(level: MotorLevel) -> MapView:
+def view(level: MotorMap) -> MapView:
     """The level's map as a snapshot shows it, content included."""
     return map_view(level.map, "motor", level.active, with_content=True)
 
@@ -43,11 +43,11 @@ def test_report_plot_and_empty_runs(tmp_path: Path):
 
 
 def test_map_picture_marks_the_firing_node(tmp_path: Path):
-    level = MotorLevel(MotorSettings())
+    level = MotorMap(MotorSettings())
     second = level.map.add_node([0.8, 0.9])
     level.map.transition(level.active, second)
     level.active = second
-    plot_maps([view(level), view(MotorLevel(MotorSettings()))], tmp_path / "map.png")
+    plot_maps([view(level), view(MotorMap(MotorSettings()))], tmp_path / "map.png")
     img = Image.open(tmp_path / "map.png")
     assert img.size == (924, 462)  # two panels of 4.2 inches
     assert _count(img, GOLD) > 20
@@ -63,13 +63,13 @@ def test_bench_learning_plot_option(tmp_path: Path):
     assert Image.open(out).size == (880, 528)
 
 
-def _artists(level: MotorLevel) -> int:
+def _artists(level: MotorMap) -> int:
     ax = map_figure([view(level)]).axes[0]
     return len(ax.get_children())
 
 
 def test_map_picture_draws_the_same_few_artists_for_any_number_of_edges():
-    small, large = MotorLevel(MotorSettings()), MotorLevel(MotorSettings())
+    small, large = MotorMap(MotorSettings()), MotorMap(MotorSettings())
     for level, n in ((small, 3), (large, 60)):
         nodes = [level.active] + [level.map.add_node([0.9 * (i % 2) - 0.45, 0.01 * i])
                                   for i in range(1, n)]
@@ -87,7 +87,7 @@ def _bluish(img: Image.Image) -> int:
 
 
 def test_map_picture_draws_its_edges(tmp_path: Path):
-    bare, linked = MotorLevel(MotorSettings()), MotorLevel(MotorSettings())
+    bare, linked = MotorMap(MotorSettings()), MotorMap(MotorSettings())
     for level in (bare, linked):
         level.map.add_node([0.9, 0.9])
     first, second = list(linked.map.vectors()[0])

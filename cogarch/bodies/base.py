@@ -6,8 +6,10 @@ from collections.abc import Sequence
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 from cogarch.core.errors import PluginError, shown
+from cogarch.worlds.geometry import Box
 
-__all__ = ["CYCLE_SECONDS", "DIFFERENTIAL", "Actuated", "Body", "Driven", "Pose", "drive_of"]
+__all__ = ["CYCLE_SECONDS", "DIFFERENTIAL", "Actuated", "Body", "Driven", "Obstructable", "Pose",
+           "drive_of"]
 
 CYCLE_SECONDS = 0.05
 """Simulated time of one control cycle (Simbad's control step in the thesis)."""
@@ -73,6 +75,14 @@ class Driven(Protocol):
 
     @property
     def drive(self) -> str: ...
+
+
+@runtime_checkable
+class Obstructable(Protocol):
+    """A body that obstacles stop: it is given the world's boxes and the robot's radius once,
+    before the first cycle."""
+
+    def set_obstacles(self, boxes: Sequence[Box], radius: float) -> None: ...
 
 
 def drive_of(body: Any) -> str:

@@ -6,7 +6,7 @@ import inspect
 from collections.abc import Sequence
 from typing import Any
 
-from cogarch.bodies.base import Body
+from cogarch.bodies.base import Body, Obstructable
 from cogarch.bodies.mount import SensorMount
 from cogarch.compose.config import AgentConfig
 from cogarch.compose.sensor_config import build_sensors, sensed_space
@@ -45,13 +45,12 @@ def build_sensed_body(config: AgentConfig, rng: RandomStream, *, sensors: bool =
     body = build_body(config.body, config.body_params, config.sensor_offset)
     boxes = obstacles_of(config.world)
     if boxes:
-        place = getattr(body, "set_obstacles", None)
-        if not callable(place):
+        if not isinstance(body, Obstructable):
             raise ConfigError(
                 f"world.obstacles: body {config.body!r} cannot be kept out of obstacles (it has "
                 "no set_obstacles(boxes, radius)); use a world without obstacles"
             )
-        place(boxes, robot_radius_of(config.world))
+        body.set_obstacles(boxes, robot_radius_of(config.world))
     if sensors and config.sensors:
         body = SensedBody(body, build_sensors(config.sensors, config.world, body.max_step), rng)
     return body

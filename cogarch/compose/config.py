@@ -267,7 +267,7 @@ def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, An
     """
     from dataclasses import fields, is_dataclass
 
-    from cogarch.worlds.facts import facts_of
+    from cogarch.worlds.facts import Fitting, facts_of
 
     params = dict(body.get(kind, {}))
     bound = params.get("bound")
@@ -275,9 +275,8 @@ def _body_params(body: Mapping[str, Any], kind: str, world: Any) -> dict[str, An
     facts = facts_of(world)
     if facts.bounded:
         given["bound"] = facts.size / 2.0
-    wanted = getattr(world, "body_params", None)
-    if callable(wanted):
-        given.update(wanted())
+    if isinstance(world, Fitting):
+        given.update(world.body_params())
     if given:
         cls = registry().params_class("body", kind, where="body.kind")
         names = {f.name for f in fields(cls)} if is_dataclass(cls) else set()

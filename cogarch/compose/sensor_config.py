@@ -19,6 +19,7 @@ from typing import Any
 from cogarch.core.errors import ConfigError, shown
 from cogarch.plugins import registry
 from cogarch.sensors.base import Space
+from cogarch.worlds.facts import facts_of
 from cogarch.worlds.looks import LOOK_PATTERN
 
 __all__ = ["MAX_SENSORS", "SensorSpec", "build_sensors", "check_position", "read_sensors",
@@ -118,7 +119,7 @@ def sensed_space(built: Sequence[tuple[str, Any]]) -> Space | None:
 def check_position(levels: Sequence[Any], sensors: Sequence[SensorSpec], world: Any) -> None:
     """Refuse levels that need the position where it is not sensed, and a sensed position
     that the world hides (``world.position_visible = false``)."""
-    visible = bool(getattr(world, "position_visible", True))
+    visible = facts_of(world).position_visible
     positional = [s for s in sensors
                   if getattr(registry().load("sensor", s.kind), "positional", False)]
     sensed = positional or not sensors  # the default sensor is the position

@@ -20,6 +20,7 @@ from cogarch.compose.config import AgentConfig, Option, load_config
 from cogarch.compose.observer_config import build_observers, join_observers
 from cogarch.compose.rundir import OutputError, RunFolder, write_atomic
 from cogarch.compose.stopping import StopSignals
+from cogarch.core.fields import Stateful
 from cogarch.run import metrics
 from cogarch.run.observers import Observer, RunSetup
 from cogarch.run.progress import ProgressBar
@@ -282,8 +283,9 @@ def _kept(folder: RunFolder, exc: OutputError) -> str:
 
 
 def _capturable(runner: Runner) -> bool:
-    """Whether the runner's controller and body can give their state (plugins may not)."""
-    return all(hasattr(p, "state") for p in (runner.controller, runner.body))
+    """Whether the runner's controller and body can give and take back their state (plugins
+    may not: their runs are then not checkpointed unless asked, and refused if asked)."""
+    return all(isinstance(p, Stateful) for p in (runner.controller, runner.body))
 
 
 def summarise(

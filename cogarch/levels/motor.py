@@ -1,4 +1,5 @@
-"""The motor level: a motor prototype map optimised by evaluation (thesis 3.4, pseudocode 1-36)."""
+"""One motor map optimised by evaluation (thesis 3.4, pseudocode 1-36); the motor level holds one
+an owner (``cogarch.levels.motor_maps``)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from cogarch.core.deprecation import deprecated
 from cogarch.core.errors import CheckpointError, NonFiniteError
 from cogarch.core.fields import Fields, Stateful
 from cogarch.core.params import Params, param
@@ -26,7 +28,7 @@ from cogarch.rules.decisions import apply_prune, apply_release, apply_successor
 from cogarch.rules.generalisation import GeneralisationParams
 from cogarch.rules.specialisation import SpecialisationParams
 
-__all__ = ["DEFAULT_RULE", "MotorLevel", "MotorParams", "MotorSettings"]
+__all__ = ["DEFAULT_RULE", "MotorMap", "MotorParams", "MotorSettings"]
 
 DEFAULT_RULE = "thesis"
 """The rule of a ``[levels.motor.specialisation]`` (or generalisation) table without ``kind``."""
@@ -189,7 +191,7 @@ class MotorSettings:
         return out
 
 
-class MotorLevel:
+class MotorMap:
     """One motor map and its optimisation state; ``step`` maps evaluation to the next command.
 
     Each cycle: update the smoothed gradient; when evaluation declines, move to a
@@ -385,3 +387,12 @@ class MotorLevel:
         toward = self.lag.toward(self.executed, self.actuated)
         stored = self.map.vector_list(self.active)
         self.map.set_vector(self.active, self._optimiser(stored, toward, gain, lo, hi))
+
+
+def __getattr__(name: str) -> Any:
+    """``MotorLevel``, this class's older name (it is one map, not the level), still loads."""
+    if name == "MotorLevel":
+        deprecated("cogarch.levels.motor.MotorLevel is now MotorMap (one motor map; the motor "
+                   "level is cogarch.levels.motor_maps.MotorMaps)")
+        return MotorMap
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -10,7 +10,7 @@ from cogarch.core.errors import CheckpointError
 from cogarch.core.fields import Fields
 from cogarch.core.rng import RandomStream
 from cogarch.levels.base import Wiring
-from cogarch.levels.motor import MotorLevel, MotorSettings
+from cogarch.levels.motor import MotorMap, MotorSettings
 from cogarch.levels.signal import Signal
 from cogarch.levels.slope import slope_unit, slope_wiring
 from cogarch.levels.snapshot import Detail, LevelView, map_view, wanted
@@ -51,15 +51,15 @@ class MotorMaps:
     ) -> None:
         self.settings = params or MotorSettings()
         self.name = name
-        self.maps: dict[str, MotorLevel] = {}
+        self.maps: dict[str, MotorMap] = {}
         for owner in list(owners) or [name]:
             self._map(owner)
-        self._running: MotorLevel | None = None
+        self._running: MotorMap | None = None
 
-    def _map(self, owner: str) -> MotorLevel:
+    def _map(self, owner: str) -> MotorMap:
         level = self.maps.get(owner)
         if level is None:
-            level = self.maps[owner] = MotorLevel(self.settings, name=owner)
+            level = self.maps[owner] = MotorMap(self.settings, name=owner)
         return level
 
     def step(self, signal: Signal, rng: RandomStream) -> Signal:
@@ -106,7 +106,7 @@ class MotorMaps:
                 level.map.name = new
 
     @property
-    def running(self) -> MotorLevel | None:
+    def running(self) -> MotorMap | None:
         """The motor map that ran the last cycle (None before the first)."""
         return self._running
 

@@ -9,10 +9,10 @@ from typing import Any
 
 from cogarch.core.errors import ConfigError, shown
 from cogarch.core.params import LENGTH_LIMIT
+from cogarch.worlds.facts import DEFAULT_ROBOT_RADIUS
 from cogarch.worlds.features import features_to_dict, read_features, shortest_cycles
 from cogarch.worlds.geometry import Box
 from cogarch.worlds.looks import read_look
-from cogarch.worlds.obstacles import DEFAULT_ROBOT_RADIUS
 from cogarch.worlds.tasks import ExploreRetreat
 
 __all__ = ["MAX_TARGETS", "MAX_VALUE", "Target", "Arena"]

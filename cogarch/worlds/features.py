@@ -13,13 +13,9 @@ from typing import Any
 
 from cogarch.core.errors import ConfigError, shown
 from cogarch.core.params import LENGTH_LIMIT
+from cogarch.worlds.facts import DEFAULT_ROBOT_RADIUS
 from cogarch.worlds.looks import read_look
-from cogarch.worlds.obstacles import (
-    DEFAULT_ROBOT_RADIUS,
-    check_layout,
-    obstacles_to_list,
-    read_obstacles,
-)
+from cogarch.worlds.obstacles import check_layout, obstacles_to_list, read_obstacles
 from cogarch.worlds.paths import planner_for
 
 __all__ = ["features_to_dict", "read_features", "shortest_cycles"]

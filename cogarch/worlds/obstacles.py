@@ -2,10 +2,11 @@
 
 ``world.obstacles = [{ at = [x, y], size = [w, h], angle = 0.0 }, ...]`` places boxes
 (``angle`` in degrees, counter-clockwise). The robot is a disc of ``world.robot_radius``
-among them. Any world may have ``obstacles`` (a sequence of
-:class:`~cogarch.worlds.geometry.Box`) and ``robot_radius``; :func:`obstacles_of` and
-:func:`robot_radius_of` read them with their defaults, :func:`scene_of` gives what
-sensors cast rays at: the boxes and, in a bounded world, the walls.
+among them. Any world may declare ``obstacles`` (a sequence of
+:class:`~cogarch.worlds.geometry.Box`) and ``robot_radius``
+(:mod:`cogarch.worlds.facts`); :func:`obstacles_of` and :func:`robot_radius_of` give
+them with their defaults, :func:`scene_of` what sensors cast rays at: the boxes and, in a
+bounded world, the walls.
 """
 
 from __future__ import annotations
@@ -18,12 +19,12 @@ import numpy as np
 
 from cogarch.core.errors import ConfigError, shown
 from cogarch.core.params import LENGTH_LIMIT
+from cogarch.worlds.base import World
 from cogarch.worlds.facts import facts_of
 from cogarch.worlds.geometry import Box, Scene, distance_to_boxes, points_in_boxes
 from cogarch.worlds.paths import planner_for
 
 __all__ = [
-    "DEFAULT_ROBOT_RADIUS",
     "MAX_OBSTACLES",
     "check_layout",
     "obstacles_of",
@@ -36,11 +37,6 @@ __all__ = [
 MAX_OBSTACLES = 50
 """Sanity limit of obstacles in a world: the shortest path's graph joins every pair of their
 corners (eight each), tested against every obstacle."""
-
-DEFAULT_ROBOT_RADIUS = 0.3
-"""The disc the robot is among obstacles: a little more than the DART robot's half width
-(0.275 with the default track of 0.5 m)."""
-
 
 def _number(value: Any, where: str, lo: float, hi: float, *, open_lo: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -87,16 +83,14 @@ def obstacles_to_list(boxes: Sequence[Box]) -> list[dict[str, Any]]:
     return [{"at": [b.x, b.y], "size": [b.w, b.h], "angle": b.angle} for b in boxes]
 
 
-def obstacles_of(world: Any) -> tuple[Box, ...]:
-    """The world's obstacles (none for a world without an ``obstacles`` member)."""
-    return tuple(getattr(world, "obstacles", ()) or ())
+def obstacles_of(world: World) -> tuple[Box, ...]:
+    """The world's obstacles (none for a world that declares none)."""
+    return facts_of(world).obstacles
 
 
-def robot_radius_of(world: Any) -> float:
+def robot_radius_of(world: World) -> float:
     """The radius of the disc the robot is among the world's obstacles."""
-    r = getattr(world, "robot_radius", DEFAULT_ROBOT_RADIUS)
-    return float(r) if isinstance(r, (int, float)) and not isinstance(r, bool) else \
-        DEFAULT_ROBOT_RADIUS
+    return facts_of(world).robot_radius
 
 
 def scene_of(world: Any) -> Scene:
