@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -75,6 +76,22 @@ def test_run_stopped_at_the_cap_says_so_and_exits_3(tmp_path: Path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["completed"] is False and summary["stopped"].startswith("stopped at the cycle")
     assert summary["learning_ratio"] is None and summary["notes"]["learning_ratio"]
+
+
+def test_run_takes_a_world_file_and_a_cycle_cap_as_bench_learning_does(tmp_path: Path):
+    out = tmp_path / "run"
+    world = EXAMPLES / "world-shuffled.toml"
+    result = CliRunner().invoke(cli, ["run", "--body", "kinematic", "--iterations", "2",
+                                      "--world", str(world), "--max-cycles", "150",
+                                      "--out", str(out)], catch_exceptions=False)
+    assert result.exit_code == 3, result.output  # stopped at the cap
+    assert "stopped at the cycle cap (150 cycles)" in result.output
+    kept = json.loads((out / "checkpoint" / "manifest.json").read_text())["agent"]
+    assert kept["world"]["targets"] == tomllib.loads(world.read_text())["world"]["targets"]
+    assert kept["run"]["max_cycles"] == 150
+    both = CliRunner().invoke(cli, ["run", "--quiet", "--max-cycles", "150",
+                                    "--set", "run.max_cycles=300"])
+    assert both.exit_code == 1 and "disagree" in both.output, both.output
 
 
 def test_short_run_labels_say_which_iterations(tmp_path: Path):

@@ -23,6 +23,11 @@ __all__ = ["run"]
 @set_option
 @click.option("--iterations", type=int, default=None, help="Iterations to run (explore + retreat).")
 @click.option("--seed", type=int, default=None, help="Seed of the run's random generator.")
+@click.option("--world", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="World file: its [world] table (and nothing else) replaces the agent "
+              "file's.")
+@click.option("--max-cycles", type=click.IntRange(1), default=None,
+              help="Cap on the run's cycles (default: the agent file's run.max_cycles).")
 @click.option("--out", type=click.Path(file_okay=False), default=None,
               help="Folder for the run's files: curve.csv, summary.json, curve.png, paths.png, "
               "map.png and replay.html. They appear together when the run ends; a folder that "
@@ -54,6 +59,8 @@ def run(
     overrides: tuple[str, ...],
     iterations: int | None,
     seed: int | None,
+    world: Path | None,
+    max_cycles: int | None,
     out: str | None,
     overwrite: bool,
     checkpoint_every: int | None,
@@ -84,6 +91,7 @@ def run(
       cogarch run examples/thesis.toml --body kinematic --seed 3 --set levels.motor.gradient.ssc=20
       cogarch run --view --keep-open --view-set max_cps=2000
       cogarch run --out runs/a --observer replay --observer my-logger
+      cogarch run examples/egocentric-around.toml --world examples/world-wall.toml
     """
     import contextlib
 
@@ -117,8 +125,9 @@ def run(
             raise click.UsageError(f"{flag} needs --view (or --observer meshcat)")
         summary = run_session(
             config, body=body, overrides=overrides, iterations=iterations, seed=seed,
-            out=out, overwrite=overwrite, outputs=outputs, progress=not quiet,
-            observers=watchers, checkpoint_every=checkpoint_every or 0, named=named, stop=stop,
+            world=world, max_cycles=max_cycles, out=out, overwrite=overwrite, outputs=outputs,
+            progress=not quiet, observers=watchers, checkpoint_every=checkpoint_every or 0,
+            named=named, stop=stop,
         )
         click.echo(summary.text())
         if view and keep_open and summary.signal is None:

@@ -153,6 +153,8 @@ def run_session(
     overrides: Sequence[str] = (),
     iterations: int | None = None,
     seed: int | None = None,
+    world: str | Path | None = None,
+    max_cycles: int | None = None,
     out: str | Path | None = None,
     overwrite: bool = False,
     outputs: Callable[[Path], Sequence[Observer]] | None = None,
@@ -171,9 +173,10 @@ def run_session(
     ``out``, a checkpoint is written every ``checkpoint_every`` cycles (0: only at the end).
     ``observers`` are built already; ``named`` are observers to build by name (``--observer``).
     ``stop``, entered already by the caller, catches signals from before the run is built.
+    ``world`` (a world file) and ``max_cycles`` are read as :func:`prepare_config` reads them.
     """
     config = prepare_config(path, body=body, overrides=overrides, iterations=iterations, seed=seed,
-                            observers=named)
+                            world=world, max_cycles=max_cycles, observers=named)
     return execute(
         lambda folder: Plan(config, checkpoint_every=checkpoint_every), out=out,
         overwrite=overwrite, outputs=outputs, progress=progress, observers=observers, stop=stop,
