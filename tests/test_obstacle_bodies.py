@@ -74,7 +74,21 @@ def test_a_body_that_cannot_hold_obstacles_is_refused_in_a_world_with_some(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     config = load_config(None, ["body.kind=kinematic"], world=EXAMPLES / "world-wall.toml")
-    monkeypatch.delattr(KinematicBody, "set_obstacles")
+
+    class Unwalled:
+        """A body with the Body protocol's members and no set_obstacles."""
+
+        max_step = 0.1
+        pose = Pose(0.0, 0.0, 0.0)
+
+        def reset(self, seed: int, pose: Pose) -> None: ...
+
+        def apply(self, motor: object) -> None: ...
+
+        def sense(self) -> tuple[float, ...]:
+            return (0.0, 0.0)
+
+    monkeypatch.setattr("cogarch.compose.build.build_body", lambda *args: Unwalled())
     with pytest.raises(ConfigError) as info:
         build_sensed_body(config, RandomStream(0))
     assert str(info.value) == (

@@ -13,10 +13,11 @@ import pytest
 from cogarch.bodies.kinematic import KinematicBody
 from cogarch.core.errors import CheckpointError, ConfigError
 from cogarch.core.fields import Fields
+from cogarch.core.rng import RandomStream
 from cogarch.levels.free_space import FreeSpace
 from cogarch.levels.route import AroundParams, AroundRoute, StraightRoute
 from cogarch.levels.seen_contexts import SeenContexts, SeenContextsParams
-from cogarch.levels.signal import Percept
+from cogarch.levels.signal import HIDDEN, Feedback, Percept, Signal
 from cogarch.plugins import registry
 from cogarch.sensors.beacons import BeaconsParams, BeaconsSensor
 from cogarch.sensors.odometry import OdometrySensor
@@ -157,6 +158,46 @@ def test_where_the_straight_line_is_open_around_is_the_straight_line() -> None:
     assert StraightRoute().way(seen, _percept(), 0.0) == seen
 
 
+def test_with_associate_the_way_is_measured_to_where_the_thing_was_seen_on_average() -> None:
+    # The thing behind the wall seen 1.5 to the left, then 1.5 to the right (a beacon's bin
+    # turning with the robot): kept, the second way is measured to the mean, (0, 6), and is
+    # as long as the way to (0, 6) seen once; without, it is the way to (1.5, 6).
+    def route(associate: float) -> AroundRoute:
+        r = _around(_wall_space())
+        r.params = AroundParams(cell=0.25, clearance=0.5, extent=20.0, join=0.0,
+                                associate=associate)
+        r.landmarks.associate = associate
+        return r
+
+    kept, raw, once = route(3.0), route(0.0), route(0.0)
+    for r in (kept, raw):
+        r._way_of([Seen("blue", -1.5, 6.0)])
+    (mean,) = kept._way_of([Seen("blue", 1.5, 6.0)])
+    (right,) = raw._way_of([Seen("blue", 1.5, 6.0)])
+    (centre,) = once._way_of([Seen("blue", 0.0, 6.0)])
+    assert math.hypot(mean.dx, mean.dy) == pytest.approx(math.hypot(centre.dx, centre.dy))
+    assert math.hypot(right.dx, right.dy) != pytest.approx(math.hypot(mean.dx, mean.dy))
+    assert kept.landmarks.state() == [["blue", 0.0, 6.0, 2]]
+    assert kept.state()["landmarks"] == [["blue", 0.0, 6.0, 2]]
+
+
+def test_harm_in_view_leaves_out_a_harmful_thing_only_where_its_way_goes_round() -> None:
+    # A red thing behind the wall (learned -1) and one in the open: "in-view" evaluates only
+    # the one in the open; "anywhere" (XI's sum) both. By hand, XI's 1 / (1 + d): the red
+    # in the open 2 away gives -1/3, and the white one (curiosity 0.5) 4 away 0.5/5.
+    def evaluation(harm: str) -> float:
+        level = SeenContexts(SeenContextsParams.from_mapping({"harm": harm}), world=_world(),
+                             sensors=[("beacons", BeaconsSensor(world=_world()))])
+        level.route = _around(_wall_space())
+        level.contexts[level._active].learned["red"] = -1.0
+        level.seen = lambda percept, heading=None: [  # type: ignore[method-assign]
+            Seen("red", 0.0, 6.0), Seen("red", 2.0, 0.0), Seen("white", 0.0, -4.0)]
+        return level.step(Signal(_percept(), Feedback(HIDDEN)), RandomStream(0)).evaluation
+
+    assert evaluation("in-view") == pytest.approx(-1.0 / 3.0 + 0.5 / 5.0)
+    assert evaluation("anywhere") < evaluation("in-view")
+
+
 def test_the_odometry_counts_no_motion_into_what_the_robot_touches() -> None:
     # The robot touches a wall 0.3 ahead (+x). Having been 0.35 from it before, it came 0.05
     # nearer: of a motion of 0.1 towards it, 0.05 is kept; sideways motion is kept whole.
@@ -174,12 +215,14 @@ def test_the_around_route_resumes_from_its_state() -> None:
     route = _around(_wall_space())
     route.space.move(0.3, -0.2)
     route._rays = [Ray(0.0, 0.3, True), Ray(-5.0, 0.0, False)]  # touching the wall ahead
+    route._way_of([Seen("blue", 0.5, 6.0)])  # a thing kept
     state = route.state()
+    assert state["landmarks"] == [["blue", 0.8, 5.8, 1]]
     again = _around(FreeSpace(cell=0.25, clearance=0.5, extent=20.0))
     again.restore(Fields(state, "levels.context.route"))
+    assert again.state() == state
     seen = [Seen("blue", 0.0, 6.0)]
     assert again._way_of(seen) == route._way_of(seen)
-    assert again.state() == state
     state["rays"][0][2] = 0.5
     with pytest.raises(CheckpointError, match=r"levels\.context\.route\.rays\[0\]: hit"):
         _around(FreeSpace(cell=0.25, clearance=0.5, extent=20.0)).restore(

@@ -21,6 +21,7 @@ from cogarch.core.errors import CheckpointError, ConfigError
 from cogarch.core.fields import Fields
 from cogarch.core.params import LENGTH_LIMIT, Params, param
 from cogarch.levels.free_space import FreeSpace
+from cogarch.levels.landmarks import Landmarks
 from cogarch.levels.signal import Percept
 from cogarch.sensors.seen import Moving, Ranging, Ray, Seen
 
@@ -42,7 +43,8 @@ class Route(Protocol):
 
     def way(self, seen: Sequence[Seen], percept: Percept, heading: float) -> list[Seen]:
         """The things ``seen`` (offsets from the robot, compass frame), each placed where
-        the way to it leads."""
+        the way to it leads; a thing whose straight line is open is given back as it was
+        seen (the seen contexts' ``harm = "in-view"`` reads that as in view)."""
         ...
 
     def state(self) -> dict[str, Any]: ...
@@ -117,6 +119,12 @@ class AroundParams(Params):
         2.0, lo=0.0, hi=LENGTH_LIMIT,
         doc="how far beyond the robot, the things seen and what the rays met a way may go",
     )
+    associate: float = param(
+        3.0, lo=0.0, hi=LENGTH_LIMIT,
+        doc="a thing seen within this of one kept of its look is that thing, whose way "
+        "is measured to the mean of its sightings (world units; 0: to where it is seen, "
+        "which a beacon's bin turning with the robot moves by about a unit a cycle)",
+    )
 
     def conflict(self) -> tuple[str, str] | None:
         """A grid of more than ``MAX_CELLS`` cells a side would not fit in memory."""
@@ -142,6 +150,7 @@ class AroundRoute:
     def __init__(self, params: AroundParams | None = None) -> None:
         self.params = p = params or AroundParams()
         self.space = FreeSpace(p.cell, p.clearance, p.extent, p.join, p.memory)
+        self.landmarks = Landmarks(p.associate)
         self._heading: float | None = None
         self._rays: list[Ray] = []  # last cycle's, for what brought the robot to a touch
         self._moving: tuple[str, Moving] | None = None
@@ -172,6 +181,8 @@ class AroundRoute:
         space = self.space
         at = space.at
         goals = [space.cell_of(np.add(at, (s.dx, s.dy))) for s in seen]
+        kept = [space.cell_of(self.landmarks.see(s.look, at[0] + s.dx, at[1] + s.dy))
+                for s in seen] if self.params.associate > 0.0 else goals
         # the way starts half a cell off what the robot touches: in the cell beside the
         # wall's, so that the cells the robot may leave by are on its own side
         off = sum((np.array((ux, uy)) for ux, uy, _ in self._touches(self._rays)),
@@ -179,19 +190,20 @@ class AroundRoute:
         me = space.cell_of(at - 0.5 * space.cell * off)
         if not space.on_grid(me):  # beyond the grid: the straight line, as without one
             return list(seen)
-        lo, hi = self._window([me, *goals])
+        lo, hi = self._window([me, *goals, *kept])
         closed = space.closed(lo, hi, me)
         start = (me[0] - lo[0], me[1] - lo[1])
         inside = [(g[0] - lo[0], g[1] - lo[1]) if space.on_grid(g) else None for g in goals]
+        ends = [(g[0] - lo[0], g[1] - lo[1]) if space.on_grid(g) else None for g in kept]
         opened = closed.copy()  # each thing itself is reached, however near a wall
-        for g in inside:
+        for g in (*inside, *ends):
             for i, j, _ in self._near(g, closed.shape) if g else ():
                 opened[i, j] = False
         out = []
-        for thing, g in zip(seen, inside, strict=True):
+        for thing, g, end in zip(seen, inside, ends, strict=True):
             placed = None
-            if g is not None and not space.clear(opened, start, g):
-                placed = self._around(thing, closed, start, g, lo)
+            if g is not None and end is not None and not space.clear(opened, start, g):
+                placed = self._around(thing, closed, start, end, lo)
             out.append(placed or thing)
         return out
 
@@ -284,9 +296,11 @@ class AroundRoute:
         return self._ways[1]
 
     def state(self) -> dict[str, Any]:
-        """The odometry's place, the heading and rays it last read, the blocked cells."""
+        """The odometry's place, the heading and rays it last read, the blocked cells, the
+        things kept."""
         return {**self.space.state(), "heading": self._heading,
-                "rays": [[r.dx, r.dy, float(r.hit)] for r in self._rays]}
+                "rays": [[r.dx, r.dy, float(r.hit)] for r in self._rays],
+                "landmarks": self.landmarks.state()}
 
     def restore(self, f: Fields) -> None:
         self.space.restore(f.numbers("at", 2), f.integer("looks", lo=0),
@@ -298,6 +312,7 @@ class AroundRoute:
                                   f"[dx, dy, hit] (got {type(rows).__name__})")
         self._rays = [self._ray(Fields({"ray": row}, f"{f.where}.rays[{k}]"))
                       for k, row in enumerate(rows)]
+        self.landmarks.restore(f.data.get("landmarks", []), f"{f.where}.landmarks")
         self._ways = None
 
     @staticmethod

@@ -76,6 +76,13 @@ class SeenReadings(Params):
         doc="feedback within this of the value a context has learned for the look is expected, "
         "and changes nothing; further, the look takes the feedback's value",
     )
+    harm: str = param(
+        "anywhere", choices=("anywhere", "in-view"),
+        doc="where a thing of negative value counts: 'anywhere' (XI's sum over all), or "
+        "'in-view', only where the route leaves it where it is seen (its straight line open): "
+        "behind a wall it cannot be run into, and its way would cancel the good things' "
+        "through the same gap",
+    )
 
 
 @dataclass(frozen=True)
@@ -197,6 +204,9 @@ class SeenContexts:
         if context.searching:
             self._tire(context, seen)
         ways = self.route.way(seen, signal.percept, heading)
+        if self.params.readings.harm == "in-view":
+            ways = [w for w, s in zip(ways, seen, strict=True)
+                    if w == s or context.value(w.look) >= 0.0]
         points = [(s.dx, s.dy) for s in ways]
         values = [context.value(s.look) for s in ways]
         where, kind = self._where, self.evaluation_kind
