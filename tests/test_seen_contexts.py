@@ -285,3 +285,23 @@ def test_readings_within_the_noise_of_nothing_place_no_thing() -> None:
     first, other = seen  # the 0.031 bin too, just above three standard deviations
     assert (first.look, round(first.dx, 9), round(first.dy, 9)) == ("blue", 3.0, 0.0)
     assert other.look == "blue" and math.hypot(other.dx, other.dy) == pytest.approx(30 * 0.969)
+
+
+def test_steady_counts_the_change_only_over_things_seen_in_both_cycles() -> None:
+    # Last cycle a blue thing 3 ahead; now it is 2.9 ahead and a second blue thing has come
+    # into its own bin, 5 behind. Blue is learned +1. By hand, XI's 1 / (1 + d):
+    #   steady 1.5: only the pair (3 -> 2.9) counts: 1/3.9 - 1/4 = 0.0064103
+    #   steady 0 (every thing of both cycles): 1/3.9 + 1/6 - 1/4 = 0.1730769
+    def change(steady: float) -> float:
+        level, _ = _level(steady=steady)
+        level.contexts[level._active].learned["blue"] = 1.0
+        level._last = [Seen("blue", 3.0, 0.0)]
+        level.seen = lambda percept, heading=None: [  # type: ignore[method-assign]
+            Seen("blue", 2.9, 0.0), Seen("blue", -5.0, 0.0)]
+        percept = Percept((), {"heading": (0.0,)}, None)
+        return level.step(Signal(percept, NONE), RandomStream(0)).delta
+
+    assert change(1.5) == pytest.approx(1 / 3.9 - 1 / 4)
+    assert change(0.0) == pytest.approx(1 / 3.9 + 1 / 6 - 1 / 4)
+    # a thing that jumped farther than steady (a bin's turn) is left out of the change
+    assert change(0.05) == 0.0

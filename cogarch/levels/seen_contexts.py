@@ -76,6 +76,13 @@ class SeenReadings(Params):
         doc="feedback within this of the value a context has learned for the look is expected, "
         "and changes nothing; further, the look takes the feedback's value",
     )
+    steady: float = param(
+        0.0, lo=0.0, hi=LENGTH_LIMIT,
+        doc="the change of evaluation counts only the things seen last cycle within this of "
+        "where a thing of their look is seen now, each paired once (world units; 0: every "
+        "thing of both cycles): a thing that comes or goes as bins merge and part did not "
+        "move",
+    )
     harm: str = param(
         "anywhere", choices=("anywhere", "in-view"),
         doc="where a thing of negative value counts: 'anywhere' (XI's sum over all), or "
@@ -214,8 +221,12 @@ class SeenContexts:
                                        _ORIGIN)
         signal.context = self._active
         signal.evaluation = evaluation
-        signal.delta = (evaluation - self._before(self._last, context)
-                        if same and self._last is not None else 0.0)
+        if not same or self._last is None:
+            signal.delta = 0.0
+        elif self.readings.steady > 0.0:
+            signal.delta = self._steady_change(ways, self._last, context)
+        else:
+            signal.delta = evaluation - self._before(self._last, context)
         gradient = self._gradient
         rises(signal, lambda: finite_gradient(gradient(_ORIGIN, points, values), where, kind,
                                               _ORIGIN))
@@ -227,6 +238,25 @@ class SeenContexts:
         evaluation is the robot's doing, not the values' (they change as a context tires)."""
         return float(self._evaluate(_ORIGIN, [(s.dx, s.dy) for s in last],
                                     [context.value(s.look) for s in last]))
+
+    def _steady_change(self, now: Sequence[Seen], last: Sequence[Seen],
+                       context: _Context) -> float:
+        """The change of evaluation over the things seen in both cycles: each thing of now
+        paired with the nearest unpaired thing of its look seen last cycle within
+        ``steady``."""
+        free = list(last)
+        here: list[Seen] = []
+        there: list[Seen] = []
+        for thing in now:
+            best, nearest = -1, self.readings.steady
+            for k, was in enumerate(free):
+                if was.look == thing.look and (
+                        d := math.hypot(was.dx - thing.dx, was.dy - thing.dy)) < nearest:
+                    best, nearest = k, d
+            if best >= 0:
+                here.append(thing)
+                there.append(free.pop(best))
+        return self._before(here, context) - self._before(there, context)
 
     def _heading(self, percept: Percept) -> float:
         heading = percept.channel("heading")
