@@ -8,8 +8,8 @@ from typing import Any, NamedTuple, Protocol, runtime_checkable
 from cogarch.core.errors import PluginError, shown
 from cogarch.worlds.geometry import Box
 
-__all__ = ["CYCLE_SECONDS", "DIFFERENTIAL", "Actuated", "Body", "Driven", "Obstructable", "Pose",
-           "drive_of"]
+__all__ = ["CYCLE_SECONDS", "DIFFERENTIAL", "Actuated", "Body", "Driven", "Obstructable", "Paced",
+           "Pose", "drive_of"]
 
 CYCLE_SECONDS = 0.05
 """Simulated time of one control cycle (Simbad's control step in the thesis)."""
@@ -75,6 +75,14 @@ class Driven(Protocol):
 
     @property
     def drive(self) -> str: ...
+
+
+@runtime_checkable
+class Paced(Protocol):
+    """A body's parameters that say how far it goes in a cycle at full speed (the odometry
+    of its sensors adds up steps of that ``max_step``)."""
+
+    max_step: float
 
 
 @runtime_checkable

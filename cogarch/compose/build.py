@@ -6,7 +6,7 @@ import inspect
 from collections.abc import Sequence
 from typing import Any
 
-from cogarch.bodies.base import Body, Obstructable
+from cogarch.bodies.base import Body, Obstructable, Paced
 from cogarch.bodies.mount import SensorMount
 from cogarch.compose.config import AgentConfig
 from cogarch.compose.sensor_config import build_sensors, sensed_space
@@ -60,7 +60,9 @@ def stride_of(config: AgentConfig) -> float | None:
     """The body's ``max_step`` as its validated parameters give it (None: they have none)."""
     cls = registry().params_class("body", config.body, where="body.kind")
     params = cls.from_mapping(config.body_params, f"body.{config.body}")
-    step = getattr(params, "max_step", None)
+    if not isinstance(params, Paced):
+        return None
+    step = params.max_step
     return float(step) if isinstance(step, (int, float)) else None
 
 
