@@ -193,11 +193,14 @@ class AroundRoute:
         lo, hi = self._window([me, *goals, *kept])
         closed = space.closed(lo, hi, me)
         start = (me[0] - lo[0], me[1] - lo[1])
-        inside = [(g[0] - lo[0], g[1] - lo[1]) if space.on_grid(g) else None for g in goals]
-        ends = [(g[0] - lo[0], g[1] - lo[1]) if space.on_grid(g) else None for g in kept]
+        def local(cells: list[tuple[int, int]]) -> list[tuple[int, int] | None]:
+            return [(g[0] - lo[0], g[1] - lo[1]) if space.on_grid(g) else None for g in cells]
+
+        inside = local(goals)
+        ends = inside if kept is goals else local(kept)
         opened = closed.copy()  # each thing itself is reached, however near a wall
-        for g in (*inside, *ends):
-            for i, j, _ in self._near(g, closed.shape) if g else ():
+        for cell in {c for c in (*inside, *ends) if c is not None}:
+            for i, j, _ in self._near(cell, closed.shape):
                 opened[i, j] = False
         out = []
         for thing, g, end in zip(seen, inside, ends, strict=True):

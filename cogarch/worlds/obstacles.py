@@ -20,11 +20,12 @@ import numpy as np
 from cogarch.core.errors import ConfigError, shown
 from cogarch.core.params import LENGTH_LIMIT
 from cogarch.worlds.base import World
-from cogarch.worlds.facts import facts_of
+from cogarch.worlds.facts import DEFAULT_ROBOT_RADIUS, facts_of
 from cogarch.worlds.geometry import Box, Scene, distance_to_boxes, points_in_boxes
 from cogarch.worlds.paths import planner_for
 
 __all__ = [
+    "DEFAULT_ROBOT_RADIUS",
     "MAX_OBSTACLES",
     "check_layout",
     "obstacles_of",
